@@ -1,0 +1,7 @@
+// PLACEHOLDER until its issue lands: replaced by the real command.
+#include "app/commands.h"
+#include "core/errors.h"
+
+namespace lt {
+int cmd_bench(const CommandArgs&) { throw UsageError("'bench' is not implemented yet"); }
+}  // namespace lt

@@ -1,0 +1,59 @@
+// lungtrack: the only place that turns errors into exit statuses.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "app/commands.h"
+#include "core/errors.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: lungtrack <command> [options]\n"
+    "  synth  --out DIR [--preset small|clinical] [--variant NAME] [--seed N] ...\n"
+    "  drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
+    "         [--method exact|trilinear] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n"
+    "  track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
+    "         [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report]\n"
+    "  view   [same inputs as track] [--results DIR]\n"
+    "  report --results DIR --out DIR\n"
+    "  bench  [--out DIR]\n"
+    "  demo\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+        std::fputs(kUsage, argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    const std::string cmd = argv[1];
+    lt::CommandArgs args(argv + 2, argv + argc);
+    try {
+        if (cmd == "synth") return lt::cmd_synth(args);
+        if (cmd == "drr") return lt::cmd_drr(args);
+        if (cmd == "track") return lt::cmd_track(args);
+        if (cmd == "view") return lt::cmd_view(args);
+        if (cmd == "report") return lt::cmd_report(args);
+        if (cmd == "bench") return lt::cmd_bench(args);
+        if (cmd == "demo") return lt::cmd_demo(args);
+        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+        return 2;
+    } catch (const lt::InputError& e) {
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+        return 2;
+    } catch (const lt::UsageError& e) {
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+        return 2;
+    } catch (const lt::GlError& e) {
+        std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());
+        return 3;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "lungtrack %s: error: out of memory\n", cmd.c_str());
+        return 3;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "lungtrack %s: internal error: %s\n", cmd.c_str(), e.what());
+        return 1;
+    }
+}

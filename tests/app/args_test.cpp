@@ -1,0 +1,43 @@
+// The strict option parser: unknown options, missing values and bad numbers are errors.
+#include <gtest/gtest.h>
+
+#include "app/args.h"
+#include "core/errors.h"
+
+namespace lt {
+namespace {
+
+TEST(Args, ParsesOptionsFlagsAndInlineValues) {
+    Args a({"--out", "dir", "--report", "--k=2.5"}, {"out", "k"}, {"report"});
+    EXPECT_EQ(a.str("out"), "dir");
+    EXPECT_TRUE(a.flag("report"));
+    EXPECT_DOUBLE_EQ(a.number_or("k", 0.0, 0.0, 10.0), 2.5);
+    EXPECT_EQ(a.int_or("missing", 7, 0, 10), 7);
+}
+
+TEST(Args, RejectsUnknownAndMalformed) {
+    EXPECT_THROW(Args({"--nope", "1"}, {"out"}), UsageError);
+    EXPECT_THROW(Args({"--out"}, {"out"}), UsageError);
+    EXPECT_THROW(Args({"stray"}, {"out"}), UsageError);
+    EXPECT_THROW(Args({"--report=1"}, {}, {"report"}), UsageError);
+    Args a({"--k", "nan", "--n", "2.5", "--r", "1,2,3"}, {"k", "n", "r"});
+    EXPECT_THROW(a.number_or("k", 0, 0, 1), UsageError);
+    EXPECT_THROW(a.int_or("n", 0, 0, 10), UsageError);
+    EXPECT_THROW(a.rect_or_empty("r"), UsageError);
+    EXPECT_THROW(a.str("absent"), UsageError);
+}
+
+TEST(Args, RangeChecked) {
+    Args a({"--k", "11"}, {"k"});
+    EXPECT_THROW(a.number_or("k", 0, 0, 10), UsageError);
+}
+
+TEST(Args, RectParses) {
+    Args a({"--roi", "1,2,30,40"}, {"roi"});
+    EXPECT_EQ(a.rect_or_empty("roi"), (RectI{1, 2, 30, 40}));
+    Args b({"--roi", "1,2,0,40"}, {"roi"});
+    EXPECT_THROW(b.rect_or_empty("roi"), UsageError);
+}
+
+}  // namespace
+}  // namespace lt

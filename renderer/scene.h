@@ -9,9 +9,12 @@ namespace lt {
 
 enum class DrrMode { Full, TumorFree, TumorOnly };
 
-// Tumour voxels replaced by the mean HU of the surrounding lung (a shell around the label,
-// voxels in the lung HU range), not by air. Throws UsageError when the label is empty.
+// Tumour voxels replaced by the mean HU of the surrounding lung, not by air: the mean of
+// the voxels within 5 mm of the label (outside it) whose HU is lung, -950..-400; -800 HU
+// when that shell holds no lung. Throws UsageError when the label is empty or off-grid.
 VolumeF make_tumor_free_hu(const VolumeF& hu, const VolumeU8& label);
+// The fill value make_tumor_free_hu uses (HU).
+float tumor_fill_hu(const VolumeF& hu, const VolumeU8& label);
 // HU only inside the label; everything else set to air (-1000 HU: mu 0).
 VolumeF make_tumor_only_hu(const VolumeF& hu, const VolumeU8& label);
 
@@ -25,6 +28,8 @@ struct Scene {
     }
 };
 
+// The label's bounding box (voxels), its centroid (mean voxel centre, mm) and the three
+// mu volumes. UsageError when the label is empty or not on the CT's grid.
 Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm = 0.0193);
 
 }  // namespace lt

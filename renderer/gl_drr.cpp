@@ -1,0 +1,265 @@
+#define GL_GLEXT_PROTOTYPES
+#include "renderer/gl_drr.h"
+
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "core/errors.h"
+#include "renderer/gl_context.h"
+
+namespace lt {
+
+GlVolume::GlVolume(const MuVolume& vol) {
+    grid_ = vol.mu.grid;
+    nz_min = vol.nz_min;
+    nz_max = vol.nz_max;
+    empty_ = vol.empty();
+    if (empty_) return;
+    // The non-zero box grown by one voxel: all the trilinear interpolant can see.
+    for (int a = 0; a < 3; ++a) {
+        tex_origin[a] = std::max(0, nz_min[a] - 1);
+        tex_size[a] = std::min(grid_.size[a] - 1, nz_max[a] + 1) - tex_origin[a] + 1;
+    }
+    std::vector<float> box(std::size_t(tex_size[0]) * std::size_t(tex_size[1]) * std::size_t(tex_size[2]));
+    std::size_t o = 0;
+    for (int k = 0; k < tex_size[2]; ++k)
+        for (int j = 0; j < tex_size[1]; ++j) {
+            const float* row = &vol.mu.at(tex_origin[0], tex_origin[1] + j, tex_origin[2] + k);
+            std::copy(row, row + tex_size[0], box.begin() + std::ptrdiff_t(o));
+            o += std::size_t(tex_size[0]);
+        }
+    texture = make_texture_3d_r32f(tex_size[0], tex_size[1], tex_size[2], box.data());
+}
+
+namespace {
+
+// Pixel centres are affine in (c, r) in world and in index space; everything a pass needs.
+struct ViewInIndex {
+    glm::dvec3 src_i, p00_i, du_i, dv_i;  // p00: pixel (c0, r0)
+    glm::dvec3 rel00_w, du_w, dv_w;
+};
+
+ViewInIndex view_in_index(const GridGeometry& grid, const ViewGeometry& view, int c0, int r0) {
+    ViewInIndex v;
+    const glm::dmat3 to_index_linear = glm::transpose(grid.direction);
+    v.du_w = view.pixel_u_mm * view.u_axis;
+    v.dv_w = view.pixel_v_mm * view.v_axis;
+    const glm::dvec3 p00_w = view.pixel_to_world(double(c0), double(r0));
+    v.rel00_w = p00_w - view.source_mm;
+    v.src_i = grid.world_to_index(view.source_mm);
+    v.p00_i = grid.world_to_index(p00_w);
+    v.du_i = (to_index_linear * v.du_w) / grid.spacing_mm;
+    v.dv_i = (to_index_linear * v.dv_w) / grid.spacing_mm;
+    return v;
+}
+
+void set3(const GlProgram& p, const char* name, const glm::dvec3& v) {
+    glProgramUniform3f(p.id(), p.uniform(name), float(v.x), float(v.y), float(v.z));
+}
+void set3i(const GlProgram& p, const char* name, const std::array<int, 3>& v) {
+    glProgramUniform3i(p.id(), p.uniform(name), v[0], v[1], v[2]);
+}
+
+RectI checked_roi(const ViewGeometry& view, const RectI& roi_in) {
+    const RectI detector{0, 0, view.cols, view.rows};
+    const RectI roi = roi_in.empty() ? detector : roi_in;
+    if (!detector.contains(roi))
+        throw UsageError("GL DRR ROI " + std::to_string(roi.x) + "," + std::to_string(roi.y) + "," +
+                         std::to_string(roi.w) + "," + std::to_string(roi.h) + " is not inside the " +
+                         std::to_string(view.cols) + "x" + std::to_string(view.rows) + " detector");
+    return roi;
+}
+
+unsigned groups(int n, int size) { return unsigned((n + size - 1) / size); }
+
+// Index space -> clip space of a ROI viewport: the cone-beam projection of the view.
+// For X in world, d = X - S: column c = ((D/pu)·(d·û) + cu·(d·n̂)) / (d·n̂), with D the
+// source-detector distance and cu the column of the foot of the source; same for rows.
+glm::dmat4 index_to_clip(const GridGeometry& grid, const ViewGeometry& view, const RectI& roi) {
+    glm::dvec3 n = glm::cross(view.u_axis, view.v_axis);
+    const glm::dvec3 to_det = view.detector_centre_mm - view.source_mm;
+    if (glm::dot(n, to_det) < 0.0) n = -n;
+    const double D = glm::dot(to_det, n);
+    const double cu = (view.cols - 1) * 0.5 - glm::dot(to_det, view.u_axis) / view.pixel_u_mm;
+    const double cv = (view.rows - 1) * 0.5 - glm::dot(to_det, view.v_axis) / view.pixel_v_mm;
+    const glm::dvec3 S = view.source_mm;
+    // Rows as (a, b): value = a·X + b.
+    struct Row {
+        glm::dvec3 a;
+        double b;
+    };
+    auto row_of = [&](const glm::dvec3& axis) { return Row{axis, -glm::dot(axis, S)}; };
+    const Row rw = row_of(n), ru = row_of(view.u_axis), rv = row_of(view.v_axis);
+    auto comb = [](const Row& x, double sx, const Row& y, double sy) { return Row{x.a * sx + y.a * sy, x.b * sx + y.b * sy}; };
+    // Window x of pixel centre c is c - roi.x + 0.5; NDC = 2·win/W - 1.
+    Row rx = comb(comb(ru, D / view.pixel_u_mm, rw, cu + 0.5 - roi.x), 2.0 / roi.w, rw, -1.0);
+    Row ry = comb(comb(rv, D / view.pixel_v_mm, rw, cv + 0.5 - roi.y), 2.0 / roi.h, rw, -1.0);
+    glm::dmat4 world_to_clip(0.0);  // column-major: m[col][row]
+    const Row rows[4] = {rx, ry, Row{glm::dvec3(0.0), 0.0}, rw};
+    for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 3; ++c) world_to_clip[c][r] = rows[r].a[c];
+        world_to_clip[3][r] = rows[r].b;
+    }
+    glm::dmat4 idx_to_world(1.0);
+    const glm::dmat3 ds = grid.direction * glm::dmat3(glm::dvec3(grid.spacing_mm.x, 0, 0),
+                                                      glm::dvec3(0, grid.spacing_mm.y, 0),
+                                                      glm::dvec3(0, 0, grid.spacing_mm.z));
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r) idx_to_world[c][r] = ds[c][r];
+    idx_to_world[3] = glm::dvec4(grid.origin_mm, 1.0);
+    return world_to_clip * idx_to_world;
+}
+
+}  // namespace
+
+GlDrr::GlDrr(GlContext& ctx) : ctx_(ctx) {
+    raymarch_prog_ = make_compute_program("drr_raymarch.comp.glsl");
+    slices_prog_ = make_graphics_program("drr_slices.vert.glsl", "drr_slices.frag.glsl");
+    adjust_prog_ = make_compute_program("drr_adjust.comp.glsl");
+    glCreateVertexArrays(1, &vao_);  // attribute-less: quads come from gl_VertexID
+    ctx_.check("GlDrr setup");
+}
+
+GlDrr::~GlDrr() {
+    if (vao_) glDeleteVertexArrays(1, &vao_);
+}
+
+void GlDrr::ensure_out(std::size_t floats) {
+    if (floats <= out_floats_ && out_) return;
+    out_floats_ = std::max<std::size_t>(floats, 1);
+    out_ = make_buffer(out_floats_ * sizeof(float));
+}
+
+const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts) {
+    const RectI roi = checked_roi(view, opts.roi);
+    if (!(opts.step_vox >= 1e-3 && opts.step_vox <= 8.0))
+        throw UsageError("trilinear DRR step " + std::to_string(opts.step_vox) + " voxels: must be in [0.001, 8]");
+    const std::size_t n = std::size_t(roi.w) * std::size_t(roi.h);
+    ensure_out(n);
+    if (vol.empty() || n == 0) {
+        const float zero = 0.0f;
+        glClearNamedBufferData(out_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
+        return out_;
+    }
+    const GridGeometry& g = vol.grid();
+    const ViewInIndex v = view_in_index(g, view, roi.x, roi.y);
+    const GlProgram& p = raymarch_prog_;
+    glProgramUniform2i(p.id(), p.uniform("roi_size"), roi.w, roi.h);
+    set3(p, "src_i", v.src_i);
+    set3(p, "p00_i", v.p00_i);
+    set3(p, "du_i", v.du_i);
+    set3(p, "dv_i", v.dv_i);
+    set3(p, "rel00_w", v.rel00_w);
+    set3(p, "du_w", v.du_w);
+    set3(p, "dv_w", v.dv_w);
+    glm::dvec3 lo, hi;
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(-0.5, vol.nz_min[a] - 1.0);
+        hi[a] = std::min(g.size[a] - 0.5, vol.nz_max[a] + 1.0);
+    }
+    set3(p, "clip_lo", lo);
+    set3(p, "clip_hi", hi);
+    set3i(p, "vol_size", g.size);
+    set3i(p, "tex_origin", vol.tex_origin);
+    set3i(p, "tex_size", vol.tex_size);
+    const double min_spacing = std::min(g.spacing_mm.x, std::min(g.spacing_mm.y, g.spacing_mm.z));
+    glProgramUniform1f(p.id(), p.uniform("step_mm"), float(opts.step_vox * min_spacing));
+    p.use();
+    glBindTextureUnit(0, vol.texture.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
+    glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check("DRR ray march");
+    return out_;
+}
+
+ImageF GlDrr::raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts) {
+    const RectI roi = checked_roi(view, opts.roi);
+    const GlBuffer& buf = raymarch_to_gpu(vol, view, opts);
+    ImageF out(roi.w, roi.h, 0.0f);
+    if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
+    return out;
+}
+
+ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
+    const RectI roi = checked_roi(view, roi_in);
+    ImageF out(roi.w, roi.h, 0.0f);
+    if (vol.empty() || out.px.empty()) return out;
+    const GridGeometry& g = vol.grid();
+
+    if (!slice_fbo_ || accum_w_ < roi.w || accum_h_ < roi.h) {
+        accum_w_ = std::max(accum_w_, roi.w);
+        accum_h_ = std::max(accum_h_, roi.h);
+        slice_accum_ = make_texture_2d(GL_RG32F, accum_w_, accum_h_);
+        unsigned fbo = 0;
+        glCreateFramebuffers(1, &fbo);
+        slice_fbo_ = GlFramebuffer::adopt(fbo);
+        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, slice_accum_.id(), 0);
+        if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw GlError("slice DRR: RG32F framebuffer incomplete on this driver");
+    }
+
+    // 1. Both quad sets, additively blended; each fragment keeps only its set's rays.
+    const GlProgram& p = slices_prog_;
+    const glm::dmat4 m = index_to_clip(g, view, roi);
+    float mf[16];
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) mf[c * 4 + r] = float(m[c][r]);
+    glProgramUniformMatrix4fv(p.id(), p.uniform("index_to_clip"), 1, GL_FALSE, mf);
+    glProgramUniform2i(p.id(), p.uniform("planes"), vol.tex_size[0], vol.tex_size[1]);
+    set3i(p, "tex_origin", vol.tex_origin);
+    set3i(p, "tex_size", vol.tex_size);
+    set3i(p, "vol_size", g.size);
+    glProgramUniform2i(p.id(), p.uniform("roi_origin"), roi.x, roi.y);
+    const ViewInIndex vd = view_in_index(g, view, 0, 0);
+    set3(p, "src_i", vd.src_i);
+    set3(p, "p00_i", vd.p00_i);
+    set3(p, "du_i", vd.du_i);
+    set3(p, "dv_i", vd.dv_i);
+
+    glBindFramebuffer(GL_FRAMEBUFFER, slice_fbo_.id());
+    glViewport(0, 0, roi.w, roi.h);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(slice_fbo_.id(), GL_COLOR, 0, zero);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_SCISSOR_TEST);
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE);
+    p.use();
+    glBindTextureUnit(0, vol.texture.id());
+    glBindVertexArray(vao_);
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, vol.tex_size[0] + vol.tex_size[1]);
+    glDisable(GL_BLEND);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    ctx_.check("slice DRR: quad sets");
+
+    // 2. Integral-length adjustment into a float buffer.
+    const std::size_t n = out.px.size();
+    ensure_out(n);
+    const GlProgram& a = adjust_prog_;
+    const ViewInIndex v = view_in_index(g, view, roi.x, roi.y);
+    glProgramUniform2i(a.id(), a.uniform("roi_size"), roi.w, roi.h);
+    set3(a, "src_i", v.src_i);
+    set3(a, "p00_i", v.p00_i);
+    set3(a, "du_i", v.du_i);
+    set3(a, "dv_i", v.dv_i);
+    set3(a, "rel00_w", v.rel00_w);
+    set3(a, "du_w", v.du_w);
+    set3(a, "dv_w", v.dv_w);
+    a.use();
+    glBindTextureUnit(0, slice_accum_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
+    glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check("slice DRR: integral adjustment");
+    read_buffer(out_, 0, n * sizeof(float), out.px.data());
+    return out;
+}
+
+}  // namespace lt

@@ -1,0 +1,68 @@
+// DRR passes on the GPU (one GL 4.5 context, see gl_context.h):
+//  - ray march: a compute shader with the CPU trilinear rule of renderer/drr_cpu.h (so the two
+//    agree to float rounding at the same step), over any detector ROI;
+//  - two-directional slices (paper, section III): the voxel planes i = const and j = const drawn
+//    as textured quads in the projective geometry of the view, summed by additive blending,
+//    then the integral-length adjustment pass.
+#pragma once
+#include <array>
+
+#include "core/geometry.h"
+#include "core/image.h"
+#include "renderer/drr_cpu.h"
+#include "renderer/gl_program.h"
+#include "renderer/gl_resources.h"
+
+namespace lt {
+
+class GlContext;
+
+// A MuVolume on the GPU: the r32f 3D texture of its non-zero box grown by one voxel (the only
+// part either pass can read), with the grid it came from.
+class GlVolume {
+public:
+    GlVolume() = default;
+    explicit GlVolume(const MuVolume& vol);
+    bool empty() const { return empty_; }
+    const GridGeometry& grid() const { return grid_; }
+
+    GridGeometry grid_;
+    std::array<int, 3> nz_min{0, 0, 0}, nz_max{-1, -1, -1};
+    std::array<int, 3> tex_origin{0, 0, 0}, tex_size{0, 0, 0};
+    GlTexture texture;
+    bool empty_ = true;
+};
+
+struct GlRaymarchOptions {
+    double step_vox = 1.0;  // as DrrOptions::step_vox: fraction of the smallest spacing, [0.001, 8]
+    RectI roi;              // empty: whole detector
+};
+
+class GlDrr {
+public:
+    explicit GlDrr(GlContext& ctx);
+    ~GlDrr();
+
+    // Trilinear ray march; ROI-sized result (UsageError for a bad ROI or step).
+    ImageF raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts = {});
+    // Two-directional slice rendering; ROI-sized result. The volume's axes i and j must be
+    // perpendicular to the orbit axis (z), as for any CT in head-first supine orientation.
+    ImageF slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
+
+    // Same passes, result left on the GPU: an SSBO of roi.w*roi.h floats (row-major) that
+    // the NCC passes can read without a round trip.
+    const GlBuffer& raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts);
+
+private:
+    void ensure_out(std::size_t floats);
+    GlContext& ctx_;
+    GlProgram raymarch_prog_, slices_prog_, adjust_prog_;
+    GlBuffer out_;
+    std::size_t out_floats_ = 0;
+    GlTexture slice_accum_;
+    GlFramebuffer slice_fbo_;
+    int accum_w_ = 0, accum_h_ = 0;
+    unsigned vao_ = 0;
+};
+
+}  // namespace lt

@@ -1,0 +1,160 @@
+#define GL_GLEXT_PROTOTYPES
+#include "renderer/gl_program.h"
+
+#include <GL/glcorearb.h>
+
+#include <cctype>
+#include <string>
+#include <vector>
+
+#include "core/errors.h"
+#include "shaders/embedded.h"
+
+namespace lt {
+
+GlProgram::~GlProgram() {
+    if (id_) glDeleteProgram(id_);
+}
+
+GlProgram& GlProgram::operator=(GlProgram&& o) noexcept {
+    if (this != &o) {
+        if (id_) glDeleteProgram(id_);
+        id_ = o.id_;
+        o.id_ = 0;
+    }
+    return *this;
+}
+
+void GlProgram::use() const { glUseProgram(id_); }
+int GlProgram::uniform(const char* name) const { return glGetUniformLocation(id_, name); }
+
+namespace {
+
+// Parses the leading "0:LINE(" or "0(LINE)" of a log line; returns the line and where the
+// message starts, or -1.
+int parse_log_line(std::string_view s, std::size_t& msg_start) {
+    std::size_t p = 0;
+    while (p < s.size() && std::isdigit(static_cast<unsigned char>(s[p]))) ++p;  // source string index
+    if (p == 0 || p >= s.size()) return -1;
+    const bool mesa = s[p] == ':';
+    if (!mesa && s[p] != '(') return -1;
+    std::size_t q = ++p;
+    while (q < s.size() && std::isdigit(static_cast<unsigned char>(s[q]))) ++q;
+    if (q == p || q >= s.size()) return -1;
+    const int line = std::stoi(std::string(s.substr(p, q - p)));
+    if (mesa) {
+        if (s[q] != '(') return -1;
+        q = s.find(')', q);
+        if (q == std::string_view::npos) return -1;
+        ++q;
+    } else {
+        if (s[q] != ')') return -1;
+        ++q;
+    }
+    while (q < s.size() && (s[q] == ' ' || s[q] == ':')) ++q;
+    msg_start = q;
+    return line;
+}
+
+std::string shader_log(unsigned shader) {
+    GLint n = 0;
+    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &n);
+    std::string log(std::size_t(n > 0 ? n : 0), '\0');
+    if (n > 0) glGetShaderInfoLog(shader, n, nullptr, log.data());
+    while (!log.empty() && log.back() == '\0') log.pop_back();
+    return log;
+}
+
+std::string program_log(unsigned program) {
+    GLint n = 0;
+    glGetProgramiv(program, GL_INFO_LOG_LENGTH, &n);
+    std::string log(std::size_t(n > 0 ? n : 0), '\0');
+    if (n > 0) glGetProgramInfoLog(program, n, nullptr, log.data());
+    while (!log.empty() && log.back() == '\0') log.pop_back();
+    return log;
+}
+
+std::string_view shader_source(std::string_view file_name) {
+    std::string_view src = embedded_shader(file_name);
+    if (src.empty()) throw GlError("shader \"" + std::string(file_name) + "\" is not embedded in this build");
+    return src;
+}
+
+unsigned compile(GLenum stage, std::string_view file_name, std::string_view source) {
+    const unsigned sh = glCreateShader(stage);
+    const char* text = source.data();
+    const GLint len = GLint(source.size());
+    glShaderSource(sh, 1, &text, &len);
+    glCompileShader(sh);
+    GLint ok = 0;
+    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        const std::string log = format_shader_log(file_name, shader_log(sh));
+        glDeleteShader(sh);
+        throw GlError("shader compile failed: " + log);
+    }
+    return sh;
+}
+
+GlProgram link(const std::vector<unsigned>& shaders, std::string_view what) {
+    const unsigned prog = glCreateProgram();
+    for (unsigned s : shaders) glAttachShader(prog, s);
+    glLinkProgram(prog);
+    for (unsigned s : shaders) {
+        glDetachShader(prog, s);
+        glDeleteShader(s);
+    }
+    GLint ok = 0;
+    glGetProgramiv(prog, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        const std::string log = program_log(prog);
+        glDeleteProgram(prog);
+        throw GlError("program link failed (" + std::string(what) + "): " + format_shader_log(what, log));
+    }
+    return GlProgram(prog);
+}
+
+}  // namespace
+
+std::string format_shader_log(std::string_view file_name, std::string_view log) {
+    std::string out;
+    std::size_t start = 0;
+    while (start < log.size()) {
+        std::size_t end = log.find('\n', start);
+        if (end == std::string_view::npos) end = log.size();
+        std::string_view line = log.substr(start, end - start);
+        std::size_t msg = 0;
+        const int n = parse_log_line(line, msg);
+        if (!line.empty()) {
+            if (!out.empty()) out += "; ";
+            if (n >= 0)
+                out += std::string(file_name) + ":" + std::to_string(n) + ": " + std::string(line.substr(msg));
+            else
+                out += std::string(line);
+        }
+        start = end + 1;
+    }
+    return out.empty() ? std::string(file_name) + ": (empty driver log)" : out;
+}
+
+GlProgram make_compute_program_from_source(std::string_view file_name, std::string_view source) {
+    return link({compile(GL_COMPUTE_SHADER, file_name, source)}, file_name);
+}
+
+GlProgram make_compute_program(std::string_view file_name) {
+    return make_compute_program_from_source(file_name, shader_source(file_name));
+}
+
+GlProgram make_graphics_program(std::string_view vs_name, std::string_view fs_name) {
+    const unsigned vs = compile(GL_VERTEX_SHADER, vs_name, shader_source(vs_name));
+    unsigned fs = 0;
+    try {
+        fs = compile(GL_FRAGMENT_SHADER, fs_name, shader_source(fs_name));
+    } catch (...) {
+        glDeleteShader(vs);
+        throw;
+    }
+    return link({vs, fs}, std::string(vs_name) + " + " + std::string(fs_name));
+}
+
+}  // namespace lt

@@ -1,0 +1,69 @@
+#define GL_GLEXT_PROTOTYPES
+#include "renderer/gl_resources.h"
+
+#include <GL/glcorearb.h>
+
+#include "core/errors.h"
+#include "renderer/gl_context.h"
+
+namespace lt {
+
+template <>
+void GlObject<GlKind::Buffer>::reset() {
+    if (id_) glDeleteBuffers(1, &id_);
+    id_ = 0;
+}
+template <>
+void GlObject<GlKind::Texture>::reset() {
+    if (id_) glDeleteTextures(1, &id_);
+    id_ = 0;
+}
+template <>
+void GlObject<GlKind::Framebuffer>::reset() {
+    if (id_) glDeleteFramebuffers(1, &id_);
+    id_ = 0;
+}
+
+GlBuffer make_buffer(std::size_t bytes, const void* data) {
+    unsigned id = 0;
+    glCreateBuffers(1, &id);
+    GlBuffer b = GlBuffer::adopt(id);
+    glNamedBufferStorage(id, GLsizeiptr(bytes > 0 ? bytes : 4), data, GL_DYNAMIC_STORAGE_BIT);
+    gl_check("glNamedBufferStorage");
+    return b;
+}
+
+GlTexture make_texture_3d_r32f(int w, int h, int d, const float* data) {
+    unsigned id = 0;
+    glCreateTextures(GL_TEXTURE_3D, 1, &id);
+    GlTexture t = GlTexture::adopt(id);
+    glTextureStorage3D(id, 1, GL_R32F, w, h, d);
+    gl_check("glTextureStorage3D (r32f volume)");
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    if (data) glTextureSubImage3D(id, 0, 0, 0, 0, w, h, d, GL_RED, GL_FLOAT, data);
+    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    for (GLenum wrap : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTextureParameteri(id, wrap, GL_CLAMP_TO_BORDER);
+    gl_check("upload r32f volume");
+    return t;
+}
+
+GlTexture make_texture_2d(unsigned internal_format, int w, int h) {
+    unsigned id = 0;
+    glCreateTextures(GL_TEXTURE_2D, 1, &id);
+    GlTexture t = GlTexture::adopt(id);
+    glTextureStorage2D(id, 1, internal_format, w, h);
+    glTextureParameteri(id, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(id, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl_check("glTextureStorage2D");
+    return t;
+}
+
+void read_buffer(const GlBuffer& buf, std::size_t offset, std::size_t bytes, void* out) {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glGetNamedBufferSubData(buf.id(), GLintptr(offset), GLsizeiptr(bytes), out);
+    gl_check("glGetNamedBufferSubData");
+}
+
+}  // namespace lt

@@ -1,0 +1,53 @@
+// Move-only owners of GL objects (buffers, textures, framebuffers), DSA style (GL 4.5).
+#pragma once
+#include <cstddef>
+
+namespace lt {
+
+enum class GlKind { Buffer, Texture, Framebuffer };
+
+template <GlKind K>
+class GlObject {
+public:
+    GlObject() = default;
+    ~GlObject() { reset(); }
+    GlObject(GlObject&& o) noexcept : id_(o.id_) { o.id_ = 0; }
+    GlObject& operator=(GlObject&& o) noexcept {
+        if (this != &o) {
+            reset();
+            id_ = o.id_;
+            o.id_ = 0;
+        }
+        return *this;
+    }
+    GlObject(const GlObject&) = delete;
+    GlObject& operator=(const GlObject&) = delete;
+
+    unsigned id() const { return id_; }
+    explicit operator bool() const { return id_ != 0; }
+    void reset();
+    static GlObject adopt(unsigned id) {
+        GlObject o;
+        o.id_ = id;
+        return o;
+    }
+
+private:
+    unsigned id_ = 0;
+};
+
+using GlBuffer = GlObject<GlKind::Buffer>;
+using GlTexture = GlObject<GlKind::Texture>;
+using GlFramebuffer = GlObject<GlKind::Framebuffer>;
+
+// Immutable-storage buffer of `bytes` (data may be null), usable as SSBO and for readback.
+GlBuffer make_buffer(std::size_t bytes, const void* data = nullptr);
+// r32f 3D texture of w*h*d floats (i fastest), nearest filtering, clamp to border 0.
+GlTexture make_texture_3d_r32f(int w, int h, int d, const float* data);
+// 2D float texture (internal format e.g. GL_R32F, GL_RG32F) of w*h texels, no data.
+GlTexture make_texture_2d(unsigned internal_format, int w, int h);
+
+// Reads `bytes` from the start of `buf` (waits for the GPU).
+void read_buffer(const GlBuffer& buf, std::size_t offset, std::size_t bytes, void* out);
+
+}  // namespace lt

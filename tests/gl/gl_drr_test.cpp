@@ -1,0 +1,128 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "core/errors.h"
+#include "gl/gl_phantom.h"
+#include "gl/gl_test_env.h"
+#include "renderer/gl_drr.h"
+
+using namespace lt;
+
+namespace {
+
+struct Fixture {
+    MuVolume vol = test::phantom_volume();
+    CbctGeometry geo = test::small_geometry();
+    GlVolume gvol{vol};
+    GlDrr drr{test::gl()};
+};
+
+Fixture& fx() {
+    static Fixture f;
+    return f;
+}
+
+}  // namespace
+
+// Same rule, same step: GL and CPU trilinear differ only by float rounding.
+TEST(GlDrr, RaymarchMatchesCpuTrilinear) {
+    Fixture& f = fx();
+    for (double step : {1.0, 0.5, 1.7}) {
+        for (double angle : {0.0, 30.0, 45.0, 90.0, 135.0, 212.5}) {
+            const ViewGeometry view = ViewGeometry::make(f.geo, angle, glm::dvec2(3.2, -2.4));
+            DrrOptions o;
+            o.method = DrrMethod::Trilinear;
+            o.step_vox = step;
+            const ImageF cpu = render_drr_cpu(f.vol, view, o);
+            GlRaymarchOptions go;
+            go.step_vox = step;
+            const ImageF gpu = f.drr.raymarch(f.gvol, view, go);
+            ASSERT_EQ(gpu.width, cpu.width);
+            const test::RelErr e = test::compare(gpu, cpu);
+            if (!(e.ref_rms > 0.1)) ADD_FAILURE() << "phantom not in view: rms " << e.ref_rms;
+            if (!(e.rel_rms <= 1e-3)) ADD_FAILURE() << "angle " << angle << " step " << step << ": rel RMS " << e.rel_rms;
+            if (angle == 45.0) std::printf("[ GL ] raymarch vs CPU trilinear, step %.1f: rel RMS %.2e, max |d| %.2e\n", step, e.rel_rms, e.max_abs);
+        }
+    }
+}
+
+TEST(GlDrr, RaymarchRoiEqualsSamePixelsOfFullRender) {
+    Fixture& f = fx();
+    const ViewGeometry view = ViewGeometry::make(f.geo, 71.0);
+    const ImageF full = f.drr.raymarch(f.gvol, view);
+    GlRaymarchOptions go;
+    go.roi = RectI{37, 20, 41, 66};
+    const ImageF roi = f.drr.raymarch(f.gvol, view, go);
+    ASSERT_EQ(roi.width, 41);
+    ASSERT_EQ(roi.height, 66);
+    double worst = 0.0;
+    for (int y = 0; y < roi.height; ++y)
+        for (int x = 0; x < roi.width; ++x) {
+            const double d = std::abs(double(roi.at(x, y)) - full.at(x + 37, y + 20));
+            if (!(d <= worst)) worst = d;
+        }
+    if (!(worst < 1e-4)) ADD_FAILURE() << "ROI differs from the full render by " << worst;
+    go.roi = RectI{100, 100, 40, 10};  // leaves the 128-wide detector
+    EXPECT_THROW(f.drr.raymarch(f.gvol, view, go), UsageError);
+}
+
+// A uniform box aligned with the grid: every ray's integral is mu x chord, for both passes.
+TEST(GlDrr, UniformBoxGivesMuTimesChord) {
+    GridGeometry g;
+    g.size = {20, 24, 16};
+    g.spacing_mm = glm::dvec3(3.0, 2.5, 4.0);
+    g.origin_mm = -0.5 * glm::dvec3(19 * 3.0, 23 * 2.5, 15 * 4.0);
+    VolumeF mu(g, 0.02f);
+    const MuVolume vol = make_mu_volume(std::move(mu));
+    GlVolume gv(vol);
+    GlDrr drr(test::gl());
+    const CbctGeometry geo = test::small_geometry(64, 64);
+    for (double angle : {0.0, 90.0, 180.0, 270.0}) {
+        const ViewGeometry view = ViewGeometry::make(geo, angle);
+        DrrOptions o;  // exact: mu x chord to double precision
+        const ImageF ref = render_drr_cpu(vol, view, o);
+        const test::RelErr em = test::compare(drr.raymarch(gv, view), ref);
+        if (!(em.rel_rms < 1e-5)) ADD_FAILURE() << "ray march, angle " << angle << ": rel RMS " << em.rel_rms;
+        // Axis-aligned views: the slice set is parallel to the face, planes at voxel centres.
+        const test::RelErr es = test::compare(drr.slices(gv, view), ref);
+        if (!(es.rel_rms < 2e-2)) ADD_FAILURE() << "slices, angle " << angle << ": rel RMS " << es.rel_rms;
+    }
+}
+
+// Two-directional slices against the exact CPU DRR at the region borders and around them.
+TEST(GlDrr, SlicesCloseToExactAtRegionBorders) {
+    Fixture& f = fx();
+    double worst = 0.0;
+    for (double base : {0.0, 45.0, 90.0, 135.0}) {
+        for (double delta : {-0.5, 0.0, 0.5}) {
+            const double angle = base + delta;
+            const ViewGeometry view = ViewGeometry::make(f.geo, angle);
+            const ImageF ref = render_drr_cpu(f.vol, view, DrrOptions{});
+            const test::RelErr es = test::compare(f.drr.slices(f.gvol, view), ref);
+            if (!(es.rel_rms < 0.03)) ADD_FAILURE() << "slices at " << angle << " deg: rel RMS " << es.rel_rms;
+            if (!(es.rel_rms <= worst)) worst = es.rel_rms;
+            if (delta == 0.0) {
+                const test::RelErr er = test::compare(f.drr.raymarch(f.gvol, view), ref);
+                std::printf("[ GL ] %5.1f deg vs CPU exact: slices rel RMS %.2e, raymarch(step 1) rel RMS %.2e\n", angle,
+                            es.rel_rms, er.rel_rms);
+            }
+        }
+    }
+    std::printf("[ GL ] slices vs CPU exact, worst over 0/45/90/135 +-0.5 deg: rel RMS %.2e\n", worst);
+}
+
+TEST(GlDrr, SlicesRoiEqualsSamePixelsOfFullRender) {
+    Fixture& f = fx();
+    const ViewGeometry view = ViewGeometry::make(f.geo, 44.0);
+    const ImageF full = f.drr.slices(f.gvol, view);
+    const RectI r{50, 12, 30, 70};
+    const ImageF roi = f.drr.slices(f.gvol, view, r);
+    double worst = 0.0;
+    for (int y = 0; y < r.h; ++y)
+        for (int x = 0; x < r.w; ++x) {
+            const double d = std::abs(double(roi.at(x, y)) - full.at(x + r.x, y + r.y));
+            if (!(d <= worst)) worst = d;
+        }
+    if (!(worst < 1e-3)) ADD_FAILURE() << "slice ROI differs from the full render by " << worst;
+}

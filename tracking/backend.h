@@ -32,7 +32,12 @@ public:
     virtual void set_target(const ImageF& target) = 0;
 
     // NCC of `templ` at every top-left position in `candidates` (target pixels; clipped so the
-    // template fits inside the target). Writes the map (candidates-sized, row-major) when asked.
+    // template fits inside the target; an EMPTY rect means every position: the full search).
+    // Writes the map (clipped-candidates-sized, row-major) when asked. Semantics to match
+    // (the CPU reference is tracking/ncc.h + find_peak): CC = 0 with a flag for a flat template
+    // or window, never NaN or 1; `exclusion_px` is the radius around the best position outside
+    // which second_cc (best other local maximum, -1 if none) is taken; subpixel from separable
+    // 3-point parabolas. A GL backend may download its map and call find_peak() itself.
     virtual NccPeak search(const ImageF& templ, const RectI& candidates, double exclusion_px,
                            ImageF* map_out = nullptr) = 0;
 };

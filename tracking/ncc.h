@@ -50,7 +50,11 @@ NccMap ncc_map(const ImageF& target, const ImageF& templ, const RectI& candidate
 // Sets *flat when the template or the window is flat (CC 0 then).
 double ncc_reference(const ImageF& target, const ImageF& templ, int x, int y, bool* flat = nullptr);
 
-// Best position (sub-pixel by separable parabolic fits on the 3x3 neighbourhood) and the best
+// Sub-pixel offset of the peak at map position (bx, by): vertex of a least-squares 2D quadratic
+// (with cross term) on the 3x3 neighbourhood, |offset| <= 1; separable parabolas as fallback.
+glm::dvec2 subpixel_offset(const NccMap& map, int bx, int by);
+
+// Best position (sub-pixel by subpixel_offset) and the best
 // local maximum farther than `exclusion_px` from it (ambiguity); positions in target pixels.
 // second_cc is -1 when no other local maximum exists.
 NccPeak find_peak(const NccMap& map, double exclusion_px);

@@ -83,6 +83,32 @@ TEST(Ncc, SelfMatchIsOneAndTemplateFoundEverywhereItIsCopied) {
     }
 }
 
+// A smooth oriented pattern (tilted NCC peak: the 2D quadratic's cross term matters).
+double smooth_pattern(double x, double y) {
+    return std::exp(-((x - 30) * (x - 30) + (y - 26) * (y - 26)) / 60.0) + 0.7 * std::sin(0.19 * x + 0.12 * y) +
+           0.5 * std::cos(0.07 * x - 0.16 * y + 1.0) + 0.8 * std::exp(-((x - 52) * (x - 52) + 0.3 * (y - 40) * (y - 40)) / 90.0);
+}
+
+TEST(Ncc, FractionalShiftsAreRecoveredToFiveHundredthsOfAPixel) {
+    ImageF templ(30, 26);
+    for (int y = 0; y < templ.height; ++y)
+        for (int x = 0; x < templ.width; ++x) templ.at(x, y) = float(smooth_pattern(20 + x, 18 + y));
+    double worst = 0.0;
+    for (const glm::dvec2 shift : {glm::dvec2(0.0, 0.0), glm::dvec2(0.25, -0.4), glm::dvec2(-0.45, 0.3),
+                                   glm::dvec2(3.7, 1.15), glm::dvec2(-2.5, -4.5), glm::dvec2(0.49, 0.49)}) {
+        // target = the pattern resampled (exactly, analytically) at a fractional shift
+        ImageF target(72, 64);
+        for (int y = 0; y < target.height; ++y)
+            for (int x = 0; x < target.width; ++x) target.at(x, y) = float(smooth_pattern(x - shift.x, y - shift.y));
+        const NccPeak p = find_peak(ncc_map(target, templ), 3.0);
+        ASSERT_TRUE(p.valid);
+        const double err = glm::length(p.subpixel - (glm::dvec2(20, 18) + shift));
+        worst = std::max(worst, err);
+        if (!(err < 0.05)) ADD_FAILURE() << "shift " << shift.x << "," << shift.y << " error " << err;
+    }
+    EXPECT_GT(worst, 0.0);  // sub-pixel estimates are not merely integers
+}
+
 TEST(Ncc, FlatTemplateGivesZeroAndFlagNeverOne) {
     const ImageF target = textured(40, 40, 0.0, 1.0, 5);
     const ImageF flat_templ(9, 9, 123.0f);

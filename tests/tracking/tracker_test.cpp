@@ -1,0 +1,208 @@
+// The two-stage tracker's logic on an analytic 2D scene (FakeBackend): known sub-pixel
+// shifts, recovery after a miss, motion beyond the search radius, the tumour at the edge,
+// flat and empty inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/errors.h"
+#include "fake_backend.h"
+#include "tracking/tracker.h"
+
+namespace lt {
+namespace {
+
+using test::anatomy;
+using test::bump;
+
+constexpr double kTumorRadiusPx = 10.0, kTumorAmp = 0.6;
+
+struct Frame {
+    glm::dvec2 anatomy_shift, tumor_shift;  // detector pixels (tumour shift is on top of the anatomy's)
+};
+
+// Projection = anatomy moved by a + tumour (at c0 planning position) moved by a + t, + noise.
+ImageF make_projection(const CbctGeometry& g, glm::dvec2 c0, const Frame& f, double noise_sigma, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, noise_sigma);
+    ImageF img(g.detector.cols, g.detector.rows);
+    for (int r = 0; r < img.height; ++r)
+        for (int c = 0; c < img.width; ++c) {
+            const double ac = c - f.anatomy_shift.x, ar = r - f.anatomy_shift.y;
+            img.at(c, r) = float(anatomy(ac, ar) +
+                                 bump(ac - f.tumor_shift.x, ar - f.tumor_shift.y, c0.x, c0.y, kTumorRadiusPx, kTumorAmp) +
+                                 (noise_sigma > 0 ? noise(rng) : 0.0));
+        }
+    return img;
+}
+
+struct Rig {
+    CbctGeometry g;
+    Scene scene;
+    glm::dvec2 c0;  // planning centroid on the detector (same for every angle used)
+    test::FakeBackend backend;
+    Rig(CbctGeometry geom, glm::dvec3 centre_mm, double amp = kTumorAmp)
+        : g(std::move(geom)), scene(test::box_scene(centre_mm, 6)), c0(project(g, scene)),
+          backend(g, anatomy, [c = c0, amp](double x, double y) { return bump(x, y, c.x, c.y, kTumorRadiusPx, amp); }) {}
+    static glm::dvec2 project(const CbctGeometry& g, const Scene& s) {
+        glm::dvec2 cr;
+        ViewGeometry::make(g, std::size_t(0)).project(s.tumor_centroid_mm, cr);
+        return cr;
+    }
+};
+
+double error_px(const TrackResult& r, glm::dvec2 c0, const Frame& f) {
+    return glm::length(glm::dvec2(r.u_px, r.v_px) - (c0 + f.anatomy_shift + f.tumor_shift));
+}
+
+TEST(Tracker, BinnedViewPixelCentresLandOnFinePixels) {
+    const CbctGeometry g = test::small_geometry(1);
+    const ViewGeometry v = ViewGeometry::make(g, 0.0);
+    for (int b : {2, 4}) {
+        const ViewGeometry cv = binned_view(v, b);
+        EXPECT_EQ(cv.cols, 256 / b);
+        for (int C : {0, 5, cv.cols - 1}) {
+            const glm::dvec3 a = cv.pixel_to_world(C, C), e = v.pixel_to_world(b * C + 0.5 * (b - 1), b * C + 0.5 * (b - 1));
+            if (!(glm::length(a - e) < 1e-9)) ADD_FAILURE() << "binning " << b << " pixel " << C;
+        }
+    }
+}
+
+TEST(Tracker, ProjectedBoxContainsTheProjectedLabelCorners) {
+    const CbctGeometry g = test::small_geometry(1);
+    const Scene s = test::box_scene(glm::dvec3(10, -5, 20), 6);
+    for (double a : {0.0, 45.0, 90.0, 200.0}) {
+        const ViewGeometry v = ViewGeometry::make(g, a);
+        const RectI box = projected_tumor_box(s, v, 0);
+        ASSERT_FALSE(box.empty());
+        glm::dvec2 c;
+        ASSERT_TRUE(v.project(s.tumor_centroid_mm, c));
+        EXPECT_TRUE(c.x > box.x && c.x < box.x + box.w && c.y > box.y && c.y < box.y + box.h);
+        // a 13-voxel cube at magnification 1.536 on 0.8 mm pixels spans at least 25 px
+        EXPECT_GE(box.w, 24);
+        EXPECT_LE(box.w, int(13 * std::sqrt(2.0) * 1.536 / 0.8 * 1.1) + 3);
+    }
+}
+
+TEST(Tracker, KnownSubpixelShiftsAreRecovered) {
+    Rig rig(test::small_geometry(12), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    double worst = 0.0;
+    for (int i = 0; i < 12; ++i) {
+        const Frame f{{0.37 + 0.21 * i, -0.62 + 0.13 * i}, {4.0 * std::sin(0.6 * i) + 0.29, 6.5 * std::cos(0.5 * i) - 0.41}};
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        EXPECT_NE(r.status, "weak") << i;
+        EXPECT_NE(r.status, "no_tumor") << i;
+        worst = std::max(worst, error_px(r, rig.c0, f));
+        // The tumour is in the projection but not in the tumour-free DRR: it pulls the first
+        // match a little; the tumour's own position does not inherit that (second stage).
+        const double ea = glm::length(r.anatomy_shift_px - f.anatomy_shift);
+        if (!(ea < 0.2)) ADD_FAILURE() << "frame " << i << " anatomy shift error " << ea;
+        EXPECT_EQ(r.full_search, i == 0) << i;
+    }
+    if (!(worst < 0.1)) ADD_FAILURE() << "worst tumour error " << worst << " px";
+}
+
+TEST(Tracker, NoisyFramesStayWithinAFractionOfAPixel) {
+    Rig rig(test::small_geometry(10, 100.0), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    for (int i = 0; i < 10; ++i) {
+        const Frame f{{1.3, -0.4}, {8.0 * std::sin(0.7 * i), 3.0 * std::cos(0.7 * i)}};
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.02, 100 + i));
+        const double e = error_px(r, rig.c0, f);
+        if (!(e < 0.5)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << r.status;
+    }
+}
+
+TEST(Tracker, RecoversAfterAForcedMiss) {
+    Rig rig(test::small_geometry(8), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    for (int i = 0; i < 8; ++i) {
+        const Frame f{{2.0 + 0.5 * i, -1.0}, {0.0, 5.0 * std::sin(0.9 * i)}};
+        ImageF p = make_projection(rig.g, rig.c0, f, 0.0, 0);
+        if (i == 3)  // a garbage frame: no anatomy at all
+            for (float& v : p.px) v = float(noise(rng));
+        const TrackResult r = tracker.track(i, p);
+        if (i == 3) {
+            EXPECT_EQ(r.status, "weak");
+            EXPECT_TRUE(r.full_search);
+            EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));
+            continue;
+        }
+        if (i == 4) {
+            EXPECT_TRUE(r.full_search);
+            EXPECT_EQ(r.status, "recovered");
+        }
+        if (i > 4) {
+            EXPECT_EQ(r.status, "ok");
+        }
+        const double e = error_px(r, rig.c0, f);
+        if (!(e < 0.1)) ADD_FAILURE() << "frame " << i << " error " << e;
+    }
+}
+
+TEST(Tracker, MotionLargerThanTheSearchRadiusTriggersRecovery) {
+    Rig rig(test::small_geometry(6), glm::dvec3(0.0));
+    TrackerOptions o;
+    o.search_radius_px = 5;
+    Tracker tracker(rig.backend, rig.scene, rig.g, o);
+    for (int i = 0; i < 6; ++i) {
+        // anatomy jumps by 14 px (> 5) between frames 2 and 3
+        const Frame f{i < 3 ? glm::dvec2(0.5, 0.2) : glm::dvec2(14.5, -11.2), {2.0, -3.0}};
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        EXPECT_EQ(r.full_search, i == 0 || i == 3) << i;
+        if (i == 3) {
+            EXPECT_EQ(r.status, "recovered");
+        }
+        const double e = error_px(r, rig.c0, f);
+        if (!(e < 0.1)) ADD_FAILURE() << "frame " << i << " error " << e;
+    }
+}
+
+TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
+    // One angle (0 deg: u along +x); tumour 57 mm to the right of the isocentre -> column ~18.
+    const CbctGeometry g = test::small_geometry(5, 0.0, 0.0);
+    Rig rig(g, glm::dvec3(-57.0, 0.0, 0.0));
+    ASSERT_LT(rig.c0.x, 25.0);
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    for (int i = 0; i < 5; ++i) {
+        const Frame f{{0.3, 0.6}, {1.0 + 0.4 * i, 4.0 - 1.5 * i}};
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        EXPECT_EQ(r.window_drr.x, 0) << "window pushed against the left edge";
+        EXPECT_TRUE(r.window_drr.contains(r.tumor_box));
+        EXPECT_TRUE(RectI({0, 0, 256, 256}).contains(r.first));
+        const double e = error_px(r, rig.c0, f);
+        if (!(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << r.status;
+    }
+}
+
+TEST(Tracker, FlatProjectionIsWeakNeverNaN) {
+    Rig rig(test::small_geometry(3), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    for (int i = 0; i < 3; ++i) {
+        const TrackResult r = tracker.track(i, ImageF(256, 256, 60000.0f));
+        EXPECT_EQ(r.status, "weak");
+        EXPECT_EQ(r.cc_first, 0.0);
+        EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));
+    }
+}
+
+TEST(Tracker, EmptyTumourDrrIsReportedNotTracked) {
+    Rig rig(test::small_geometry(2), glm::dvec3(0.0), /*amp=*/0.0);
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    const TrackResult r = tracker.track(0, make_projection(rig.g, rig.c0, Frame{}, 0.0, 0));
+    EXPECT_EQ(r.status, "no_tumor");
+    if (!(std::abs(r.u_px - rig.c0.x) < 1e-6 && std::abs(r.v_px - rig.c0.y) < 1e-6)) ADD_FAILURE() << "planning position expected";
+}
+
+TEST(Tracker, WrongProjectionSizeIsAnInputError) {
+    Rig rig(test::small_geometry(2), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    EXPECT_THROW(tracker.track(0, ImageF(255, 256, 1.0f)), InputError);
+}
+
+}  // namespace
+}  // namespace lt

@@ -1,0 +1,207 @@
+#define GL_GLEXT_PROTOTYPES
+#include "tracking/gl_ncc.h"
+
+#include <GL/glcorearb.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/errors.h"
+#include "renderer/gl_context.h"
+
+namespace lt {
+namespace {
+
+unsigned groups(int n, int size) { return unsigned((n + size - 1) / size); }
+
+bool is_flat(double sum_sq_dev, double n, double mean) {
+    return !(sum_sq_dev > 0.0) || std::sqrt(sum_sq_dev / n) <= kNccFlatRelative * std::abs(mean);
+}
+
+}  // namespace
+
+GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
+    sat_prog_ = make_compute_program("sat_build.comp.glsl");
+    sat_naive_prog_ = make_compute_program("sat_build.comp.glsl", "#define NAIVE_F32\n");
+    std_prog_ = make_compute_program("sat_window_std.comp.glsl");
+    std_naive_prog_ = make_compute_program("sat_window_std.comp.glsl", "#define NAIVE_F32\n");
+    direct_prog_ = make_compute_program("ncc_map.comp.glsl");
+    tiled_prog_ = make_compute_program("ncc_map.comp.glsl", "#define TILED\n");
+    peak_prog_ = make_compute_program("ncc_peak.comp.glsl");
+    result_ = make_buffer(8 * sizeof(double));
+    ctx_.check("GlNcc setup");
+}
+
+void GlNcc::build_sat(const GlBuffer& target, int width, int height, double shift, SatPrecision precision,
+                      GlBuffer& s1, GlBuffer& s2) {
+    const std::size_t cells = std::size_t(width + 1) * std::size_t(height + 1);
+    const std::size_t bytes = cells * (precision == SatPrecision::ShiftedDouble ? sizeof(double) : sizeof(float));
+    s1 = make_buffer(bytes);
+    s2 = make_buffer(bytes);
+    const GlProgram& p = precision == SatPrecision::ShiftedDouble ? sat_prog_ : sat_naive_prog_;
+    p.use();
+    glProgramUniform2i(p.id(), p.uniform("size"), width, height);
+    if (precision == SatPrecision::ShiftedDouble) glProgramUniform1d(p.id(), p.uniform("shift"), shift);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, target.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, s1.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, s2.id());
+    glProgramUniform1i(p.id(), p.uniform("phase"), 0);
+    glDispatchCompute(groups(height + 1, 64), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glProgramUniform1i(p.id(), p.uniform("phase"), 1);
+    glDispatchCompute(groups(width + 1, 64), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check("summed-area tables");
+}
+
+void GlNcc::set_target_gpu(const GlBuffer& target, int width, int height, double mean) {
+    if (width <= 0 || height <= 0) throw UsageError("GL NCC: empty target");
+    target_id_ = target.id();
+    tw_ = width;
+    th_ = height;
+    shift_ = mean;
+    build_sat(target, width, height, shift_, SatPrecision::ShiftedDouble, sat1_, sat2_);
+    const std::size_t last = std::size_t(width + 1) * std::size_t(height + 1) - 1;
+    read_buffer(sat2_, last * sizeof(double), sizeof(double), &total_sq_);  // one number back
+}
+
+void GlNcc::set_target(const ImageF& target) {
+    if (target.empty()) throw UsageError("GL NCC: empty target");
+    double mean = 0.0;
+    for (float v : target.px) mean += v;
+    mean /= double(target.px.size());
+    target_ = make_buffer(target.px.size() * sizeof(float), target.px.data());
+    set_target_gpu(target_, target.width, target.height, mean);
+}
+
+NccPeak GlNcc::search(const ImageF& templ, const RectI& candidates, double exclusion_px, GlNccStrategy strategy,
+                      NccMap* map_out) {
+    NccPeak peak;
+    peak.second_cc = -1.0;
+    if (map_out) *map_out = NccMap{};
+    if (tw_ <= 0 || templ.empty() || templ.width > tw_ || templ.height > th_) return peak;
+    const RectI all{0, 0, tw_ - templ.width + 1, th_ - templ.height + 1};
+    const RectI cand = candidates.empty() ? all : candidates.intersect(all);
+    if (cand.empty()) return peak;
+
+    // Zero-mean template in double, sent as float; its sum and norm from the float values.
+    const double n = double(templ.width) * double(templ.height);
+    double fmean = 0.0;
+    for (float v : templ.px) fmean += v;
+    fmean /= n;
+    std::vector<float> fz(templ.px.size());
+    double a2_exact = 0.0, fsum = 0.0, a2 = 0.0;
+    for (std::size_t i = 0; i < fz.size(); ++i) {
+        const double d = double(templ.px[i]) - fmean;
+        a2_exact += d * d;
+        fz[i] = float(d);
+        fsum += double(fz[i]);
+        a2 += double(fz[i]) * double(fz[i]);
+    }
+    const bool flat_template = is_flat(a2_exact, n, fmean);
+    peak.flat_template = flat_template;
+
+    if (fz.size() > templ_capacity_) {
+        templ_capacity_ = fz.size();
+        templ_ = make_buffer(templ_capacity_ * sizeof(float));
+    }
+    glNamedBufferSubData(templ_.id(), 0, GLsizeiptr(fz.size() * sizeof(float)), fz.data());
+    const std::size_t cells = std::size_t(cand.w) * std::size_t(cand.h);
+    if (cells > map_capacity_) {
+        map_capacity_ = cells;
+        map_ = make_buffer(cells * sizeof(float));
+        flat_ = make_buffer(cells * sizeof(unsigned));
+    }
+
+    const GlProgram& p = strategy == GlNccStrategy::Tiled ? tiled_prog_ : direct_prog_;
+    glProgramUniform2i(p.id(), p.uniform("tsize"), tw_, th_);
+    glProgramUniform2i(p.id(), p.uniform("psize"), templ.width, templ.height);
+    glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
+    glProgramUniform2i(p.id(), p.uniform("cand_size"), cand.w, cand.h);
+    glProgramUniform1d(p.id(), p.uniform("shift"), shift_);
+    glProgramUniform1d(p.id(), p.uniform("total_sq"), total_sq_);
+    glProgramUniform1d(p.id(), p.uniform("templ_sum"), fsum);
+    glProgramUniform1d(p.id(), p.uniform("templ_norm"), std::sqrt(a2));
+    glProgramUniform1i(p.id(), p.uniform("flat_template"), flat_template ? 1 : 0);
+    p.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, target_id_);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, sat1_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, sat2_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, templ_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, map_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, flat_.id());
+    glDispatchCompute(groups(cand.w, 16), groups(cand.h, 16), 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check(strategy == GlNccStrategy::Tiled ? "NCC map (tiled)" : "NCC map (direct)");
+
+    if (map_out) {
+        NccMap& m = *map_out;
+        m.width = cand.w;
+        m.height = cand.h;
+        m.origin_x = cand.x;
+        m.origin_y = cand.y;
+        m.flat_template = flat_template;
+        std::vector<float> ccf(cells);
+        std::vector<unsigned> fl(cells);
+        read_buffer(map_, 0, cells * sizeof(float), ccf.data());
+        read_buffer(flat_, 0, cells * sizeof(unsigned), fl.data());
+        m.cc.assign(ccf.begin(), ccf.end());
+        m.flat.resize(cells);
+        m.flat_windows = 0;
+        for (std::size_t i = 0; i < cells; ++i) {
+            m.flat[i] = fl[i] ? 1 : 0;
+            m.flat_windows += fl[i] ? 1 : 0;
+        }
+    }
+    if (flat_template) return peak;
+
+    const GlProgram& q = peak_prog_;
+    glProgramUniform2i(q.id(), q.uniform("msize"), cand.w, cand.h);
+    glProgramUniform1d(q.id(), q.uniform("exclusion_px"), exclusion_px);
+    q.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, map_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, flat_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, result_.id());
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check("NCC peak");
+    double r[8] = {0};
+    read_buffer(result_, 0, sizeof r, r);
+    peak.valid = r[0] > 0.5;
+    peak.second_cc = r[6];
+    if (!peak.valid) return peak;
+    peak.x = cand.x + int(r[1]);
+    peak.y = cand.y + int(r[2]);
+    peak.cc = r[3];
+    peak.subpixel = glm::dvec2(peak.x + r[4], peak.y + r[5]);
+    return peak;
+}
+
+std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision) {
+    if (img.empty() || win_w < 1 || win_h < 1 || win_w > img.width || win_h > img.height)
+        throw UsageError("window_std: window does not fit the image");
+    double mean = 0.0;
+    for (float v : img.px) mean += v;
+    mean /= double(img.px.size());
+    GlBuffer src = make_buffer(img.px.size() * sizeof(float), img.px.data());
+    GlBuffer s1, s2;
+    build_sat(src, img.width, img.height, mean, precision, s1, s2);
+    const int cw = img.width - win_w + 1, ch = img.height - win_h + 1;
+    GlBuffer out = make_buffer(std::size_t(cw) * std::size_t(ch) * sizeof(double));
+    const GlProgram& p = precision == SatPrecision::ShiftedDouble ? std_prog_ : std_naive_prog_;
+    glProgramUniform2i(p.id(), p.uniform("size"), img.width, img.height);
+    glProgramUniform2i(p.id(), p.uniform("win"), win_w, win_h);
+    glProgramUniform2i(p.id(), p.uniform("count"), cw, ch);
+    p.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, s1.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, s2.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, out.id());
+    glDispatchCompute(groups(cw, 16), groups(ch, 16), 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check("window std from SAT");
+    std::vector<double> r(std::size_t(cw) * std::size_t(ch));
+    read_buffer(out, 0, r.size() * sizeof(double), r.data());
+    return r;
+}
+
+}  // namespace lt

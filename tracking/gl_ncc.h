@@ -1,0 +1,58 @@
+// NCC searches on the GPU (paper, section V): the target goes up once (set_target), its
+// summed-area tables are built there, and each search runs the NCC map and the peak search as
+// compute passes; only the peak's few numbers come back unless the map is asked for.
+// Results follow tracking/ncc.h (flat template / flat windows: CC 0 with a flag, never NaN).
+#pragma once
+#include <vector>
+
+#include "core/image.h"
+#include "renderer/gl_program.h"
+#include "renderer/gl_resources.h"
+#include "tracking/ncc.h"
+
+namespace lt {
+
+class GlContext;
+
+enum class GlNccStrategy {
+    Direct,  // one invocation per candidate position
+    Tiled,   // 16x16 candidates per workgroup, target tile and template block in shared memory
+};
+
+// How the summed-area tables are built: ours, and the textbook one kept for the test that
+// shows why (float32 sums of raw 16-bit-offset data lose the window variance).
+enum class SatPrecision { ShiftedDouble, NaiveFloat32 };
+
+class GlNcc {
+public:
+    explicit GlNcc(GlContext& ctx);
+
+    // Uploads the target and builds its SATs (data shifted by the target's mean).
+    void set_target(const ImageF& target);
+    // Same, for a target already on the GPU (an SSBO of width*height floats, row-major).
+    void set_target_gpu(const GlBuffer& target, int width, int height, double mean);
+    int target_width() const { return tw_; }
+    int target_height() const { return th_; }
+
+    // NCC of `templ` at the top-left positions `candidates` (clipped so it fits; empty: all).
+    // Fills *map_out (cc in double from the GPU's float map, flat flags) when given.
+    NccPeak search(const ImageF& templ, const RectI& candidates, double exclusion_px,
+                   GlNccStrategy strategy = GlNccStrategy::Direct, NccMap* map_out = nullptr);
+
+    // Diagnostic for tests: std. deviation of every win_w x win_h window of `img`, from SATs
+    // built on the GPU with the given precision (row-major over the (W-w+1) x (H-h+1) positions).
+    std::vector<double> window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision);
+
+private:
+    void build_sat(const GlBuffer& target, int width, int height, double shift, SatPrecision precision,
+                   GlBuffer& s1, GlBuffer& s2);
+    GlContext& ctx_;
+    GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_;
+    GlBuffer target_, sat1_, sat2_, templ_, map_, flat_, result_;
+    std::size_t map_capacity_ = 0, templ_capacity_ = 0;
+    unsigned target_id_ = 0;  // target_ or the caller's buffer (set_target_gpu)
+    int tw_ = 0, th_ = 0;
+    double shift_ = 0.0, total_sq_ = 0.0;
+};
+
+}  // namespace lt

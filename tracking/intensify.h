@@ -1,0 +1,35 @@
+// Tumour intensification (paper IV.C): make the found CBCT subregion and the tumour-free DRR
+// window comparable, then subtract, so what is left is mostly the tumour.
+#pragma once
+#include <string>
+
+#include "core/image.h"
+
+namespace lt {
+
+// Rank-based histogram equalisation of a float image (not 8-bit): each pixel becomes
+// (rank + 0.5) / n in (0, 1), ties sharing their mean rank. Monotone, so it removes any
+// increasing intensity mapping between modalities.
+ImageF histogram_equalize(const ImageF& img);
+
+// Least-squares a·drr + b ≈ proj over the image, optionally leaving out `exclude` (the
+// tumour box, which the tumour-free DRR lacks). ok is false when the DRR is flat there.
+struct IntensityFit {
+    double a = 0.0, b = 0.0;
+    bool ok = false;
+};
+IntensityFit fit_intensity(const ImageF& drr, const ImageF& proj, const RectI& exclude = {});
+
+enum class Intensification {
+    HisteqSubtract,  // the paper: histeq(proj) - histeq(drr)
+    FitSubtract,     // proj - (a·drr + b)
+    FitHisteq,       // histeq(proj) - (a·histeq(drr) + b): equalised, then fitted
+};
+Intensification parse_intensification(const std::string& name);  // UsageError when unknown
+std::string to_string(Intensification v);
+
+// proj and drr have the same size (the matching window); the result too. `exclude` is
+// left out of the fits.
+ImageF intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude = {});
+
+}  // namespace lt

@@ -1,0 +1,291 @@
+#include "tracking/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "core/errors.h"
+
+namespace lt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Bilinear samples at (x0 + i, y0 + j): aligns the projection to the DRR window at the
+// first search's sub-pixel shift, so the subtraction leaves no half-pixel anatomy edges.
+ImageF crop_bilinear(const ImageF& img, double x0, double y0, int w, int h) {
+    ImageF out(w, h);
+    const int fx = int(std::floor(x0)), fy = int(std::floor(y0));
+    const double ax = x0 - fx, ay = y0 - fy;
+    auto px = [&](int x, int y) {
+        x = std::clamp(x, 0, img.width - 1);
+        y = std::clamp(y, 0, img.height - 1);
+        return double(img.at(x, y));
+    };
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) {
+            const int x = fx + i, y = fy + j;
+            const double top = (1 - ax) * px(x, y) + ax * px(x + 1, y);
+            const double bot = (1 - ax) * px(x, y + 1) + ax * px(x + 1, y + 1);
+            out.at(i, j) = float((1 - ay) * top + ay * bot);
+        }
+    return out;
+}
+
+ImageF downsample2(const ImageF& img) {
+    ImageF out(img.width / 2, img.height / 2);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x)
+            out.at(x, y) = 0.25f * (img.at(2 * x, 2 * y) + img.at(2 * x + 1, 2 * y) + img.at(2 * x, 2 * y + 1) +
+                                    img.at(2 * x + 1, 2 * y + 1));
+    return out;
+}
+
+// Coarse-pixel rectangle covering a fine rectangle.
+RectI coarse_rect(const RectI& r, int b) {
+    const int x0 = r.x / b, y0 = r.y / b;
+    const int x1 = (r.x + r.w + b - 1) / b, y1 = (r.y + r.h + b - 1) / b;
+    return RectI{x0, y0, x1 - x0, y1 - y0};
+}
+
+// Mean squared forward-difference gradient of `img` (covering `img_rect`) inside `r`.
+double gradient_energy(const ImageF& img, const RectI& img_rect, const RectI& r) {
+    const RectI q = r.intersect(img_rect);
+    double sum = 0.0;
+    int n = 0;
+    for (int y = q.y; y + 1 < q.y + q.h; ++y)
+        for (int x = q.x; x + 1 < q.x + q.w; ++x) {
+            const double v = img.at(x - img_rect.x, y - img_rect.y);
+            const double gx = img.at(x + 1 - img_rect.x, y - img_rect.y) - v;
+            const double gy = img.at(x - img_rect.x, y + 1 - img_rect.y) - v;
+            sum += gx * gx + gy * gy;
+            ++n;
+        }
+    return n ? sum / n : 0.0;
+}
+
+RectI expand(const RectI& r, int m) { return RectI{r.x - m, r.y - m, r.w + 2 * m, r.h + 2 * m}; }
+
+}  // namespace
+
+ViewGeometry binned_view(const ViewGeometry& view, int binning) {
+    if (binning <= 1) return view;
+    ViewGeometry v = view;
+    v.cols = std::max(1, view.cols / binning);
+    v.rows = std::max(1, view.rows / binning);
+    v.pixel_u_mm = view.pixel_u_mm * binning;
+    v.pixel_v_mm = view.pixel_v_mm * binning;
+    const double half = 0.5 * (binning - 1);
+    v.detector_centre_mm = view.pixel_to_world(binning * 0.5 * (v.cols - 1) + half, binning * 0.5 * (v.rows - 1) + half);
+    return v;
+}
+
+RectI projected_tumor_box(const Scene& scene, const ViewGeometry& view, int margin_px) {
+    if (scene.tumor_max[0] < scene.tumor_min[0]) return {};
+    const GridGeometry& g = scene.full.mu.grid;
+    double c0 = std::numeric_limits<double>::infinity(), r0 = c0, c1 = -c0, r1 = -c0;
+    for (int corner = 0; corner < 8; ++corner) {
+        glm::dvec3 ijk;
+        for (int a = 0; a < 3; ++a) ijk[a] = (corner >> a) & 1 ? scene.tumor_max[a] + 0.5 : scene.tumor_min[a] - 0.5;
+        glm::dvec2 cr;
+        if (!view.project(g.index_to_world(ijk), cr)) return {};
+        c0 = std::min(c0, cr.x);
+        c1 = std::max(c1, cr.x);
+        r0 = std::min(r0, cr.y);
+        r1 = std::max(r1, cr.y);
+    }
+    if (!(c1 - c0 < 4.0 * view.cols && r1 - r0 < 4.0 * view.rows)) return {};  // absurd: source inside the box
+    const int x0 = int(std::floor(c0)) - margin_px, y0 = int(std::floor(r0)) - margin_px;
+    const int x1 = int(std::ceil(c1)) + 1 + margin_px, y1 = int(std::ceil(r1)) + 1 + margin_px;
+    return RectI{x0, y0, x1 - x0, y1 - y0}.intersect(RectI{0, 0, view.cols, view.rows});
+}
+
+Tracker::Tracker(ComputeBackend& backend, const Scene& scene, const CbctGeometry& geometry, TrackerOptions opts)
+    : backend_(backend), scene_(scene), geometry_(geometry), opts_(opts) {
+    if (!(opts_.window_scale >= 1.0)) throw UsageError("window scale must be at least 1");
+    if (opts_.search_radius_px < 0) throw UsageError("search radius must not be negative");
+    opts_.placement_steps = std::max(1, opts_.placement_steps);
+    opts_.placement_binning = std::max(1, opts_.placement_binning);
+}
+
+TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
+    TrackResult r;
+    r.index = index;
+    if (index < geometry_.projections.size()) r.angle_deg = geometry_.projections[index].angle_deg;
+    const ViewGeometry view = ViewGeometry::make(geometry_, r.angle_deg,
+                                                 index < geometry_.projections.size() ? geometry_.projections[index].offset_mm
+                                                                                       : glm::dvec2(0.0));
+    if (projection.width != view.cols || projection.height != view.rows)
+        throw InputError("projection " + std::to_string(index),
+                         "is " + std::to_string(projection.width) + "x" + std::to_string(projection.height) +
+                             ", the detector is " + std::to_string(view.cols) + "x" + std::to_string(view.rows));
+    const RectI detector{0, 0, view.cols, view.rows};
+
+    // Where the tumour would be at its planning position, for results that cannot be tracked.
+    glm::dvec2 planned(0.0);
+    view.project(scene_.tumor_centroid_mm, planned);
+    r.u_px = planned.x;
+    r.v_px = planned.y;
+    r.status = "no_tumor";
+
+    auto t0 = Clock::now();
+    const RectI T = projected_tumor_box(scene_, view, opts_.box_margin_px);
+    r.tumor_box = T;
+    if (T.w < 2 || T.h < 2) return r;
+    const ImageF tumor = backend_.render_drr(DrrMode::TumorOnly, view, T);
+    double sum = 0.0, sx = 0.0, sy = 0.0;
+    for (int y = 0; y < tumor.height; ++y)
+        for (int x = 0; x < tumor.width; ++x) {
+            const double v = tumor.at(x, y);
+            sum += v;
+            sx += v * x;
+            sy += v * y;
+        }
+    if (!(sum > 0.0)) {
+        r.times.drr_s = seconds_since(t0);
+        return r;
+    }
+    r.centroid_drr_px = glm::dvec2(T.x + sx / sum, T.y + sy / sum);
+    r.u_px = r.centroid_drr_px.x;
+    r.v_px = r.centroid_drr_px.y;
+
+    // Matching window: window_scale x T, T plus motion room inside, placed on structure.
+    const int ww = std::min(view.cols, std::max(T.w + 2, int(std::lround(opts_.window_scale * T.w))));
+    const int wh = std::min(view.rows, std::max(T.h + 2, int(std::lround(opts_.window_scale * T.h))));
+    auto axis_positions = [&](int t0p, int tsize, int wsize, int det) {
+        const int slack = wsize - tsize;
+        const int freedom = int(std::lround(opts_.placement_freedom * slack));
+        const int motion = (slack - freedom) / 2;
+        const int lo = t0p + tsize + motion - wsize, hi = t0p - motion;
+        std::vector<int> pos;
+        const int n = opts_.placement_steps;
+        for (int k = 0; k < n; ++k) {
+            const int p = n == 1 ? (lo + hi) / 2 : lo + int(std::lround(double(k) * (hi - lo) / (n - 1)));
+            pos.push_back(std::clamp(p, 0, det - wsize));
+        }
+        return pos;
+    };
+    const std::vector<int> xs = axis_positions(T.x, T.w, ww, view.cols), ys = axis_positions(T.y, T.h, wh, view.rows);
+    std::vector<RectI> cands;
+    RectI uni = RectI{xs[0], ys[0], ww, wh};
+    for (int y : ys)
+        for (int x : xs) {
+            cands.push_back(RectI{x, y, ww, wh});
+            const int ux0 = std::min(uni.x, x), uy0 = std::min(uni.y, y);
+            const int ux1 = std::max(uni.x + uni.w, x + ww), uy1 = std::max(uni.y + uni.h, y + wh);
+            uni = RectI{ux0, uy0, ux1 - ux0, uy1 - uy0};
+        }
+    std::size_t choice = cands.size() / 2;  // centre of the grid
+    if (cands.size() > 1) {
+        const int b = opts_.placement_binning;
+        const ViewGeometry cv = binned_view(view, b);
+        const RectI cu = coarse_rect(uni, b).intersect(RectI{0, 0, cv.cols, cv.rows});
+        if (!cu.empty()) {
+            const ImageF coarse = backend_.render_drr(DrrMode::TumorFree, cv, cu);
+            double best = -1.0;
+            const glm::dvec2 centre(cands[choice].x, cands[choice].y);
+            for (std::size_t i = 0; i < cands.size(); ++i) {
+                const double e = gradient_energy(coarse, cu, coarse_rect(cands[i], b));
+                const double dist = glm::length(glm::dvec2(cands[i].x, cands[i].y) - centre);
+                const double best_dist = glm::length(glm::dvec2(cands[choice].x, cands[choice].y) - centre);
+                if (e > best * (1.0 + 1e-9) || (std::abs(e - best) <= 1e-9 * best && dist < best_dist)) {
+                    best = e;
+                    choice = i;
+                }
+            }
+            r.window_score = best;
+        }
+    }
+    const RectI W = cands[choice];
+    r.window_choice = int(choice);
+    r.window_drr = W;
+    const ImageF window = backend_.render_drr(DrrMode::TumorFree, view, W);
+    r.times.drr_s = seconds_since(t0);
+
+    // First search: constrained around the prediction; full search at the start or as recovery.
+    t0 = Clock::now();
+    backend_.set_target(projection);
+    const double excl1 = std::max(3.0, 0.2 * std::min(ww, wh));
+    const RectI all{0, 0, view.cols - ww + 1, view.rows - wh + 1};
+    bool full = lost_;
+    NccPeak peak;
+    if (!full) {
+        const int R = opts_.search_radius_px;
+        const int px = int(std::lround(predicted_anatomy_px.x)), py = int(std::lround(predicted_anatomy_px.y));
+        const RectI cand = RectI{W.x + px - R, W.y + py - R, 2 * R + 1, 2 * R + 1}.intersect(all);
+        if (!cand.empty()) peak = backend_.search(window, cand, excl1);
+        const bool at_border = peak.valid && ((peak.x == cand.x && cand.x > 0) ||
+                                              (peak.x == cand.x + cand.w - 1 && cand.x + cand.w < all.w) ||
+                                              (peak.y == cand.y && cand.y > 0) ||
+                                              (peak.y == cand.y + cand.h - 1 && cand.y + cand.h < all.h));
+        full = cand.empty() || !peak.valid || peak.cc < opts_.recover_below_cc ||
+               peak.second_cc > peak.cc - opts_.ambiguity_margin || at_border;
+    }
+    if (full) {
+        peak = backend_.search(window, RectI{}, excl1);
+        r.full_search = true;
+    }
+    r.times.first_search_s = seconds_since(t0);
+    if (!peak.valid) {  // flat window or projection: nothing to correlate
+        r.status = "weak";
+        lost_ = true;
+        return r;
+    }
+    r.cc_first = peak.cc;
+    r.second_peak_first = peak.second_cc;
+    r.first = RectI{peak.x, peak.y, ww, wh};
+    const glm::dvec2 s = peak.subpixel - glm::dvec2(W.x, W.y);
+    r.anatomy_shift_px = s;
+    const bool first_weak = peak.cc < opts_.recover_below_cc || peak.second_cc > peak.cc - opts_.ambiguity_margin;
+
+    // Intensification of the found subregion against the DRR window.
+    t0 = Clock::now();
+    const ImageF sub = crop_bilinear(projection, W.x + s.x, W.y + s.y, ww, wh);
+    const RectI excluded = expand(RectI{T.x - W.x + int(std::lround(predicted_tumor_px.x)),
+                                        T.y - W.y + int(std::lround(predicted_tumor_px.y)), T.w, T.h},
+                                  opts_.box_margin_px);
+    const ImageF intens = intensify(sub, window, opts_.intensification, excluded);
+    r.times.intensify_s = seconds_since(t0);
+
+    // Second search: tumour template inside the intensified subregion, coarse then fine.
+    t0 = Clock::now();
+    const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
+    NccPeak coarse_peak;
+    RectI fine_cand{};  // empty: every position
+    if (T.w >= 8 && T.h >= 8) {
+        backend_.set_target(downsample2(intens));
+        coarse_peak = backend_.search(downsample2(tumor), RectI{}, 0.5 * excl2);
+        if (coarse_peak.valid) fine_cand = RectI{2 * coarse_peak.x - 2, 2 * coarse_peak.y - 2, 6, 6};
+    }
+    backend_.set_target(intens);
+    const NccPeak peak2 = backend_.search(tumor, fine_cand, excl2);
+    r.times.second_search_s = seconds_since(t0);
+    if (!peak2.valid) {
+        r.status = "weak";
+        lost_ = first_weak;
+        return r;
+    }
+    r.cc_second = peak2.cc;
+    const glm::dvec2 found = glm::dvec2(W.x, W.y) + s + peak2.subpixel;  // T's top-left on the projection
+    const glm::dvec2 d = found - glm::dvec2(T.x, T.y);
+    r.u_px = r.centroid_drr_px.x + d.x;
+    r.v_px = r.centroid_drr_px.y + d.y;
+    r.tumor_shift_px = d;
+    r.second = RectI{r.first.x + peak2.x, r.first.y + peak2.y, T.w, T.h}.intersect(detector);
+
+    if (first_weak || peak2.cc < opts_.weak_second_cc)
+        r.status = "weak";
+    else
+        r.status = r.full_search && started_ ? "recovered" : "ok";  // the very first search is full by design
+    started_ = true;
+    lost_ = first_weak;
+    if (!first_weak) {
+        predicted_anatomy_px = s;
+        if (peak2.cc >= opts_.weak_second_cc) predicted_tumor_px = d - s;
+    }
+    return r;
+}
+
+}  // namespace lt

@@ -1,0 +1,90 @@
+// The two-stage tracker of the paper (IV.B-E), backend-agnostic: the logic lives here once,
+// the ComputeBackend only renders DRRs over ROIs and runs NCC searches.
+//
+// Per projection: project the label box -> tumour box T; tumour-only DRR over T (second
+// template, its intensity-weighted centroid is the tumour position); matching window W of
+// window_scale x T, placed among a few offsets where the tumour-free DRR has most gradient
+// energy (coarse DRR); first search of W over the projection around the prediction, full
+// search at the start and as recovery; the found subregion (resampled at the sub-pixel shift)
+// intensified against the DRR window; second search of T inside it, coarse-to-fine, sub-pixel.
+#pragma once
+#include <cstddef>
+#include <string>
+
+#include "core/geometry.h"
+#include "core/image.h"
+#include "renderer/scene.h"
+#include "tracking/backend.h"
+#include "tracking/intensify.h"
+
+namespace lt {
+
+struct TrackerOptions {
+    double window_scale = 3.0;       // matching window side / tumour box side (paper: 2-4)
+    int search_radius_px = 10;       // first search: +- this around the prediction
+    int box_margin_px = 3;           // added around the projected label box
+    double placement_freedom = 0.5;  // share of the window's slack used for placement; the rest is motion room
+    int placement_steps = 3;         // candidate offsets per axis
+    int placement_binning = 4;       // coarse DRR used to score placements
+    double recover_below_cc = 0.5;   // first-search peak weaker than this -> full search
+    double ambiguity_margin = 0.02;  // second peak within this of the best -> full search
+    double weak_second_cc = 0.3;     // second-search peak below this -> status "weak"
+    Intensification intensification = Intensification::FitSubtract;
+};
+
+struct StageTimes {
+    double drr_s = 0.0, first_search_s = 0.0, intensify_s = 0.0, second_search_s = 0.0;
+    double total() const { return drr_s + first_search_s + intensify_s + second_search_s; }
+};
+
+struct TrackResult {
+    std::size_t index = 0;
+    double angle_deg = 0.0;
+    double u_px = 0.0, v_px = 0.0;   // tracked tumour centroid (detector pixels)
+    double cc_first = 0.0, cc_second = 0.0;
+    double second_peak_first = -1.0; // ambiguity of the first search
+    std::string status;              // ok | recovered | weak | no_tumor
+    RectI first;                     // matching window as found on the projection
+    RectI second;                    // tumour box as found on the projection
+    RectI tumor_box;                 // projected label box (planning position)
+    RectI window_drr;                // matching window's place on the DRR
+    int window_choice = 0;           // index of the chosen placement (row-major over steps^2)
+    double window_score = 0.0;       // its mean squared gradient on the coarse DRR
+    bool full_search = false;        // first search ran over the whole projection
+    glm::dvec2 anatomy_shift_px{0.0};// found W position - W on the DRR
+    glm::dvec2 tumor_shift_px{0.0};  // found T position - T on the DRR
+    glm::dvec2 centroid_drr_px{0.0}; // tumour-only DRR centroid (planning position)
+    StageTimes times;
+};
+
+// A view with pixels `binning` times larger whose pixel C centres on fine pixel
+// binning·C + (binning-1)/2 (for cheap coarse DRRs).
+ViewGeometry binned_view(const ViewGeometry& view, int binning);
+
+// Detector rectangle covering the projected corners of the scene's label box, plus margin,
+// clipped to the detector (empty when it misses the detector).
+RectI projected_tumor_box(const Scene& scene, const ViewGeometry& view, int margin_px);
+
+class Tracker {
+public:
+    Tracker(ComputeBackend& backend, const Scene& scene, const CbctGeometry& geometry, TrackerOptions opts = {});
+
+    // Tracks projection `index` of the geometry. Projections are expected in acquisition
+    // order: the prediction comes from the previous result.
+    TrackResult track(std::size_t index, const ImageF& projection);
+    // Makes the next projection start with a full search (as after a miss).
+    void force_full_search() { lost_ = true; }
+    const TrackerOptions& options() const { return opts_; }
+
+private:
+    ComputeBackend& backend_;
+    const Scene& scene_;
+    const CbctGeometry& geometry_;
+    TrackerOptions opts_;
+    bool lost_ = true;                     // no trusted previous result: search everything
+    bool started_ = false;                 // a first projection has been tracked
+    glm::dvec2 predicted_anatomy_px{0.0};
+    glm::dvec2 predicted_tumor_px{0.0};    // tumour shift relative to the anatomy
+};
+
+}  // namespace lt

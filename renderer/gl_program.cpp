@@ -145,6 +145,18 @@ GlProgram make_compute_program(std::string_view file_name) {
     return make_compute_program_from_source(file_name, shader_source(file_name));
 }
 
+GlProgram make_compute_program(std::string_view file_name, std::string_view defines) {
+    const std::string_view src = shader_source(file_name);
+    const std::size_t eol = src.find('\n');
+    if (eol == std::string_view::npos) throw GlError(std::string(file_name) + ": no #version line");
+    std::string text(src.substr(0, eol + 1));
+    text += defines;
+    if (!defines.empty() && defines.back() != '\n') text += '\n';
+    text += "#line 2\n";
+    text += src.substr(eol + 1);
+    return make_compute_program_from_source(file_name, text);
+}
+
 GlProgram make_graphics_program(std::string_view vs_name, std::string_view fs_name) {
     const unsigned vs = compile(GL_VERTEX_SHADER, vs_name, shader_source(vs_name));
     unsigned fs = 0;

@@ -26,6 +26,9 @@ private:
 
 // Compute program from shaders/<file_name>.
 GlProgram make_compute_program(std::string_view file_name);
+// Same, with preprocessor lines (e.g. "#define NAIVE_F32\n") put after the #version line;
+// a #line directive keeps error line numbers those of the file.
+GlProgram make_compute_program(std::string_view file_name, std::string_view defines);
 // Vertex + fragment program from shaders/<vs_name>, shaders/<fs_name>.
 GlProgram make_graphics_program(std::string_view vs_name, std::string_view fs_name);
 // Compute program from given source text; `file_name` is only used in error messages.

@@ -75,6 +75,45 @@ std::vector<double> numbers(const Ctx& c, const json& v, const std::string& wher
     return out;
 }
 
+// First pass over the text: JSON syntax, numbers within double range, no duplicate keys
+// (nlohmann would silently keep the last one).
+struct SyntaxCheck : nlohmann::json_sax<json> {
+    std::vector<std::set<std::string>> keys;
+    std::string duplicate, error;
+    std::size_t error_pos = 0;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override {
+        keys.emplace_back();
+        return true;
+    }
+    bool key(string_t& k) override {
+        if (!keys.back().insert(k).second) {
+            duplicate = k;
+            return false;
+        }
+        return true;
+    }
+    bool end_object() override {
+        keys.pop_back();
+        return true;
+    }
+    bool start_array(std::size_t) override { return true; }
+    bool end_array() override { return true; }
+    bool parse_error(std::size_t pos, const std::string&, const nlohmann::detail::exception& ex) override {
+        error_pos = pos;
+        error = ex.what();
+        // "[json.exception.out_of_range.406] number overflow parsing '1e999'": a non-finite number.
+        if (ex.id == 406) error = "non-finite number (out of double range): " + error;
+        return false;
+    }
+};
+
 }  // namespace
 
 CbctGeometry read_geometry_json(const std::string& path) {
@@ -89,28 +128,14 @@ CbctGeometry read_geometry_json(const std::string& path) {
     std::stringstream ss;
     ss << in.rdbuf();
     const std::string text = ss.str();
-    json j;
-    try {
-        j = json::parse(text);
-    } catch (const json::out_of_range& e) {
-        // nlohmann refuses numbers beyond double range (1e999) while parsing: say where.
-        std::string msg = e.what();
-        std::string where;
-        auto a = msg.find('\''), b = msg.rfind('\'');
-        if (a != std::string::npos && b > a) {
-            const std::string token = msg.substr(a + 1, b - a - 1);
-            auto at = text.find(token);
-            if (at != std::string::npos)
-                where = " at line " + std::to_string(1 + std::count(text.begin(), text.begin() + std::ptrdiff_t(at), '\n'));
-            c.fail("", "non-finite number '" + token + "'" + where + " (out of double range)");
-        }
-        c.fail("", "non-finite number (out of double range)");
-    } catch (const json::exception& e) {
-        std::string msg = e.what();
-        for (char& ch : msg)
-            if (ch == '\n') ch = ' ';
-        c.fail("", "not valid JSON: " + msg);
+    SyntaxCheck check;
+    if (!json::sax_parse(text, &check)) {
+        if (!check.duplicate.empty()) c.fail("", "duplicate key \"" + check.duplicate + "\"");
+        const std::size_t at = std::min(check.error_pos, text.size());
+        const auto line = 1 + std::count(text.begin(), text.begin() + std::ptrdiff_t(at), '\n');
+        c.fail("", "not valid JSON at line " + std::to_string(line) + ": " + check.error);
     }
+    const json j = json::parse(text);
     check_keys(c, j, "", {"format", "version", "sad_mm", "sid_mm", "detector", "isocenter_mm", "values", "i0",
                           "projections"});
     const json& fmt = need(c, j, "", "format");

@@ -192,6 +192,7 @@ Header parse_header(const std::string& path) {
         if (seen.count(canon)) fail(path, "header key '" + key + "' given twice (or with a synonym)");
         seen[canon] = value;
         if (canon == "ElementDataFile") {
+            if (in.eof()) --consumed;  // last line had no newline: there are no data bytes
             have_data_file = true;
             data_file = value;
             break;  // everything after this line is voxel data (LOCAL) or ignored

@@ -137,6 +137,7 @@ TEST(GeometryJson, BadFiles) {
     }
     expect_bad(dir, "syntax.json", doc().substr(0, 100), "not valid JSON");
     expect_bad(dir, "empty.json", "", "not valid JSON");
+    expect_bad(dir, "dupkey.json", doc(R"( "sad_mm": 900.0,)"), "duplicate key \"sad_mm\"");
     expect_bad(dir, "array.json", "[1, 2]", "expected an object");
     expect_bad(dir, "unknown_top.json", doc(R"( "colour": "red",)"), "unknown key \"colour\"");
     expect_bad(dir, "unknown_det.json", doc("", R"(, "binning": 2)"), "detector: unknown key \"binning\"");
@@ -152,10 +153,10 @@ TEST(GeometryJson, BadFiles) {
     expect_bad(dir, "no_file.json", no_file, "missing field \"file\"");
     std::string huge = doc();
     huge.replace(huge.find("1536.0"), 6, "1e999");
-    expect_bad(dir, "huge.json", huge, "non-finite number '1e999' at line 3");
+    expect_bad(dir, "huge.json", huge, "at line 3: non-finite number");
     std::string nan_angle = doc();
     nan_angle.replace(nan_angle.find("89.45"), 5, "-1e999");
-    expect_bad(dir, "nan_angle.json", nan_angle, "non-finite number '-1e999' at line 9");
+    expect_bad(dir, "nan_angle.json", nan_angle, "at line 9: non-finite number");
     std::string sid_small = doc();
     sid_small.replace(sid_small.find("1536.0"), 6, "999.0");
     expect_bad(dir, "sid_small.json", sid_small, "larger than sad_mm");

@@ -300,6 +300,8 @@ TEST(MetaImage, BadFiles) {
     };
     expect_input_error([&] { read_metaimage(dir + "/missing.mha"); }, "missing.mha", "cannot open");
     bad("empty.mha", "", "no ElementDataFile");
+    bad("nodata.mha", "NDims = 3\nDimSize = 2 2 1\nElementType = MET_FLOAT\nElementDataFile = LOCAL", "truncated: 0 bytes");
+    bad("headeronly.mha", header("2 2 1", "MET_FLOAT"), "truncated: 0 bytes");
     bad("garbage.mha", std::string("\x89PNG\r\n\x1a\n", 8) + std::string(100, '\0'), "");
     bad("trunc.mha", header("2 2 1", "MET_FLOAT") + four_floats.substr(0, 10), "truncated");
     bad("extra.mha", header("2 2 1", "MET_FLOAT") + four_floats + "xx", "mismatch");

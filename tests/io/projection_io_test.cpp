@@ -218,6 +218,26 @@ TEST(ProjectionIo, LoadProjectionChecksAndConvertsIntensities) {
     expect_input_error([&] { load_projection(gd, 0); }, "dead.tif", "11 of 12 pixels");
 }
 
+TEST(ProjectionIo, TruncatedFilesAreInputErrors) {
+    const std::string dir = test::scratch_dir("pio_trunc");
+    std::vector<std::uint16_t> px(64 * 64);
+    for (std::size_t i = 0; i < px.size(); ++i) px[i] = std::uint16_t((i * 7919) % 65536);
+    ImageF f(64, 64);
+    for (std::size_t i = 0; i < f.px.size(); ++i) f.px[i] = float(px[i]) * 0.5f;
+    oiio_write(dir + "/t.tif", 64, 64, 1, OIIO::TypeDesc::UINT16, px);
+    oiio_write(dir + "/t.png", 64, 64, 1, OIIO::TypeDesc::UINT16, px);
+    write_exr(dir + "/t.exr", f);
+    const float pfm_px[4] = {1, 2, 3, 4};
+    write_file(dir + "/t.pfm", "Pf\n2 2\n-1.0\n" + std::string(reinterpret_cast<const char*>(pfm_px), 16));
+    for (const char* name : {"t.tif", "t.png", "t.exr", "t.pfm"}) {
+        const std::string path = dir + "/" + name;
+        EXPECT_NO_THROW(read_image_file(path)) << name;
+        const auto size = std::filesystem::file_size(path);
+        std::filesystem::resize_file(path, size * 2 / 3);
+        expect_input_error([&] { read_image_file(path); }, name, "");
+    }
+}
+
 TEST(ProjectionIo, PngPreviewWindowLevel) {
     const std::string dir = test::scratch_dir("pio_png");
     ImageF img(5, 1);

@@ -1,0 +1,105 @@
+// The GL backend inside the real tracker, against the CPU backend on the small synthetic preset.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "gl/gl_test_env.h"
+#include "io/geometry_json.h"
+#include "io/metaimage.h"
+#include "io/projection_io.h"
+#include "sim/acquisition.h"
+#include "support/test_support.h"
+#include "tracking/cpu_backend.h"
+#include "tracking/gl_backend.h"
+#include "tracking/tracker.h"
+
+using namespace lt;
+
+namespace {
+
+struct SmallCase {
+    CbctGeometry geometry;
+    Scene scene;
+};
+
+SmallCase& small_case() {
+    static SmallCase c = [] {
+        const std::string dir = test::scratch_dir("gl_track_small");
+        sim::run_synth(sim::preset_config("small"), dir);
+        SmallCase s;
+        s.geometry = read_geometry_json(dir + "/geometry.json");
+        const VolumeF ct = read_ct_hu(dir + "/ct.mha");
+        s.scene = make_scene(ct, read_label(dir + "/tumor.mha", ct.grid));
+        return s;
+    }();
+    return c;
+}
+
+}  // namespace
+
+TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
+    SmallCase& c = small_case();
+    CpuBackendOptions co;
+    co.drr.method = DrrMethod::Trilinear;
+    CpuBackend cpu(c.scene, co);
+    auto gl = make_gl_backend(c.scene, test::gl());
+    EXPECT_NE(gl->name().find("gl"), std::string::npos);
+    const ViewGeometry view = ViewGeometry::make(c.geometry, std::size_t(7));
+    const RectI roi{20, 30, 70, 50};
+    for (DrrMode m : {DrrMode::Full, DrrMode::TumorFree, DrrMode::TumorOnly}) {
+        const ImageF a = gl->render_drr(m, view, roi), b = cpu.render_drr(m, view, roi);
+        ASSERT_EQ(a.width, b.width);
+        double d2 = 0.0, b2 = 0.0;
+        for (std::size_t i = 0; i < b.px.size(); ++i) {
+            d2 += (double(a.px[i]) - b.px[i]) * (double(a.px[i]) - b.px[i]);
+            b2 += double(b.px[i]) * b.px[i];
+        }
+        if (!(b2 > 0.0 && std::sqrt(d2 / b2) <= 1e-3)) ADD_FAILURE() << "mode " << int(m) << ": rel RMS " << std::sqrt(d2 / b2);
+    }
+    const ImageF proj = load_projection(c.geometry, 7);
+    const ImageF templ = cpu.render_drr(DrrMode::TumorFree, view, roi);
+    cpu.set_target(proj);
+    gl->set_target(proj);
+    ImageF mc, mg;
+    const NccPeak pc = cpu.search(templ, RectI{}, 4.0, &mc), pg = gl->search(templ, RectI{}, 4.0, &mg);
+    ASSERT_EQ(mg.width, mc.width);
+    ASSERT_EQ(mg.height, mc.height);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < mc.px.size(); ++i) worst = std::max(worst, std::abs(double(mg.px[i]) - mc.px[i]));
+    if (!(worst <= 1e-4)) ADD_FAILURE() << "NCC map |GL - CPU| up to " << worst;
+    EXPECT_EQ(pg.x, pc.x);
+    EXPECT_EQ(pg.y, pc.y);
+    if (!(glm::length(pg.subpixel - pc.subpixel) < 0.01)) ADD_FAILURE() << "sub-pixel peaks differ";
+}
+
+TEST(GlBackend, TrackedPositionsWithinQuarterPixelOfCpu) {
+    SmallCase& c = small_case();
+    CpuBackendOptions co;
+    co.drr.method = DrrMethod::Trilinear;  // like for like: the GL ray march is the trilinear rule
+    CpuBackend cpu(c.scene, co);
+    CpuBackend cpu_exact(c.scene, CpuBackendOptions{});
+    auto gl = make_gl_backend(c.scene, test::gl());
+    Tracker tc(cpu, c.scene, c.geometry), tg(*gl, c.scene, c.geometry), te(cpu_exact, c.scene, c.geometry);
+    double worst = 0.0, worst_exact = 0.0;
+    int both_found = 0, status_diff = 0;
+    for (std::size_t i = 0; i < c.geometry.projections.size(); ++i) {
+        const ImageF proj = load_projection(c.geometry, i);
+        const TrackResult a = tc.track(i, proj), b = tg.track(i, proj), e = te.track(i, proj);
+        if (a.status != b.status) ++status_diff;
+        if (std::isnan(a.u_px) != std::isnan(b.u_px)) {
+            ADD_FAILURE() << "projection " << i << ": found by one backend only";
+            continue;
+        }
+        if (std::isnan(a.u_px)) continue;
+        ++both_found;
+        const double d = std::hypot(a.u_px - b.u_px, a.v_px - b.v_px);
+        if (!(d <= worst)) worst = d;
+        if (!std::isnan(e.u_px)) worst_exact = std::max(worst_exact, std::hypot(e.u_px - b.u_px, e.v_px - b.v_px));
+        if (!(d <= 0.25)) ADD_FAILURE() << "projection " << i << ": GL and CPU differ by " << d << " px";
+    }
+    std::printf("[ GL ] small preset, %d projections: max |GL - CPU(trilinear)| %.3g px, max |GL - CPU(exact)| %.3g px, status differs on %d\n",
+                both_found, worst, worst_exact, status_diff);
+    EXPECT_GT(both_found, int(c.geometry.projections.size()) / 2);
+    EXPECT_EQ(status_diff, 0);
+}

@@ -1,7 +1,127 @@
-// PLACEHOLDER until its issue lands: replaced by the real command.
+// `lungtrack view`: the QA workstation window over the results of `lungtrack track`.
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "app/args.h"
 #include "app/commands.h"
+#include "app/ui/font.h"
+#include "app/ui/rgba_image.h"
+#include "app/window.h"
+#include "app/workstation.h"
+#include "app/workstation_script.h"
 #include "core/errors.h"
+#include "io/geometry_json.h"
+#include "io/groundtruth.h"
+#include "io/projection_io.h"
+#include "renderer/ui_gl_backend.h"
 
 namespace lt {
-int cmd_view(const CommandArgs&) { throw UsageError("'view' is not implemented yet"); }
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double percentile(std::vector<double> v, double p) {
+    if (v.empty()) return 0.0;
+    const std::size_t k = std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5));
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+    return v[k];
+}
+
+void save_screenshot(const std::string& path, int w, int h) {
+    ui::RgbaImage img;
+    img.width = w;
+    img.height = h;
+    img.px = read_framebuffer_rgba8(w, h);
+    for (std::size_t i = 3; i < img.px.size(); i += 4) img.px[i] = 255;  // the window is opaque
+    write_png_rgba8(path, img, {{"Software", std::string("lungtrack ") + LT_VERSION}});
+}
+
+}  // namespace
+
+int cmd_view(const CommandArgs& argv) {
+    const Args args(argv,
+                    {"results", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width", "height",
+                     "ct", "tumor", "out", "backend", "window-scale", "search-radius-px"},
+                    {"hidden"});
+    if (args.has("ct") || args.has("tumor"))
+        throw UsageError("view: tracking in the background is not available yet; run 'lungtrack track' first, then "
+                         "'lungtrack view --geometry G --results DIR'");
+    const std::string results = args.str("results");
+    const std::string geometry_path = args.str("geometry");
+    const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
+    const int width = args.int_or("width", 1600, 320, 8192);
+    const int height = args.int_or("height", 1000, 240, 8192);
+
+    // All inputs are read and checked before a window opens.
+    CbctGeometry geometry = read_geometry_json(geometry_path);
+    std::vector<TrackRow> rows = read_track_csv(results + "/track.csv");
+    std::vector<GroundTruthRow> truth;
+    if (args.has("groundtruth")) truth = read_groundtruth_csv(args.str("groundtruth"));
+    std::unique_ptr<ScriptPlayer> script;
+    if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
+    const std::string screenshot_path = args.str_or("screenshot", "");
+
+    SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
+    const CbctGeometry* geo = &data.geometry();
+    Workstation ws(std::move(data), results + "/annotations.json",
+                   [geo](std::size_t index) { return load_projection(*geo, index); });
+    ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
+
+    WindowOptions wo;
+    wo.width = width;
+    wo.height = height;
+    wo.title = "lungtrack view - " + results;
+    wo.visible = !args.flag("hidden");
+    wo.vsync = !script && screenshot_path.empty();
+    Window win(wo);
+    ui::Context ui;
+    UiGlBackend backend(ui::make_font_atlas());
+
+    std::vector<double> build_ms, draw_ms;
+    long frame_no = 0;
+    const double script_dt_s = 1.0 / 60.0;  // scripted runs use a virtual clock: reproducible playback
+    while (!win.should_close()) {
+        win.poll(script ? nullptr : &ui);  // a script owns the input
+        ScriptPlayer::FrameActions act;
+        if (script) act = script->feed(ui, win.pixel_ratio());
+        const int fbw = win.framebuffer_width(), fbh = win.framebuffer_height();
+        ui.set_scale(win.ui_scale());
+
+        const auto t0 = std::chrono::steady_clock::now();
+        ui.begin_frame(fbw, fbh);
+        ws.frame(ui, script ? double(frame_no) * script_dt_s : Window::time_s());
+        ui.end_frame();
+        build_ms.push_back(ms_since(t0));
+
+        const ImageF* img = nullptr;
+        if (ws.take_projection_update(img)) backend.upload_image(kProjectionTextureId, *img);
+        const auto t1 = std::chrono::steady_clock::now();
+        backend.draw(ui.commands(), fbw, fbh);
+        glFinish();  // so the draw time includes the GPU (llvmpipe: the CPU) work
+        draw_ms.push_back(ms_since(t1));
+        if (build_ms.size() > 1) ws.set_frame_times(percentile(build_ms, 0.5), percentile(draw_ms, 0.5));
+        if (ui.commands().overflowed) std::fprintf(stderr, "view: UI command list full; frame %ld incomplete\n", frame_no);
+
+        if (!act.screenshot.empty()) save_screenshot(act.screenshot, fbw, fbh);
+        const bool final_shot = !screenshot_path.empty() && (act.quit || (!script && frame_no == 2));
+        if (final_shot) save_screenshot(screenshot_path, fbw, fbh);
+        win.swap();
+        ++frame_no;
+        if (act.quit || final_shot) break;
+    }
+    std::printf("view: %ld frames at %dx%d (scale %d); UI build median %.3f ms (p95 %.3f), GL draw median %.3f ms (p95 %.3f)\n",
+                frame_no, win.framebuffer_width(), win.framebuffer_height(), win.ui_scale(), percentile(build_ms, 0.5),
+                percentile(build_ms, 0.95), percentile(draw_ms, 0.5), percentile(draw_ms, 0.95));
+    return 0;
+}
+
 }  // namespace lt

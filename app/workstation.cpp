@@ -1,0 +1,405 @@
+#include "app/workstation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "app/ui/font.h"
+#include "core/errors.h"
+#include "io/projection_io.h"
+
+namespace lt {
+
+namespace {
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+void minmax_finite(const std::vector<double>& a, double& lo, double& hi) {
+    for (double v : a)
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+}
+}  // namespace
+
+// ------------------------------------------------------------------ layout
+
+WorkstationLayout WorkstationLayout::compute(int W, int H, int s, int cols, int rows) {
+    WorkstationLayout L;
+    const int panel_w = std::min(380 * s, W / 3);
+    L.panel = ui::Rect{W - panel_w, 0, panel_w, H};
+    const int left_w = W - panel_w;
+    L.header = ui::Rect{0, 0, left_w, 26 * s};
+    const int plot_h = std::min(2 * 150 * s + 3 * 4 * s, H / 3);
+    L.plot_area = ui::Rect{0, H - plot_h, left_w, plot_h};
+    L.image_area = ui::Rect{0, L.header.h, left_w, std::max(1, H - L.header.h - plot_h)};
+    cols = std::max(1, cols);
+    rows = std::max(1, rows);
+    L.zoom = std::min(double(L.image_area.w) / cols, double(L.image_area.h) / rows);
+    L.x0 = std::floor(L.image_area.x + (L.image_area.w - cols * L.zoom) / 2);
+    L.y0 = std::floor(L.image_area.y + (L.image_area.h - rows * L.zoom) / 2);
+    L.image_rect = L.to_screen(RectI{0, 0, cols, rows});
+    return L;
+}
+
+ui::Rect WorkstationLayout::to_screen(const RectI& d) const {
+    const int x = int(std::floor(x0 + d.x * zoom)), y = int(std::floor(y0 + d.y * zoom));
+    const int x1 = int(std::floor(x0 + (d.x + d.w) * zoom)), y1 = int(std::floor(y0 + (d.y + d.h) * zoom));
+    return ui::Rect{x, y, x1 - x, y1 - y};
+}
+
+void WorkstationLayout::point_to_screen(double c, double r, int& x, int& y) const {
+    x = int(std::floor(x0 + (c + 0.5) * zoom));
+    y = int(std::floor(y0 + (r + 0.5) * zoom));
+}
+
+// ------------------------------------------------------------------ set-up
+
+Workstation::Workstation(SeriesData data, std::string annotations_path, ProjectionLoader loader)
+    : data_(std::move(data)), annotations_path_(std::move(annotations_path)), loader_(std::move(loader)) {
+    marks_ = Annotations::load(annotations_path_, data_.geometry().projections.size());
+    const auto& rows = data_.rows();
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        angle_.push_back(rows[i].angle_deg);
+        u_.push_back(rows[i].tracked() ? rows[i].u_px : kNan);
+        v_.push_back(rows[i].tracked() ? rows[i].v_px : kNan);
+        tu_.push_back(data_.truth_u(i));
+        tv_.push_back(data_.truth_v(i));
+    }
+    a_min_ = *std::min_element(angle_.begin(), angle_.end());
+    a_max_ = *std::max_element(angle_.begin(), angle_.end());
+    if (!(a_max_ > a_min_)) a_max_ = a_min_ + 1.0;
+    u_min_ = v_min_ = std::numeric_limits<double>::infinity();
+    u_max_ = v_max_ = -std::numeric_limits<double>::infinity();
+    minmax_finite(u_, u_min_, u_max_);
+    minmax_finite(tu_, u_min_, u_max_);
+    minmax_finite(v_, v_min_, v_max_);
+    minmax_finite(tv_, v_min_, v_max_);
+    for (double* p : {&u_min_, &v_min_})
+        if (!std::isfinite(*p)) *p = 0;
+    for (double* p : {&u_max_, &v_max_})
+        if (!std::isfinite(*p)) *p = 1;
+    // A little headroom so markers at the extremes stay visible.
+    const double mu = std::max(2.0, 0.08 * (u_max_ - u_min_)), mv = std::max(2.0, 0.08 * (v_max_ - v_min_));
+    u_min_ -= mu, u_max_ += mu, v_min_ -= mv, v_max_ += mv;
+    rebuild_marker_series();
+}
+
+void Workstation::rebuild_marker_series() {
+    marked_x_.clear(), marked_u_.clear(), marked_v_.clear(), auto_x_.clear(), auto_u_.clear(), auto_v_.clear();
+    const auto& rows = data_.rows();
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        if (marks_.is_miss(rows[i].index)) {
+            marked_x_.push_back(angle_[i]);
+            // Untracked projections have no u/v: mark them at the truth or the bottom edge.
+            marked_u_.push_back(std::isfinite(u_[i]) ? u_[i] : std::isfinite(tu_[i]) ? tu_[i] : u_min_);
+            marked_v_.push_back(std::isfinite(v_[i]) ? v_[i] : std::isfinite(tv_[i]) ? tv_[i] : v_min_);
+        }
+        if (data_.automatic_miss(i)) {
+            auto_x_.push_back(angle_[i]);
+            auto_u_.push_back(std::isfinite(tu_[i]) ? tu_[i] : u_min_);
+            auto_v_.push_back(std::isfinite(tv_[i]) ? tv_[i] : v_min_);
+        }
+    }
+}
+
+void Workstation::set_current_row(std::size_t row) { current_ = std::min(row, data_.size() - 1); }
+
+bool Workstation::take_projection_update(const ImageF*& image) {
+    if (!image_dirty_) return false;
+    image_dirty_ = false;
+    image = &image_;
+    return true;
+}
+
+void Workstation::load_current_projection() {
+    if (loaded_ == current_) return;
+    loaded_ = current_;
+    image_error_.clear();
+    try {
+        image_ = loader_(std::size_t(data_.rows()[current_].index));
+        auto_window_level(image_, auto_level_, auto_window_);
+        if (!(auto_window_ > 0)) auto_window_ = 1.f;
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        for (float v : image_.px)
+            if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+        image_min_ = std::isfinite(lo) ? lo : 0.f;
+        image_max_ = std::isfinite(hi) && hi > lo ? hi : image_min_ + 1.f;
+        if (toggles.auto_window) level_ = auto_level_, window_ = auto_window_;
+        image_dirty_ = true;
+    } catch (const InputError& e) {
+        // A bad projection file must not close the workstation: say so where the image would be.
+        image_error_ = e.what();
+        image_ = ImageF();
+    }
+}
+
+// ------------------------------------------------------------------ marks
+
+void Workstation::save_marks() {
+    try {
+        marks_.save(annotations_path_);
+        save_error_.clear();
+    } catch (const std::exception& e) {
+        // Keep the marks in memory and retry at the next change; the old file stays intact.
+        save_error_ = e.what();
+    }
+    rebuild_marker_series();
+}
+
+void Workstation::toggle_miss() {
+    marks_.toggle_miss(data_.rows()[current_].index);
+    note_ = marks_.note(data_.rows()[current_].index);
+    save_marks();
+}
+
+// ------------------------------------------------------------------ frame
+
+void Workstation::handle_keys(ui::Context& ui, double now_s) {
+    const std::size_t n = data_.size(), last = n - 1;
+    auto step = [&](long d) {
+        const long t = std::clamp(long(current_) + d, 0L, long(last));
+        current_ = std::size_t(t);
+    };
+    if (ui.key_pressed(ui::Key::Right)) step(+1);
+    if (ui.key_pressed(ui::Key::Left)) step(-1);
+    if (ui.key_pressed(ui::Key::PageDown)) step(+10);
+    if (ui.key_pressed(ui::Key::PageUp)) step(-10);
+    if (ui.key_pressed(ui::Key::Home)) current_ = 0;
+    if (ui.key_pressed(ui::Key::End)) current_ = last;
+    if (ui.key_pressed(ui::Key::M)) toggle_miss();
+    if (ui.key_pressed(ui::Key::Space)) {
+        playing_ = !playing_;
+        if (playing_ && current_ == last) current_ = 0;
+        play_clock_s_ = 0.0;
+        last_now_s_ = now_s;  // time before the press does not count as play
+    }
+    if (playing_) {
+        play_clock_s_ += std::max(0.0, now_s - last_now_s_);
+        const double dt = data_.frame_interval_s();
+        while (play_clock_s_ >= dt && playing_) {
+            play_clock_s_ -= dt;
+            if (current_ < last) ++current_;
+            if (current_ == last) playing_ = false;
+        }
+    }
+    last_now_s_ = now_s;
+}
+
+void Workstation::frame(ui::Context& ui, double now_s) {
+    const DetectorSpec& det = data_.geometry().detector;
+    const WorkstationLayout L = WorkstationLayout::compute(ui.width(), ui.height(), ui.scale(), det.cols, det.rows);
+    handle_keys(ui, now_s);
+    // Plots and panel may move the current projection; draw the image afterwards so it matches.
+    draw_plots(ui, L);
+    draw_panel(ui, L, now_s);
+    load_current_projection();
+    draw_image_view(ui, L);
+}
+
+void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
+    const int s = ui.scale();
+    const TrackRow& row = data_.rows()[current_];
+    const std::size_t i = current_;
+    const bool marked = marks_.is_miss(row.index), automatic = data_.automatic_miss(i);
+
+    // Header line: where we are and what the tracker said.
+    ui.draw_rect(L.header, ui.style().panel);
+    std::string info = "#" + std::to_string(row.index) + "  angle " + fmt("%.2f", row.angle_deg) + " deg   CC1 " +
+                       fmt("%.3f", row.cc_first) + "  CC2 " + fmt("%.3f", row.cc_second) + "   " + row.status;
+    if (data_.have_truth()) {
+        const double e = data_.error_mm(i);
+        info += std::isfinite(e) ? "   error " + fmt("%.2f", e) + " mm" : std::string("   error n/a");
+    }
+    ui.draw_text(L.header.x + 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, info, ui.style().text);
+
+    ui.push_clip(L.image_area);
+    if (!image_.empty()) {
+        ui.draw_image(L.image_rect, kProjectionTextureId, level_, window_);
+    } else {
+        ui.draw_rect(L.image_rect, ui::Color{0, 0, 0, 255});
+        if (!image_error_.empty())
+            ui.draw_text(L.image_rect.x + 8 * s, L.image_rect.y + 8 * s, "cannot show this projection:\n" + image_error_,
+                         palette::kMarkedMiss);
+    }
+    const int t = 2 * s;
+    auto tag = [&](int x, int y, const std::string& text, ui::Color c) {
+        const int w = ui::text_width_px(text, s) + 4 * s, h = ui::line_height_px(s);
+        ui.draw_rect(ui::Rect{x, y, w, h}, ui::Color{0, 0, 0, 170});
+        ui.draw_text(x + 2 * s, y, text, c);
+    };
+    if (toggles.matching_window && !row.first.empty()) {
+        const ui::Rect r = L.to_screen(row.first);
+        ui.draw_box(r, palette::kMatchingWindow, t);
+        tag(r.x, r.y - ui::line_height_px(s) - s, "matching window", palette::kMatchingWindow);
+    }
+    if (toggles.tumour_box && !row.second.empty()) {
+        const ui::Rect r = L.to_screen(row.second);
+        ui.draw_box(r, palette::kTumourBox, t);
+        tag(r.x, r.y + r.h + s, "tumour", palette::kTumourBox);
+    }
+    const int arm = 7 * s;
+    if (toggles.truth && data_.have_truth() && std::isfinite(data_.truth_u(i))) {
+        int x, y;
+        L.point_to_screen(data_.truth_u(i), data_.truth_v(i), x, y);
+        ui.draw_line(x - arm, y - arm, x + arm, y + arm, palette::kTruth, s);
+        ui.draw_line(x - arm, y + arm, x + arm, y - arm, palette::kTruth, s);
+    }
+    if (toggles.centroid && row.tracked()) {
+        int x, y;
+        L.point_to_screen(row.u_px, row.v_px, x, y);
+        ui.draw_line(x - arm, y, x + arm, y, palette::kTracked, s);
+        ui.draw_line(x, y - arm, x, y + arm, palette::kTracked, s);
+    }
+    const ui::Rect ir = L.image_rect.intersect(L.image_area);
+    int tag_y = ir.y + 4 * s;
+    if (marked) {
+        ui.draw_box(ir, palette::kMarkedMiss, 3 * s);
+        tag(ir.x + 6 * s, tag_y, "MARKED MISS", palette::kMarkedMiss);
+        tag_y += ui::line_height_px(s) + 2 * s;
+    }
+    if (automatic) tag(ir.x + 6 * s, tag_y, "AUTOMATIC MISS (error > " + fmt("%.1f", data_.tolerance_mm()) + " mm)", palette::kAutoMiss);
+    ui.pop_clip();
+}
+
+void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double now_s) {
+    const int s = ui.scale();
+    const std::size_t n = data_.size();
+    const TrackRow& row = data_.rows()[current_];
+    const ui::Style& st = ui.style();
+    ui.begin_panel(L.panel);
+    ui.push_id("panel");
+
+    ui.layout_row({0});
+    ui.label("lungtrack QA workstation", st.accent);
+    ui.label("Projection " + std::to_string(current_ + 1) + " of " + std::to_string(n) + "  (index " +
+             std::to_string(row.index) + ")");
+    int r = int(current_);
+    if (ui.slider_int("Projection", r, 0, int(n) - 1)) current_ = std::size_t(r);
+    ui.tooltip("Drag to scrub; keys <- -> one, PgUp/PgDn ten, Home/End");
+
+    ui.layout_row({0, 0, 0, 0, 0});
+    if (ui.button("|<")) current_ = 0;
+    ui.tooltip("First projection (Home)");
+    if (ui.button("<")) current_ = current_ ? current_ - 1 : 0;
+    ui.tooltip("Previous (Left)");
+    if (ui.button(playing_ ? "Pause" : "Play")) {
+        playing_ = !playing_;
+        if (playing_ && current_ + 1 == n) current_ = 0;
+        play_clock_s_ = 0;
+        last_now_s_ = now_s;
+    }
+    ui.tooltip("Play at the acquisition's frame rate (Space)");
+    if (ui.button(">")) current_ = std::min(n - 1, current_ + 1);
+    ui.tooltip("Next (Right)");
+    if (ui.button(">|")) current_ = n - 1;
+    ui.tooltip("Last projection (End)");
+
+    ui.layout_row({0});
+    ui.layout_space(4);
+    ui.label("Overlays", st.text_dim);
+    auto swatch = [&](ui::Color c) {
+        const ui::Rect lr = ui.last_rect();
+        ui.draw_rect(ui::Rect{lr.x + lr.w - 18 * s, lr.y + lr.h / 2 - 3 * s, 16 * s, 6 * s}, c);
+    };
+    ui.toggle("Matching window (1st search)", toggles.matching_window);
+    swatch(palette::kMatchingWindow);
+    ui.toggle("Tumour box (2nd search)", toggles.tumour_box);
+    swatch(palette::kTumourBox);
+    ui.toggle("Tracked centroid", toggles.centroid);
+    swatch(palette::kTracked);
+    if (data_.have_truth()) {
+        ui.toggle("Ground truth", toggles.truth);
+        swatch(palette::kTruth);
+    }
+    if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) level_ = auto_level_, window_ = auto_window_;
+    const float range = std::max(1e-6f, image_max_ - image_min_);
+    if (ui.slider("Level", level_, image_min_, image_max_, "%.3f")) toggles.auto_window = false;
+    if (ui.slider("Window", window_, range * 1e-3f, 2.f * range, "%.3f")) toggles.auto_window = false;
+
+    ui.layout_space(4);
+    ui.label("Misses", st.text_dim);
+    const bool marked = marks_.is_miss(row.index);
+    if (ui.button(marked ? "Unmark miss (M)" : "Mark miss (M)")) toggle_miss();
+    ui.tooltip("Toggle 'miss' on this projection; saved at once to annotations.json");
+    if (note_row_ != current_) {
+        note_ = marks_.note(row.index);
+        note_row_ = current_;
+    }
+    ui.layout_row({44, 0});
+    ui.label("Note");
+    if (ui.text_field("note", note_, 200) & ui::kChanged) {
+        marks_.set_note(row.index, note_);  // a note explains a miss: it marks one
+        save_marks();
+    }
+    ui.tooltip("Optional note for this miss (typing marks the projection)");
+
+    const MissCounts c = data_.counts(marks_);
+    ui.layout_row({0});
+    ui.layout_space(2);
+    ui.label("Success rate " + fmt("%.1f", 100.0 * c.success_rate()) + "%  (" + std::to_string(c.projections - c.marked) +
+                 "/" + std::to_string(c.projections) + ")",
+             ui::Color{255, 255, 255, 255});
+    ui.label("Marked misses: " + std::to_string(c.marked), palette::kMarkedMiss);
+    if (c.have_truth) {
+        ui.label("Automatic (> " + fmt("%.1f", data_.tolerance_mm()) + " mm): " + std::to_string(c.automatic) + "  -> " +
+                     fmt("%.1f", 100.0 * c.automatic_success_rate()) + "%",
+                 palette::kAutoMiss);
+        ui.label("Marked vs automatic disagree: " + std::to_string(c.disagree));
+    }
+    ui.layout_row({0, 0});
+    auto jump = [&](int dir) {
+        for (long k = long(current_) + dir; k >= 0 && k < long(n); k += dir)
+            if (marks_.is_miss(data_.rows()[std::size_t(k)].index) || data_.automatic_miss(std::size_t(k))) {
+                current_ = std::size_t(k);
+                return;
+            }
+    };
+    if (ui.button("< Prev miss")) jump(-1);
+    if (ui.button("Next miss >")) jump(+1);
+    ui.layout_row({0});
+    if (!save_error_.empty()) ui.label("NOT SAVED: " + save_error_, palette::kMarkedMiss);
+    else ui.label("Marks saved to annotations.json", st.text_dim);
+
+    ui.layout_space(6);
+    ui.label("Keys: <- -> step  PgUp/PgDn 10", st.text_dim);
+    ui.label("Home/End  Space play  M miss", st.text_dim);
+    if (!status_line_.empty()) ui.label(status_line_, st.text_dim);
+    ui.label("UI build " + fmt("%.2f", ui_ms_) + " ms  draw " + fmt("%.2f", draw_ms_) + " ms", st.text_dim);
+    ui.pop_id();
+    ui.end_panel();
+}
+
+void Workstation::draw_plots(ui::Context& ui, const WorkstationLayout& L) {
+    const int s = ui.scale();
+    ui.begin_panel(L.plot_area);
+    const int h = (L.plot_area.h - 3 * ui.style().padding * s) / (2 * s);
+    const double cursor = angle_[current_];
+    const std::size_t n = angle_.size();
+    auto spec = [&](const char* title, const std::vector<double>& y, const std::vector<double>& ty,
+                    const std::vector<double>& my, const std::vector<double>& ay, double lo, double hi) {
+        ui::PlotSpec p;
+        p.x_min = a_min_, p.x_max = a_max_, p.y_min = lo, p.y_max = hi;
+        p.title = title;
+        p.x_label = "gantry angle (deg)";
+        p.cursor_x = cursor;
+        p.series.push_back(ui::PlotSeries{angle_.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false});
+        if (data_.have_truth()) p.series.push_back(ui::PlotSeries{angle_.data(), ty.data(), n, palette::kTruth, false});
+        p.series.push_back(ui::PlotSeries{auto_x_.data(), ay.data(), auto_x_.size(), palette::kAutoMiss, true, 5});
+        p.series.push_back(ui::PlotSeries{marked_x_.data(), my.data(), marked_x_.size(), palette::kMarkedMiss, true, 5});
+        return p;
+    };
+    const std::string legend = data_.have_truth() ? "   tracked (blue), truth (green), misses: marked (red), automatic (orange)"
+                                                  : "   tracked (blue), marked misses (red)";
+    if (auto x = ui.plot("plot_u", spec(("u (px)" + legend).c_str(), u_, tu_, marked_u_, auto_u_, u_min_, u_max_), h))
+        current_ = data_.nearest_row_by_angle(*x);
+    if (auto x = ui.plot("plot_v", spec("v (px)", v_, tv_, marked_v_, auto_v_, v_min_, v_max_), h))
+        current_ = data_.nearest_row_by_angle(*x);
+    ui.end_panel();
+}
+
+}  // namespace lt

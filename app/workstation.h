@@ -1,0 +1,103 @@
+// The QA workstation's view, built with the UI core each frame (no GL here): the current
+// projection with window/level and the tracking overlays, the trajectory plots (also
+// scrubbers), scrubbing keys and playback, marking misses with notes (saved at every
+// change), and the live success rate. The GL side (window, backend) lives in cmd_view.cpp.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "app/annotations.h"
+#include "app/ui/ui.h"
+#include "app/workstation_data.h"
+#include "core/image.h"
+
+namespace lt {
+
+inline constexpr int kProjectionTextureId = 1;
+
+namespace palette {
+inline constexpr ui::Color kMatchingWindow{0, 200, 255, 255};  // first search window (cyan)
+inline constexpr ui::Color kTumourBox{255, 210, 0, 255};      // second search window (yellow)
+inline constexpr ui::Color kTracked{255, 70, 200, 255};       // tracked centroid (magenta)
+inline constexpr ui::Color kTruth{60, 230, 90, 255};          // ground truth (green)
+inline constexpr ui::Color kMarkedMiss{255, 60, 60, 255};     // marked misses (red)
+inline constexpr ui::Color kAutoMiss{255, 150, 0, 255};       // automatic misses (orange)
+}  // namespace palette
+
+// Where things go on a framebuffer of width x height at UI scale s.
+struct WorkstationLayout {
+    ui::Rect header, image_area, panel, plot_area;
+    // Detector (c, r) pixel (c, r) covers [x0 + c*zoom, x0 + (c+1)*zoom) on screen.
+    double x0 = 0, y0 = 0, zoom = 1;
+    ui::Rect image_rect;  // the whole detector on screen
+
+    static WorkstationLayout compute(int width, int height, int scale, int detector_cols, int detector_rows);
+    ui::Rect to_screen(const RectI& det) const;
+    void point_to_screen(double c, double r, int& x, int& y) const;  // pixel centre (c, r)
+};
+
+class Workstation {
+public:
+    using ProjectionLoader = std::function<ImageF(std::size_t projection_index)>;
+
+    // annotations_path: where marks are saved (DIR/annotations.json); existing marks are
+    // loaded first (InputError for a corrupt file: it is never overwritten).
+    Workstation(SeriesData data, std::string annotations_path, ProjectionLoader loader);
+
+    // One frame: handles keys/clicks/playback, then draws. now_s drives playback.
+    void frame(ui::Context& ui, double now_s);
+
+    std::size_t current_row() const { return current_; }
+    void set_current_row(std::size_t row);
+    const SeriesData& data() const { return data_; }
+    const Annotations& annotations() const { return marks_; }
+
+    // The projection image changed since the last call (upload it as kProjectionTextureId).
+    bool take_projection_update(const ImageF*& image);
+    void set_status_line(std::string s) { status_line_ = std::move(s); }
+    void set_frame_times(double ui_ms, double draw_ms) { ui_ms_ = ui_ms, draw_ms_ = draw_ms; }
+
+    struct Toggles {
+        bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
+    } toggles;
+
+private:
+    void load_current_projection();
+    void toggle_miss();
+    void save_marks();
+    void rebuild_marker_series();
+    void handle_keys(ui::Context& ui, double now_s);
+    void draw_image_view(ui::Context& ui, const WorkstationLayout& L);
+    void draw_panel(ui::Context& ui, const WorkstationLayout& L, double now_s);
+    void draw_plots(ui::Context& ui, const WorkstationLayout& L);
+
+    SeriesData data_;
+    std::string annotations_path_;
+    ProjectionLoader loader_;
+    Annotations marks_;
+
+    std::size_t current_ = 0;
+    std::size_t loaded_ = std::size_t(-1);
+    ImageF image_;
+    bool image_dirty_ = false;
+    std::string image_error_;
+    float level_ = 0.f, window_ = 1.f, auto_level_ = 0.f, auto_window_ = 1.f;
+    float image_min_ = 0.f, image_max_ = 1.f;
+
+    bool playing_ = false;
+    double play_clock_s_ = 0.0, last_now_s_ = 0.0;
+
+    std::string note_;
+    std::size_t note_row_ = std::size_t(-1);
+    std::string save_error_;
+    std::string status_line_;
+    double ui_ms_ = 0.0, draw_ms_ = 0.0;
+
+    // Plot series (angle on x).
+    std::vector<double> angle_, u_, v_, tu_, tv_;
+    std::vector<double> marked_x_, marked_u_, marked_v_, auto_x_, auto_u_, auto_v_;
+    double u_min_ = 0, u_max_ = 1, v_min_ = 0, v_max_ = 1, a_min_ = 0, a_max_ = 1;
+};
+
+}  // namespace lt

@@ -1,0 +1,75 @@
+// What the workstation shows: the tracker's per-projection results (track.csv), optional
+// ground truth, the marks, and the numbers derived from them (errors at the isocentre,
+// automatic misses, success rates).
+#pragma once
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "app/annotations.h"
+#include "core/geometry.h"
+#include "core/image.h"
+#include "io/groundtruth.h"
+
+namespace lt {
+
+struct TrackRow {
+    int index = 0;
+    double angle_deg = 0.0;
+    double u_px = 0.0, v_px = 0.0;  // NaN when the tracker found no tumour
+    double cc_first = 0.0, cc_second = 0.0;
+    std::string status;
+    RectI first, second;            // matching window and tumour box as found (detector pixels)
+    bool tracked() const;           // finite centroid
+};
+
+// Strict reader of `lungtrack track`'s track.csv: a header naming at least the DESIGN.md
+// columns (any order, extra columns ignored), one row per projection, indices unique.
+// u/v/cc may be "nan" (no tumour); everything else must be finite. InputError otherwise.
+std::vector<TrackRow> read_track_csv(const std::string& path);
+
+struct MissCounts {
+    std::size_t projections = 0;
+    std::size_t marked = 0;        // misses the physicist marked
+    std::size_t automatic = 0;     // error > tolerance against ground truth (or untracked)
+    std::size_t disagree = 0;      // marked xor automatic
+    bool have_truth = false;
+    double success_rate() const { return projections ? double(projections - marked) / double(projections) : 0.0; }
+    double automatic_success_rate() const {
+        return projections ? double(projections - automatic) / double(projections) : 0.0;
+    }
+};
+
+class SeriesData {
+public:
+    // rows must be non-empty. truth may be empty; else its indices are matched to the rows.
+    SeriesData(CbctGeometry geometry, std::vector<TrackRow> rows, std::vector<GroundTruthRow> truth,
+               double tolerance_mm);
+
+    const CbctGeometry& geometry() const { return geometry_; }
+    const std::vector<TrackRow>& rows() const { return rows_; }
+    std::size_t size() const { return rows_.size(); }
+    bool have_truth() const { return have_truth_; }
+    double tolerance_mm() const { return tolerance_mm_; }
+    // Ground truth centroid for row i (NaN when unknown).
+    double truth_u(std::size_t i) const { return truth_u_[i]; }
+    double truth_v(std::size_t i) const { return truth_v_[i]; }
+    // Tracking error at the isocentre, mm (NaN without truth; +inf when not tracked).
+    double error_mm(std::size_t i) const { return error_mm_[i]; }
+    bool automatic_miss(std::size_t i) const { return have_truth_ && !(error_mm_[i] <= tolerance_mm_); }
+    MissCounts counts(const Annotations& marks) const;
+    // Row whose angle is nearest to angle_deg (a plot click).
+    std::size_t nearest_row_by_angle(double angle_deg) const;
+    // Seconds between projections (median of time_s steps; 1/15 s when times are missing).
+    double frame_interval_s() const { return frame_interval_s_; }
+
+private:
+    CbctGeometry geometry_;
+    std::vector<TrackRow> rows_;
+    bool have_truth_ = false;
+    double tolerance_mm_ = 2.0;
+    std::vector<double> truth_u_, truth_v_, error_mm_;
+    double frame_interval_s_ = 1.0 / 15.0;
+};
+
+}  // namespace lt

@@ -1,0 +1,307 @@
+#include "renderer/ui_gl_backend.h"
+
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/errors.h"
+
+namespace lt {
+
+namespace {
+
+// The UI shaders are tiny and private to this backend, so they live here rather than in shaders/.
+const char* kUiVs = R"(#version 450 core
+layout(location = 0) in vec2 pos_px;
+layout(location = 1) in vec2 uv;
+layout(location = 2) in vec4 color;
+uniform vec2 fb_size;
+out vec2 v_uv;
+out vec4 v_color;
+void main() {
+    v_uv = uv;
+    v_color = color;
+    gl_Position = vec4(pos_px.x / fb_size.x * 2.0 - 1.0, 1.0 - pos_px.y / fb_size.y * 2.0, 0.0, 1.0);
+}
+)";
+
+const char* kUiFs = R"(#version 450 core
+in vec2 v_uv;
+in vec4 v_color;
+layout(binding = 0) uniform sampler2D font;
+out vec4 frag;
+void main() { frag = vec4(v_color.rgb, v_color.a * texture(font, v_uv).r); }
+)";
+
+// Window/level: value `level` is mid-grey, `window` the full range; heat: black-red-yellow-white.
+const char* kImageFs = R"(#version 450 core
+in vec2 v_uv;
+in vec4 v_color;
+layout(binding = 0) uniform sampler2D image;
+uniform float level;
+uniform float window;
+uniform int colormap;
+out vec4 frag;
+void main() {
+    float v = texture(image, v_uv).r;
+    float t = clamp((v - (level - 0.5 * window)) / max(window, 1e-30), 0.0, 1.0);
+    vec3 c = vec3(t);
+    if (colormap == 1) c = clamp(vec3(3.0 * t, 3.0 * t - 1.0, 3.0 * t - 2.0), 0.0, 1.0);
+    frag = vec4(c * v_color.rgb, v_color.a);
+}
+)";
+
+unsigned compile(GLenum type, const char* src, const char* name) {
+    const GLuint s = glCreateShader(type);
+    glShaderSource(s, 1, &src, nullptr);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {0};
+        glGetShaderInfoLog(s, sizeof log, nullptr, log);
+        glDeleteShader(s);
+        throw GlError(std::string("UI shader ") + name + ": " + log);
+    }
+    return s;
+}
+
+unsigned link(const char* vs, const char* fs, const char* name) {
+    const GLuint v = compile(GL_VERTEX_SHADER, vs, name), f = compile(GL_FRAGMENT_SHADER, fs, name);
+    const GLuint p = glCreateProgram();
+    glAttachShader(p, v);
+    glAttachShader(p, f);
+    glLinkProgram(p);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {0};
+        glGetProgramInfoLog(p, sizeof log, nullptr, log);
+        glDeleteProgram(p);
+        throw GlError(std::string("UI program ") + name + ": " + log);
+    }
+    return p;
+}
+
+}  // namespace
+
+UiGlBackend::UiGlBackend(const ui::FontAtlas& atlas) {
+    ui_program_ = link(kUiVs, kUiFs, "ui");
+    image_program_ = link(kUiVs, kImageFs, "ui-image");
+
+    atlas_w_ = atlas.width;
+    atlas_h_ = atlas.height;
+    atlas_columns_ = atlas.columns;
+    solid_u_ = (float(atlas.solid_x) + 0.5f) / float(atlas.width);
+    solid_v_ = (float(atlas.solid_y) + 0.5f) / float(atlas.height);
+    glCreateTextures(GL_TEXTURE_2D, 1, &font_tex_);
+    glTextureStorage2D(font_tex_, 1, GL_R8, atlas.width, atlas.height);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(font_tex_, 0, 0, 0, atlas.width, atlas.height, GL_RED, GL_UNSIGNED_BYTE, atlas.coverage.data());
+    // Nearest: whole-pixel scaling keeps the bitmap crisp and identical to the CPU rendering.
+    glTextureParameteri(font_tex_, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(font_tex_, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTextureParameteri(font_tex_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(font_tex_, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+
+    glCreateBuffers(1, &vbo_);
+    glCreateVertexArrays(1, &vao_);
+    glVertexArrayVertexBuffer(vao_, 0, vbo_, 0, sizeof(Vertex));
+    glEnableVertexArrayAttrib(vao_, 0);
+    glEnableVertexArrayAttrib(vao_, 1);
+    glEnableVertexArrayAttrib(vao_, 2);
+    glVertexArrayAttribFormat(vao_, 0, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, x));
+    glVertexArrayAttribFormat(vao_, 1, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, u));
+    glVertexArrayAttribFormat(vao_, 2, 4, GL_UNSIGNED_BYTE, GL_TRUE, offsetof(Vertex, r));
+    glVertexArrayAttribBinding(vao_, 0, 0);
+    glVertexArrayAttribBinding(vao_, 1, 0);
+    glVertexArrayAttribBinding(vao_, 2, 0);
+    verts_.reserve(6 * 4096);
+    const GLenum err = glGetError();
+    if (err != GL_NO_ERROR) throw GlError("UI backend set-up: GL error " + std::to_string(err));
+}
+
+UiGlBackend::~UiGlBackend() {
+    for (auto& [id, img] : images_)
+        if (img.owned) glDeleteTextures(1, &img.texture);
+    glDeleteTextures(1, &font_tex_);
+    glDeleteBuffers(1, &vbo_);
+    glDeleteVertexArrays(1, &vao_);
+    glDeleteProgram(ui_program_);
+    glDeleteProgram(image_program_);
+}
+
+void UiGlBackend::upload_image(int id, const ImageF& img) {
+    if (img.empty()) throw GlError("upload_image: empty image");
+    auto it = images_.find(id);
+    if (it != images_.end() && (!it->second.owned || it->second.width != img.width || it->second.height != img.height)) {
+        if (it->second.owned) glDeleteTextures(1, &it->second.texture);
+        images_.erase(it);
+        it = images_.end();
+    }
+    if (it == images_.end()) {
+        Image im;
+        glCreateTextures(GL_TEXTURE_2D, 1, &im.texture);
+        glTextureStorage2D(im.texture, 1, GL_R32F, img.width, img.height);
+        // Nearest: a physicist wants to see the detector's pixels, not an interpolation.
+        glTextureParameteri(im.texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(im.texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTextureParameteri(im.texture, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTextureParameteri(im.texture, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        im.owned = true;
+        im.width = img.width;
+        im.height = img.height;
+        it = images_.emplace(id, im).first;
+    }
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTextureSubImage2D(it->second.texture, 0, 0, 0, img.width, img.height, GL_RED, GL_FLOAT, img.px.data());
+}
+
+void UiGlBackend::use_external_texture(int id, unsigned gl_texture) {
+    remove_image(id);
+    images_[id] = Image{gl_texture, false, 0, 0};
+}
+
+void UiGlBackend::remove_image(int id) {
+    auto it = images_.find(id);
+    if (it == images_.end()) return;
+    if (it->second.owned) glDeleteTextures(1, &it->second.texture);
+    images_.erase(it);
+}
+
+void UiGlBackend::push_quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, ui::Color c) {
+    const Vertex a{x0, y0, u0, v0, c.r, c.g, c.b, c.a}, b{x1, y0, u1, v0, c.r, c.g, c.b, c.a};
+    const Vertex d{x0, y1, u0, v1, c.r, c.g, c.b, c.a}, e{x1, y1, u1, v1, c.r, c.g, c.b, c.a};
+    verts_.insert(verts_.end(), {a, b, e, a, e, d});
+    ++stats_.quads;
+}
+
+void UiGlBackend::flush(int fb_w, int fb_h) {
+    if (verts_.empty()) return;
+    glNamedBufferData(vbo_, GLsizeiptr(verts_.size() * sizeof(Vertex)), verts_.data(), GL_STREAM_DRAW);
+    glUseProgram(ui_program_);
+    glUniform2f(glGetUniformLocation(ui_program_, "fb_size"), float(fb_w), float(fb_h));
+    glBindTextureUnit(0, font_tex_);
+    glBindVertexArray(vao_);
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(verts_.size()));
+    ++stats_.draw_calls;
+    verts_.clear();
+}
+
+void UiGlBackend::draw(const ui::CommandList& list, int fb_w, int fb_h, ui::Color clear) {
+    stats_ = {};
+    glViewport(0, 0, fb_w, fb_h);
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glClearColor(clear.r / 255.f, clear.g / 255.f, clear.b / 255.f, clear.a / 255.f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+
+    const float cell_u = float(ui::kGlyphW) / float(atlas_w_), cell_v = float(ui::kGlyphH) / float(atlas_h_);
+    for (const ui::Command& c : list.commands) {
+        switch (c.type) {
+        case ui::CommandType::Rect:
+            push_quad(float(c.rect.x), float(c.rect.y), float(c.rect.x + c.rect.w), float(c.rect.y + c.rect.h), solid_u_,
+                      solid_v_, solid_u_, solid_v_, c.color);
+            break;
+        case ui::CommandType::Line: {
+            // A quad around the segment between pixel centres, widened by the thickness and
+            // extended by half of it at both ends (square caps).
+            const float ax = float(c.x0) + 0.5f, ay = float(c.y0) + 0.5f, bx = float(c.x1) + 0.5f, by = float(c.y1) + 0.5f;
+            float dx = bx - ax, dy = by - ay;
+            const float len = std::sqrt(dx * dx + dy * dy);
+            if (len < 1e-6f) {
+                dx = 1.f, dy = 0.f;
+            } else {
+                dx /= len, dy /= len;
+            }
+            const float h = 0.5f * float(c.thickness), nx = -dy * h, ny = dx * h, ex = dx * h, ey = dy * h;
+            const ui::Color col = c.color;
+            const Vertex p0{ax - ex + nx, ay - ey + ny, solid_u_, solid_v_, col.r, col.g, col.b, col.a};
+            const Vertex p1{bx + ex + nx, by + ey + ny, solid_u_, solid_v_, col.r, col.g, col.b, col.a};
+            const Vertex p2{bx + ex - nx, by + ey - ny, solid_u_, solid_v_, col.r, col.g, col.b, col.a};
+            const Vertex p3{ax - ex - nx, ay - ey - ny, solid_u_, solid_v_, col.r, col.g, col.b, col.a};
+            verts_.insert(verts_.end(), {p0, p1, p2, p0, p2, p3});
+            ++stats_.quads;
+            break;
+        }
+        case ui::CommandType::Text: {
+            const std::string_view s = list.text_of(c);
+            const float gw = float(ui::kGlyphW * c.scale), gh = float(ui::kGlyphH * c.scale);
+            float x = float(c.rect.x), y = float(c.rect.y);
+            for (char ch : s) {
+                if (ch == '\n') {
+                    x = float(c.rect.x);
+                    y += gh;
+                    continue;
+                }
+                int code = static_cast<unsigned char>(ch);
+                if (code < ui::kFirstChar || code > ui::kLastChar) code = '?';
+                if (code != ' ') {
+                    const int g = code - ui::kFirstChar;
+                    const float u0 = float(g % atlas_columns_) * cell_u, v0 = float(g / atlas_columns_) * cell_v;
+                    push_quad(x, y, x + gw, y + gh, u0, v0, u0 + cell_u, v0 + cell_v, c.color);
+                }
+                x += gw;
+            }
+            break;
+        }
+        case ui::CommandType::Clip:
+            flush(fb_w, fb_h);
+            if (c.rect.x <= 0 && c.rect.y <= 0 && c.rect.x + c.rect.w >= fb_w && c.rect.y + c.rect.h >= fb_h) {
+                glDisable(GL_SCISSOR_TEST);
+            } else {
+                glEnable(GL_SCISSOR_TEST);
+                // GL's scissor origin is the bottom-left corner.
+                glScissor(c.rect.x, fb_h - (c.rect.y + c.rect.h), std::max(0, c.rect.w), std::max(0, c.rect.h));
+            }
+            break;
+        case ui::CommandType::Image: {
+            auto it = images_.find(c.texture_id);
+            if (it == images_.end()) break;  // not uploaded yet: nothing to draw
+            flush(fb_w, fb_h);
+            push_quad(float(c.rect.x), float(c.rect.y), float(c.rect.x + c.rect.w), float(c.rect.y + c.rect.h), 0.f, 0.f,
+                      1.f, 1.f, c.color);
+            glNamedBufferData(vbo_, GLsizeiptr(verts_.size() * sizeof(Vertex)), verts_.data(), GL_STREAM_DRAW);
+            glUseProgram(image_program_);
+            glUniform2f(glGetUniformLocation(image_program_, "fb_size"), float(fb_w), float(fb_h));
+            glUniform1f(glGetUniformLocation(image_program_, "level"), c.level);
+            glUniform1f(glGetUniformLocation(image_program_, "window"), c.window);
+            glUniform1i(glGetUniformLocation(image_program_, "colormap"), c.colormap == ui::Colormap::Heat ? 1 : 0);
+            glBindTextureUnit(0, it->second.texture);
+            glBindVertexArray(vao_);
+            glDrawArrays(GL_TRIANGLES, 0, GLsizei(verts_.size()));
+            ++stats_.draw_calls;
+            verts_.clear();
+            break;
+        }
+        }
+    }
+    flush(fb_w, fb_h);
+    glDisable(GL_SCISSOR_TEST);
+    glBindVertexArray(0);
+    glUseProgram(0);
+    const GLenum err = glGetError();
+    if (err != GL_NO_ERROR) throw GlError("UI draw: GL error " + std::to_string(err));
+}
+
+std::vector<std::uint8_t> read_framebuffer_rgba8(int w, int h) {
+    std::vector<std::uint8_t> bottom_up(std::size_t(w) * std::size_t(h) * 4), out(bottom_up.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, bottom_up.data());
+    const std::size_t row = std::size_t(w) * 4;
+    for (int y = 0; y < h; ++y)
+        std::copy_n(bottom_up.data() + std::size_t(h - 1 - y) * row, row, out.data() + std::size_t(y) * row);
+    const GLenum err = glGetError();
+    if (err != GL_NO_ERROR) throw GlError("read_framebuffer_rgba8: GL error " + std::to_string(err));
+    return out;
+}
+
+}  // namespace lt

@@ -16,7 +16,12 @@ struct GroundTruthRow {
     glm::dvec3 displacement_mm{0.0};        // from the planning (reference) position
 };
 
-std::vector<GroundTruthRow> read_groundtruth_csv(const std::string& path);  // InputError on bad rows
+// Header line of column names in any order; index, angle_deg, u_px, v_px are required,
+// time_s, x_mm..z_mm, dx_mm..dz_mm optional (0 when absent), other columns ignored. Blank
+// lines are skipped; a wrong field count, a bad or non-finite number or a non-integer index
+// is an InputError naming the line. At least one data row is required.
+std::vector<GroundTruthRow> read_groundtruth_csv(const std::string& path);
+// Atomic; header index,angle_deg,time_s,u_px,v_px,x_mm,y_mm,z_mm,dx_mm,dy_mm,dz_mm, %.17g.
 void write_groundtruth_csv(const std::string& path, const std::vector<GroundTruthRow>& rows);
 
 }  // namespace lt

@@ -245,8 +245,12 @@ Header parse_header(const std::string& path) {
         auto m = parse_doubles(path, "TransformMatrix", seen["TransformMatrix"], n * n);
         for (std::size_t a = 0; a < n; ++a)
             for (std::size_t c = 0; c < n; ++c) h.direction[int(a)][int(c)] = m[a * n + c];
-        double det = glm::determinant(h.direction);
-        if (!(std::abs(std::abs(det) - 1.0) < 1e-3)) fail(path, "TransformMatrix is not a rotation (|det| != 1)");
+        // GridGeometry::world_to_index inverts by transposing: the axes must be orthonormal.
+        const glm::dmat3 dtd = glm::transpose(h.direction) * h.direction;
+        double worst = 0.0;
+        for (int a = 0; a < 3; ++a)
+            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(dtd[a][c] - (a == c ? 1.0 : 0.0)));
+        if (!(worst < 1e-4)) fail(path, "TransformMatrix is not a rotation (axes not orthonormal)");
     }
     h.type = parse_type(path, need("ElementType"));
     if (has("ByteOrderMSB")) h.msb = parse_bool(path, "BinaryDataByteOrderMSB", seen["ByteOrderMSB"]);

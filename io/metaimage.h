@@ -1,4 +1,29 @@
 // MetaImage (.mha, .mhd + raw): the CT (HU), labels, and projection stacks.
+//
+// Reader (strict; every problem is an InputError "<file>: <problem>"):
+//  - NDims 2 or 3; DimSize (each 1..2^20); ElementSpacing (> 0); Offset, or its synonyms
+//    Origin / Position; TransformMatrix, or Rotation / Orientation: NDims² numbers in ITK's
+//    order (itk::MetaImageIO): numbers a·N .. a·N+N-1 are the world direction of index axis a,
+//    i.e. column a of GridGeometry::direction. Its axes must be orthonormal
+//    (to 1e-4; reflections allowed).
+//  - ElementType MET_UCHAR/CHAR/USHORT/SHORT/UINT/INT/FLOAT/DOUBLE; BinaryDataByteOrderMSB or
+//    ElementByteOrderMSB; CompressedData (zlib) with optional CompressedDataSize;
+//    ElementNumberOfChannels must be 1; BinaryData must be True; ObjectType must be Image;
+//    HeaderSize (external data only; -1 = data are the last bytes of the file).
+//  - ElementDataFile = LOCAL (data follow the header) or one file name relative to the header
+//    (file lists and %d patterns are refused). It must be the last key.
+//  - Ignored keys (harmless, written by ITK/plastimatch/Slicer): ObjectSubType, Name, ID,
+//    ParentID, Comment, FormTypeName, AcquisitionDate, Color, CenterOfRotation,
+//    AnatomicalOrientation, ElementSize, ElementMin, ElementMax, Modality, SequenceID,
+//    DistanceUnits, ElementSpacingUnits. Any other key is an error. Keys are case-insensitive;
+//    a key given twice (or with a synonym) is an error.
+//  - The data must have exactly DimSize·sizeof(ElementType) bytes (raw), or inflate to exactly
+//    that with nothing after the zlib stream (compressed). The memory cap is checked on the
+//    float result before anything is allocated.
+// Writer: little-endian, NDims 3, always TransformMatrix/Offset/ElementSpacing; .mhd writes
+// its data beside it as <stem>.raw (or <stem>.zraw when compressed). Integer types round to
+// nearest (ties to even) and clamp to the type's range; NaN into an integer type throws
+// std::invalid_argument. Output failures throw std::runtime_error (nothing half-written).
 #pragma once
 #include <string>
 #include <vector>
@@ -28,12 +53,15 @@ struct MetaImage {
 // unknown element type or key, memory cap, NaN/Inf...).
 MetaImage read_metaimage(const std::string& path, const MetaReadOptions& opts = {});
 
-// Reads only slice `index` (k) of a 3D stack, or the 2D image when index < 0.
+// Reads only slice `index` (k) of a 3D stack, or the 2D image when index < 0 (a 3D file
+// with one slice counts as 2D). Raw data: seeks to the slice; compressed: inflates up to
+// the slice and keeps only it. The result has ndims 2, size[2] 1 and the slice's origin.
 MetaImage read_metaimage_slice(const std::string& path, int index, const MetaReadOptions& opts = {});
 
-// The planning CT in HU (3D).
+// The planning CT in HU (NDims 3 required; any element type).
 VolumeF read_ct_hu(const std::string& path, const MetaReadOptions& opts = {});
-// A tumour label: uint8, must lie on `ct_grid` (InputError otherwise).
+// A tumour label: values must be integers 0..255 (any element type), and the grid must
+// equal `ct_grid` (GridGeometry::same_grid), else InputError "label grid ... differs from CT ...".
 VolumeU8 read_label(const std::string& path, const GridGeometry& ct_grid, const MetaReadOptions& opts = {});
 
 // Writers (atomic: temporary name, then rename). .mha writes one file, .mhd writes .mhd + .raw.

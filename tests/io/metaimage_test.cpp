@@ -325,6 +325,7 @@ TEST(MetaImage, BadFiles) {
     bad("negspacing.mha", header("2 2 1", "MET_FLOAT", "ElementSpacing = 1 -1 1\n") + four_floats, "positive");
     bad("matrix.mha", header("2 2 1", "MET_FLOAT", "TransformMatrix = 1 0 0 0 1 0\n") + four_floats, "9 numbers");
     bad("notrot.mha", header("2 2 1", "MET_FLOAT", "TransformMatrix = 2 0 0 0 1 0 0 0 1\n") + four_floats, "rotation");
+    bad("shear.mha", header("2 2 1", "MET_FLOAT", "TransformMatrix = 1 0 0 0.5 1 0 0 0 1\n") + four_floats, "orthonormal");
     bad("channels.mha", header("2 2 1", "MET_FLOAT", "ElementNumberOfChannels = 3\n") + four_floats, "Channels");
     bad("ascii.mha",
         "NDims = 3\nBinaryData = False\nDimSize = 2 2 1\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n1 2 3 4",

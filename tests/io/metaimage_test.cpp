@@ -290,6 +290,38 @@ TEST(MetaImage, SliceOfStackRawAndCompressed) {
     expect_input_error([&] { read_metaimage(dir + "/stackr.mha", small); }, "stackr.mha", "memory cap");
 }
 
+TEST(MetaImage, CompressedStreamLargerThanReadBuffers) {
+    // Random doubles hardly compress, so the zlib stream spans several input refills and
+    // inflate hands back pieces that split elements: every element must still be exact.
+    const std::string dir = test::scratch_dir("mi_bigz");
+    GridGeometry g;
+    g.size = {64, 48, 40};
+    VolumeF v(g);
+    std::uint64_t x = 88172645463325252ull;
+    for (float& f : v.voxels) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        f = float(double(x % 2000001) * 1e-3 - 1000.0);
+    }
+    write_metaimage(dir + "/big.mha", v, MetaElementType::Double, true);
+    EXPECT_GT(std::filesystem::file_size(dir + "/big.mha"), std::uintmax_t(2) << 18);  // > 2 read buffers
+    EXPECT_EQ(read_metaimage(dir + "/big.mha").data, v.voxels);
+    MetaImage s = read_metaimage_slice(dir + "/big.mha", 13);
+    const std::size_t slice = 64 * 48;
+    EXPECT_TRUE(std::equal(s.data.begin(), s.data.end(), v.voxels.begin() + std::ptrdiff_t(13 * slice)));
+    // Same data big-endian, hand-compressed: byte swapping on the compressed path.
+    std::string be;
+    for (float f : v.voxels) {
+        double d = f;
+        unsigned char b[8];
+        std::memcpy(b, &d, 8);
+        for (int i = 7; i >= 0; --i) be += char(b[i]);
+    }
+    std::string hdr = header("64 48 40", "MET_DOUBLE", "CompressedData = True\n");
+    hdr.replace(hdr.find("MSB = False"), 11, "MSB = True");
+    write_file(dir + "/be.mha", hdr + zlib_compress(be));
+    EXPECT_EQ(read_metaimage(dir + "/be.mha").data, v.voxels);
+}
+
 TEST(MetaImage, BadFiles) {
     const std::string dir = test::scratch_dir("mi_bad");
     const std::string four_floats = le_bytes(std::vector<float>{1, 2, 3, 4});

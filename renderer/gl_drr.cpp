@@ -117,6 +117,7 @@ glm::dmat4 index_to_clip(const GridGeometry& grid, const ViewGeometry& view, con
 
 GlDrr::GlDrr(GlContext& ctx) : ctx_(ctx) {
     raymarch_prog_ = make_compute_program("drr_raymarch.comp.glsl");
+    exact_prog_ = make_compute_program("drr_exact.comp.glsl");
     slices_prog_ = make_graphics_program("drr_slices.vert.glsl", "drr_slices.frag.glsl");
     adjust_prog_ = make_compute_program("drr_adjust.comp.glsl");
     glCreateVertexArrays(1, &vao_);  // attribute-less: quads come from gl_VertexID
@@ -181,6 +182,35 @@ ImageF GlDrr::raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRa
     const GlBuffer& buf = raymarch_to_gpu(vol, view, opts);
     ImageF out(roi.w, roi.h, 0.0f);
     if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
+    return out;
+}
+
+ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
+    const RectI roi = checked_roi(view, roi_in);
+    ImageF out(roi.w, roi.h, 0.0f);
+    if (vol.empty() || out.px.empty()) return out;
+    ensure_out(out.px.size());
+    const ViewInIndex v = view_in_index(vol.grid(), view, roi.x, roi.y);
+    const GlProgram& p = exact_prog_;
+    glProgramUniform2i(p.id(), p.uniform("roi_size"), roi.w, roi.h);
+    set3(p, "src_i", v.src_i);
+    set3(p, "p00_i", v.p00_i);
+    set3(p, "du_i", v.du_i);
+    set3(p, "dv_i", v.dv_i);
+    set3(p, "rel00_w", v.rel00_w);
+    set3(p, "du_w", v.du_w);
+    set3(p, "dv_w", v.dv_w);
+    set3i(p, "nz_min", vol.nz_min);
+    set3i(p, "nz_max", vol.nz_max);
+    set3i(p, "tex_origin", vol.tex_origin);
+    set3i(p, "tex_size", vol.tex_size);
+    p.use();
+    glBindTextureUnit(0, vol.texture.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
+    glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check("DRR exact path");
+    read_buffer(out_, 0, out.px.size() * sizeof(float), out.px.data());
     return out;
 }
 

@@ -1,4 +1,5 @@
 // DRR passes on the GPU (one GL 4.5 context, see gl_context.h):
+//  - exact: Siddon/Jacobs radiological path as a per-pixel DDA (the CPU Exact rule);
 //  - ray march: a compute shader with the CPU trilinear rule of renderer/drr_cpu.h (so the two
 //    agree to float rounding at the same step), over any detector ROI;
 //  - two-directional slices (paper, section III): the voxel planes i = const and j = const drawn
@@ -45,6 +46,8 @@ public:
 
     // Trilinear ray march; ROI-sized result (UsageError for a bad ROI or step).
     ImageF raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts = {});
+    // Exact radiological path (the CPU Exact rule, as a DDA per pixel); ROI-sized result.
+    ImageF exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
     // Two-directional slice rendering; ROI-sized result. The volume's axes i and j must be
     // perpendicular to the orbit axis (z), as for any CT in head-first supine orientation.
     ImageF slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
@@ -56,7 +59,7 @@ public:
 private:
     void ensure_out(std::size_t floats);
     GlContext& ctx_;
-    GlProgram raymarch_prog_, slices_prog_, adjust_prog_;
+    GlProgram raymarch_prog_, exact_prog_, slices_prog_, adjust_prog_;
     GlBuffer out_;
     std::size_t out_floats_ = 0;
     GlTexture slice_accum_;

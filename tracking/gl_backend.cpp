@@ -19,6 +19,7 @@ public:
     ImageF render_drr(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
         const GlVolume& v = mode == DrrMode::Full ? full_ : mode == DrrMode::TumorFree ? tumor_free_ : tumor_only_;
         if (opts_.drr_method == GlDrrMethod::Slices) return drr_.slices(v, view, roi);
+        if (opts_.drr_method == GlDrrMethod::Exact) return drr_.exact(v, view, roi);
         GlRaymarchOptions o;
         o.step_vox = opts_.step_vox;
         o.roi = roi;

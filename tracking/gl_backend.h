@@ -1,4 +1,4 @@
-// ComputeBackend on the GPU: DRRs by the GL ray march (or the two-directional slices) over the
+// ComputeBackend on the GPU: DRRs by a GL pass (exact path, ray march or two-directional slices) over the
 // requested ROI, NCC searches by GlNcc (target uploaded once per set_target, map and peak on
 // the GPU, a few numbers read back).
 #pragma once
@@ -11,10 +11,14 @@
 
 namespace lt {
 
-enum class GlDrrMethod { Raymarch, Slices };
+enum class GlDrrMethod {
+    Exact,     // per-pixel DDA, the CPU Exact rule (the CPU backend's default)
+    Raymarch,  // trilinear, the CPU Trilinear rule at step_vox
+    Slices,    // the paper's two-directional slice rendering
+};
 
 struct GlBackendOptions {
-    GlDrrMethod drr_method = GlDrrMethod::Raymarch;
+    GlDrrMethod drr_method = GlDrrMethod::Exact;
     double step_vox = 1.0;  // ray march step (as DrrOptions::step_vox)
     GlNccStrategy ncc = GlNccStrategy::Direct;
 };

@@ -70,7 +70,13 @@ IntensityFit GlIntensify::fit_intensity(const ImageF& drr, const ImageF& proj, c
     return f;
 }
 
-ImageF GlIntensify::intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude) {
+ImageF GlIntensify::histeq_subtract(const ImageF& proj, const ImageF& drr) { return run(proj, drr, true, false, {}); }
+
+ImageF GlIntensify::subtract_linear_fit(const ImageF& proj, const ImageF& drr, const RectI& exclude, bool equalise_first) {
+    return run(proj, drr, equalise_first, true, exclude);
+}
+
+ImageF GlIntensify::run(const ImageF& proj, const ImageF& drr, bool equalise, bool use_fit, const RectI& exclude) {
     if (drr.width != proj.width || drr.height != proj.height)
         throw std::invalid_argument("intensify: image sizes differ");
     ImageF out(proj.width, proj.height);
@@ -78,8 +84,7 @@ ImageF GlIntensify::intensify(const ImageF& proj, const ImageF& drr, Intensifica
     if (n == 0) return out;
     GlBuffer p = upload(proj), d = upload(drr);
     const GlBuffer dst = make_buffer(std::size_t(n) * sizeof(float));
-    bool use_fit = variant != Intensification::HisteqSubtract;
-    if (variant != Intensification::FitSubtract) {  // equalise both first
+    if (equalise) {
         GlBuffer hp = make_buffer(std::size_t(n) * sizeof(float)), hd = make_buffer(std::size_t(n) * sizeof(float));
         histeq(p, hp, n);
         histeq(d, hd, n);

@@ -63,7 +63,7 @@ TEST(GlProgram, LogFormatsOfMesaAndNvidia) {
 
 TEST(GlProgram, EveryEmbeddedShaderBuilds) {
     test::gl();
-    for (const char* name : {"drr_raymarch.comp.glsl", "drr_adjust.comp.glsl"})
+    for (const char* name : {"drr_raymarch.comp.glsl", "drr_exact.comp.glsl", "drr_adjust.comp.glsl", "sat_build.comp.glsl", "sat_window_std.comp.glsl", "ncc_map.comp.glsl", "ncc_peak.comp.glsl", "histeq.comp.glsl", "intensity_fit.comp.glsl", "subtract.comp.glsl"})
         EXPECT_NO_THROW(make_compute_program(name)) << name;
     EXPECT_NO_THROW(make_graphics_program("drr_slices.vert.glsl", "drr_slices.frag.glsl"));
     EXPECT_THROW(make_compute_program("no_such_shader.glsl"), GlError);

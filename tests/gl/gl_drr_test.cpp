@@ -47,6 +47,26 @@ TEST(GlDrr, RaymarchMatchesCpuTrilinear) {
     }
 }
 
+// Same Siddon/Jacobs rule on the GPU in float: agreement to float rounding, including the
+// axis-aligned views where rays run along voxel planes.
+TEST(GlDrr, ExactMatchesCpuExact) {
+    Fixture& f = fx();
+    for (double angle : {0.0, 45.0, 90.0, 135.0, 180.0, 17.0, 301.0}) {
+        const ViewGeometry view = ViewGeometry::make(f.geo, angle, glm::dvec2(0.8, 1.6));
+        const ImageF cpu = render_drr_cpu(f.vol, view, DrrOptions{});
+        const test::RelErr e = test::compare(f.drr.exact(f.gvol, view), cpu);
+        if (!(e.rel_rms <= 1e-3)) ADD_FAILURE() << "angle " << angle << ": rel RMS " << e.rel_rms << ", max |d| " << e.max_abs;
+        if (angle == 45.0 || angle == 90.0)
+            std::printf("[ GL ] exact vs CPU exact at %.0f deg: rel RMS %.2e, max |d| %.2e\n", angle, e.rel_rms, e.max_abs);
+    }
+    const ViewGeometry view = ViewGeometry::make(f.geo, 33.0);
+    const RectI r{10, 70, 64, 20};
+    DrrOptions o;
+    o.roi = r;
+    const test::RelErr er = test::compare(f.drr.exact(f.gvol, view, r), render_drr_cpu(f.vol, view, o));
+    if (!(er.rel_rms <= 1e-3)) ADD_FAILURE() << "exact ROI: rel RMS " << er.rel_rms;
+}
+
 TEST(GlDrr, RaymarchRoiEqualsSamePixelsOfFullRender) {
     Fixture& f = fx();
     const ViewGeometry view = ViewGeometry::make(f.geo, 71.0);
@@ -84,6 +104,8 @@ TEST(GlDrr, UniformBoxGivesMuTimesChord) {
         const ImageF ref = render_drr_cpu(vol, view, o);
         const test::RelErr em = test::compare(drr.raymarch(gv, view), ref);
         if (!(em.rel_rms < 1e-5)) ADD_FAILURE() << "ray march, angle " << angle << ": rel RMS " << em.rel_rms;
+        const test::RelErr ee = test::compare(drr.exact(gv, view), ref);
+        if (!(ee.rel_rms < 1e-5)) ADD_FAILURE() << "exact, angle " << angle << ": rel RMS " << ee.rel_rms;
         // Axis-aligned views: the slice set is parallel to the face, planes at voxel centres.
         const test::RelErr es = test::compare(drr.slices(gv, view), ref);
         if (!(es.rel_rms < 2e-2)) ADD_FAILURE() << "slices, angle " << angle << ": rel RMS " << es.rel_rms;

@@ -69,14 +69,21 @@ TEST(GlIntensify, FitAndSubtractionVariantsEqualCpu) {
     if (!(std::abs(fg.a - fc.a) < 1e-9 * std::abs(fc.a) + 1e-12)) ADD_FAILURE() << "a " << fg.a << " vs " << fc.a;
     if (!(std::abs(fg.b - fc.b) < 1e-9 * std::abs(fc.b) + 1e-12)) ADD_FAILURE() << "b " << fg.b << " vs " << fc.b;
     if (!(std::abs(fg.a - 0.7) < 0.01)) ADD_FAILURE() << "fit slope " << fg.a << ", built with 0.7";
-    for (Intensification v : {Intensification::HisteqSubtract, Intensification::FitSubtract, Intensification::FitHisteq}) {
-        const ImageF cpu = intensify(proj, drr, v, box), gpu = gi().intensify(proj, drr, v, box);
-        const double d = max_abs_diff(gpu, cpu);
-        if (!(d < 1e-5)) ADD_FAILURE() << to_string(v) << ": max |GL - CPU| " << d;
+    // The paper's variant equals the CPU's; the linear-fit subtraction equals proj - (a·drr + b)
+    // with the CPU's fit, with and without equalising first.
+    const double dh = max_abs_diff(gi().histeq_subtract(proj, drr), intensify(proj, drr, Intensification::HisteqSubtract));
+    if (!(dh < 1e-6)) ADD_FAILURE() << "histeq-subtract: max |GL - CPU| " << dh;
+    for (bool eq : {false, true}) {
+        const ImageF p = eq ? histogram_equalize(proj) : proj, d = eq ? histogram_equalize(drr) : drr;
+        const IntensityFit f = fit_intensity(d, p, box);
+        ImageF ref(p.width, p.height);
+        for (std::size_t i = 0; i < ref.px.size(); ++i) ref.px[i] = float(p.px[i] - (f.a * d.px[i] + f.b));
+        const double dl = max_abs_diff(gi().subtract_linear_fit(proj, drr, box, eq), ref);
+        if (!(dl < 1e-5)) ADD_FAILURE() << "linear-fit subtraction (equalised " << eq << "): max |GL - CPU| " << dl;
     }
     // A flat DRR: only the offset is known.
     const IntensityFit ff = gi().fit_intensity(ImageF(10, 10, 4.0f), ImageF(10, 10, 2.0f));
     EXPECT_FALSE(ff.ok);
     if (!(std::abs(ff.b - 2.0) < 1e-12)) ADD_FAILURE() << "flat DRR offset " << ff.b;
-    EXPECT_THROW(gi().intensify(proj, ImageF(3, 3), Intensification::FitSubtract), std::invalid_argument);
+    EXPECT_THROW(gi().subtract_linear_fit(proj, ImageF(3, 3)), std::invalid_argument);
 }

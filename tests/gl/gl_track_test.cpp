@@ -43,7 +43,10 @@ TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
     CpuBackendOptions co;
     co.drr.method = DrrMethod::Trilinear;
     CpuBackend cpu(c.scene, co);
-    auto gl = make_gl_backend(c.scene, test::gl());
+    GlBackendOptions go;
+    go.drr_method = GlDrrMethod::Raymarch;
+    auto gl = make_gl_backend(c.scene, test::gl(), go);
+    auto gl_exact = make_gl_backend(c.scene, test::gl());
     EXPECT_NE(gl->name().find("gl"), std::string::npos);
     const ViewGeometry view = ViewGeometry::make(c.geometry, std::size_t(7));
     const RectI roi{20, 30, 70, 50};
@@ -56,6 +59,14 @@ TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
             b2 += double(b.px[i]) * b.px[i];
         }
         if (!(b2 > 0.0 && std::sqrt(d2 / b2) <= 1e-3)) ADD_FAILURE() << "mode " << int(m) << ": rel RMS " << std::sqrt(d2 / b2);
+        CpuBackend cpu_exact(c.scene, CpuBackendOptions{});
+        const ImageF ge = gl_exact->render_drr(m, view, roi), ce = cpu_exact.render_drr(m, view, roi);
+        double e2 = 0.0, c2 = 0.0;
+        for (std::size_t i = 0; i < ce.px.size(); ++i) {
+            e2 += (double(ge.px[i]) - ce.px[i]) * (double(ge.px[i]) - ce.px[i]);
+            c2 += double(ce.px[i]) * ce.px[i];
+        }
+        if (!(c2 > 0.0 && std::sqrt(e2 / c2) <= 1e-3)) ADD_FAILURE() << "exact, mode " << int(m) << ": rel RMS " << std::sqrt(e2 / c2);
     }
     const ImageF proj = load_projection(c.geometry, 7);
     const ImageF templ = cpu.render_drr(DrrMode::TumorFree, view, roi);
@@ -79,14 +90,25 @@ TEST(GlBackend, TrackedPositionsWithinQuarterPixelOfCpu) {
     co.drr.method = DrrMethod::Trilinear;  // like for like: the GL ray march is the trilinear rule
     CpuBackend cpu(c.scene, co);
     CpuBackend cpu_exact(c.scene, CpuBackendOptions{});
-    auto gl = make_gl_backend(c.scene, test::gl());
-    Tracker tc(cpu, c.scene, c.geometry), tg(*gl, c.scene, c.geometry), te(cpu_exact, c.scene, c.geometry);
-    double worst = 0.0, worst_exact = 0.0;
+    GlBackendOptions go;
+    go.drr_method = GlDrrMethod::Raymarch;
+    auto gl = make_gl_backend(c.scene, test::gl(), go);
+    auto gl_exact = make_gl_backend(c.scene, test::gl());  // the default: exact, as the CPU's
+    Tracker tc(cpu, c.scene, c.geometry), tg(*gl, c.scene, c.geometry), te(cpu_exact, c.scene, c.geometry),
+        tge(*gl_exact, c.scene, c.geometry);
+    double worst = 0.0, worst_exact = 0.0, worst_cross = 0.0;
     int both_found = 0, status_diff = 0;
     for (std::size_t i = 0; i < c.geometry.projections.size(); ++i) {
         const ImageF proj = load_projection(c.geometry, i);
-        const TrackResult a = tc.track(i, proj), b = tg.track(i, proj), e = te.track(i, proj);
-        if (a.status != b.status) ++status_diff;
+        const TrackResult a = tc.track(i, proj), b = tg.track(i, proj), e = te.track(i, proj), ge = tge.track(i, proj);
+        if (a.status != b.status || e.status != ge.status) ++status_diff;
+        if (std::isnan(e.u_px) != std::isnan(ge.u_px)) {
+            ADD_FAILURE() << "projection " << i << ": found by one exact backend only";
+        } else if (!std::isnan(e.u_px)) {
+            const double de = std::hypot(e.u_px - ge.u_px, e.v_px - ge.v_px);
+            worst_exact = std::max(worst_exact, de);
+            if (!(de <= 0.25)) ADD_FAILURE() << "projection " << i << ": GL exact and CPU exact differ by " << de << " px";
+        }
         if (std::isnan(a.u_px) != std::isnan(b.u_px)) {
             ADD_FAILURE() << "projection " << i << ": found by one backend only";
             continue;
@@ -95,11 +117,12 @@ TEST(GlBackend, TrackedPositionsWithinQuarterPixelOfCpu) {
         ++both_found;
         const double d = std::hypot(a.u_px - b.u_px, a.v_px - b.v_px);
         if (!(d <= worst)) worst = d;
-        if (!std::isnan(e.u_px)) worst_exact = std::max(worst_exact, std::hypot(e.u_px - b.u_px, e.v_px - b.v_px));
+        if (!std::isnan(e.u_px)) worst_cross = std::max(worst_cross, std::hypot(e.u_px - b.u_px, e.v_px - b.v_px));
         if (!(d <= 0.25)) ADD_FAILURE() << "projection " << i << ": GL and CPU differ by " << d << " px";
     }
-    std::printf("[ GL ] small preset, %d projections: max |GL - CPU(trilinear)| %.3g px, max |GL - CPU(exact)| %.3g px, status differs on %d\n",
-                both_found, worst, worst_exact, status_diff);
+    std::printf("[ GL ] small preset, %d projections: max |GL - CPU| %.3g px (trilinear), %.3g px (exact); "
+                "trilinear vs exact DRR changes tracking by up to %.3g px; status differs on %d\n",
+                both_found, worst, worst_exact, worst_cross, status_diff);
     EXPECT_GT(both_found, int(c.geometry.projections.size()) / 2);
     EXPECT_EQ(status_diff, 0);
 }

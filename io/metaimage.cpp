@@ -166,6 +166,16 @@ const std::map<std::string, std::string>& key_table() {
     return t;
 }
 
+// ITK writes its metadata dictionary into the header: its own entries (ITK_InputFilterName,
+// ITK_original_direction, ...) and, for images converted from DICOM, tags as "gggg|eeee".
+bool is_metadata_key(const std::string& key) {
+    if (key.rfind("ITK_", 0) == 0) return true;
+    if (key.size() != 9 || key[4] != '|') return false;
+    for (std::size_t i = 0; i < 9; ++i)
+        if (i != 4 && !std::isxdigit(static_cast<unsigned char>(key[i]))) return false;
+    return true;
+}
+
 Header parse_header(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) fail(path, "cannot open file");
@@ -185,6 +195,7 @@ Header parse_header(const std::string& path) {
         if (eq == std::string::npos) fail(path, "header line without '=': '" + t.substr(0, 60) + "'");
         std::string key = trim(t.substr(0, eq));
         std::string value = trim(t.substr(eq + 1));
+        if (is_metadata_key(key)) continue;
         auto it = key_table().find(lower(key));
         if (it == key_table().end()) fail(path, "unknown header key '" + key + "'");
         const std::string& canon = it->second;

@@ -15,7 +15,8 @@
 //  - Ignored keys (harmless, written by ITK/plastimatch/Slicer): ObjectSubType, Name, ID,
 //    ParentID, Comment, FormTypeName, AcquisitionDate, Color, CenterOfRotation,
 //    AnatomicalOrientation, ElementSize, ElementMin, ElementMax, Modality, SequenceID,
-//    DistanceUnits, ElementSpacingUnits. Any other key is an error. Keys are case-insensitive;
+//    DistanceUnits, ElementSpacingUnits, and ITK's metadata dictionary entries (keys starting
+//    "ITK_", e.g. ITK_InputFilterName, and DICOM tags "gggg|eeee"). Any other key is an error. Keys are case-insensitive;
 //    a key given twice (or with a synonym) is an error.
 //  - The data must have exactly DimSize·sizeof(ElementType) bytes (raw), or inflate to exactly
 //    that with nothing after the zlib stream (compressed). The memory cap is checked on the

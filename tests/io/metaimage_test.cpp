@@ -188,6 +188,7 @@ TEST(MetaImage, HandWrittenItkStyleHeaderBigEndianAndSynonyms) {
     const std::string hdr =
         "ObjectType = Image\nNDims = 3\nBinaryData = True\nElementByteOrderMSB = True\n"
         "Comment = written by hand\nCenterOfRotation = 0 0 0\nAnatomicalOrientation = RAI\n"
+        "ITK_InputFilterName = MetaImageIO\nITK_original_direction = 1 0 0 0 1 0 0 0 1\n0008|0060 = CT\n"
         "Rotation = 0 1 0 -1 0 0 0 0 1\nOrigin = 10 20 30\nElementSpacing = 2 3 4\nElementSize = 2 3 4\n"
         "DimSize = 3 2 2\nElementNumberOfChannels = 1\nElementType = MET_SHORT\nElementDataFile = LOCAL\n";
     std::string data;
@@ -349,6 +350,7 @@ TEST(MetaImage, BadFiles) {
     bad("ndims4.mha", "NDims = 4\nDimSize = 2 2 1 1\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n" + four_floats,
         "NDims");
     bad("unknown.mha", header("2 2 1", "MET_FLOAT", "FancyKey = 3\n") + four_floats, "unknown header key 'FancyKey'");
+    bad("notag.mha", header("2 2 1", "MET_FLOAT", "0008|00G0 = CT\n") + four_floats, "unknown header key");
     bad("twice.mha", header("2 2 1", "MET_FLOAT", "Offset = 0 0 0\nOrigin = 1 1 1\n") + four_floats, "twice");
     bad("noeq.mha", header("2 2 1", "MET_FLOAT", "just words\n") + four_floats, "without '='");
     bad("badnum.mha", header("2 2 1", "MET_FLOAT", "ElementSpacing = 1 1.0.0 1\n") + four_floats, "bad number");

@@ -210,6 +210,22 @@ CbctGeometry read_geometry_json(const std::string& path) {
 }
 
 void write_geometry_json(const std::string& path, const CbctGeometry& g) {
+    // Refuse to write what read_geometry_json would refuse to read.
+    auto finite = [&](double v, const char* what) {
+        if (!std::isfinite(v)) throw std::invalid_argument(path + ": non-finite " + what);
+    };
+    finite(g.sad_mm, "sad_mm");
+    finite(g.sid_mm, "sid_mm");
+    finite(g.detector.pixel_u_mm, "pixel_mm");
+    finite(g.detector.pixel_v_mm, "pixel_mm");
+    finite(g.i0, "i0");
+    for (int a = 0; a < 3; ++a) finite(g.isocenter_mm[a], "isocenter_mm");
+    for (const auto& e : g.projections) {
+        finite(e.angle_deg, "angle_deg");
+        finite(e.time_s, "time_s");
+        finite(e.offset_mm.x, "offset_mm");
+        finite(e.offset_mm.y, "offset_mm");
+    }
     using ojson = nlohmann::ordered_json;  // keeps the schema's key order in the file
     ojson j;
     j["format"] = "lungtrack-geometry";

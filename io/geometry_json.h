@@ -25,7 +25,7 @@ namespace lt {
 CbctGeometry read_geometry_json(const std::string& path);
 // Atomic write; projection file names are written as stored (relative). time_s is always
 // written; index_in_file only when >= 0; offset_mm only when non-zero. Numbers are written
-// with round-trip precision.
+// with round-trip precision. Non-finite numbers throw std::invalid_argument.
 void write_geometry_json(const std::string& path, const CbctGeometry& g);
 
 }  // namespace lt

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -105,6 +106,10 @@ void write_groundtruth_csv(const std::string& path, const std::vector<GroundTrut
     out << "index,angle_deg,time_s,u_px,v_px,x_mm,y_mm,z_mm,dx_mm,dy_mm,dz_mm\n";
     char buf[512];
     for (const auto& r : rows) {
+        for (double v : {r.angle_deg, r.time_s, r.u_px, r.v_px, r.tumor_mm.x, r.tumor_mm.y, r.tumor_mm.z,
+                         r.displacement_mm.x, r.displacement_mm.y, r.displacement_mm.z})
+            if (!std::isfinite(v))
+                throw std::invalid_argument(path + ": non-finite value in row " + std::to_string(r.index));
         std::snprintf(buf, sizeof buf, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.index,
                       r.angle_deg, r.time_s, r.u_px, r.v_px, r.tumor_mm.x, r.tumor_mm.y, r.tumor_mm.z,
                       r.displacement_mm.x, r.displacement_mm.y, r.displacement_mm.z);

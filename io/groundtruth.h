@@ -22,6 +22,7 @@ struct GroundTruthRow {
 // is an InputError naming the line. At least one data row is required.
 std::vector<GroundTruthRow> read_groundtruth_csv(const std::string& path);
 // Atomic; header index,angle_deg,time_s,u_px,v_px,x_mm,y_mm,z_mm,dx_mm,dy_mm,dz_mm, %.17g.
+// Non-finite values throw std::invalid_argument (the reader would refuse them).
 void write_groundtruth_csv(const std::string& path, const std::vector<GroundTruthRow>& rows);
 
 }  // namespace lt

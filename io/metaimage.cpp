@@ -524,8 +524,20 @@ void write_any(const std::string& path, const GridGeometry& g, MetaElementType t
         std::ostringstream hdr;
         write_header(hdr, g, t, compress, data.size(), data_name);
         const std::string h = hdr.str();
-        write_atomically(data_path, [&](const std::string& tmp) { write_bytes_file(tmp, nullptr, data); });
-        write_text_atomically(path, h);
+        // Both files complete under temporary names before either replaces anything.
+        const std::string tmp_data = temporary_path_for(data_path), tmp_hdr = temporary_path_for(path);
+        try {
+            write_bytes_file(tmp_data, nullptr, data);
+            std::vector<unsigned char> hb(h.begin(), h.end());
+            write_bytes_file(tmp_hdr, nullptr, hb);
+            fs::rename(tmp_data, data_path);
+            fs::rename(tmp_hdr, path);
+        } catch (...) {
+            std::error_code ec;
+            fs::remove(tmp_data, ec);
+            fs::remove(tmp_hdr, ec);
+            throw;
+        }
     }
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -104,6 +105,10 @@ TEST(GeometryJson, WriterRoundTrips) {
         e.offset_mm = {0.01 * i, -0.02 * i};
         g.projections.push_back(e);
     }
+    CbctGeometry nan = g;
+    nan.projections[3].angle_deg = std::nan("");
+    EXPECT_THROW(write_geometry_json(dir + "/nan.json", nan), std::invalid_argument);
+    EXPECT_FALSE(std::filesystem::exists(dir + "/nan.json"));
     g.projections[2].index_in_file = -1;
     g.projections[2].file = "p2.exr";
     write_geometry_json(dir + "/out.json", g);

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include "core/errors.h"
@@ -61,6 +63,15 @@ TEST(GroundTruth, RoundTripIsExact) {
         EXPECT_EQ(back[i].tumor_mm, rows[i].tumor_mm);
         EXPECT_EQ(back[i].displacement_mm, rows[i].displacement_mm);
     }
+}
+
+TEST(GroundTruth, WriterRefusesNonFinite) {
+    const std::string dir = test::scratch_dir("gt_nan");
+    std::vector<GroundTruthRow> rows(2);
+    rows[1].index = 1;
+    rows[1].v_px = std::nan("");
+    EXPECT_THROW(write_groundtruth_csv(dir + "/gt.csv", rows), std::invalid_argument);
+    EXPECT_FALSE(std::filesystem::exists(dir + "/gt.csv"));
 }
 
 TEST(GroundTruth, AnyColumnOrderOptionalColumnsExtraColumns) {

@@ -71,9 +71,8 @@ int cmd_view(const CommandArgs& argv) {
     const std::string screenshot_path = args.str_or("screenshot", "");
 
     SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
-    const CbctGeometry* geo = &data.geometry();
     Workstation ws(std::move(data), results + "/annotations.json",
-                   [geo](std::size_t index) { return load_projection(*geo, index); });
+                   [geometry](std::size_t index) { return load_projection(geometry, index); });
     ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
 
     WindowOptions wo;

@@ -302,20 +302,11 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     ui.layout_row({0});
     ui.layout_space(4);
     ui.label("Overlays", st.text_dim);
-    auto swatch = [&](ui::Color c) {
-        const ui::Rect lr = ui.last_rect();
-        ui.draw_rect(ui::Rect{lr.x + lr.w - 18 * s, lr.y + lr.h / 2 - 3 * s, 16 * s, 6 * s}, c);
-    };
-    ui.toggle("Matching window (1st search)", toggles.matching_window);
-    swatch(palette::kMatchingWindow);
-    ui.toggle("Tumour box (2nd search)", toggles.tumour_box);
-    swatch(palette::kTumourBox);
-    ui.toggle("Tracked centroid", toggles.centroid);
-    swatch(palette::kTracked);
-    if (data_.have_truth()) {
-        ui.toggle("Ground truth", toggles.truth);
-        swatch(palette::kTruth);
-    }
+    // Each overlay's label is written in its own colour: the legend and the switch in one.
+    ui.toggle("Matching window (1st search)", toggles.matching_window, palette::kMatchingWindow);
+    ui.toggle("Tumour box (2nd search)", toggles.tumour_box, palette::kTumourBox);
+    ui.toggle("Tracked centroid (+)", toggles.centroid, palette::kTracked);
+    if (data_.have_truth()) ui.toggle("Ground truth (x)", toggles.truth, palette::kTruth);
     if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) level_ = auto_level_, window_ = auto_window_;
     const float range = std::max(1e-6f, image_max_ - image_min_);
     if (ui.slider("Level", level_, image_min_, image_max_, "%.3f")) toggles.auto_window = false;
@@ -346,7 +337,7 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
              ui::Color{255, 255, 255, 255});
     ui.label("Marked misses: " + std::to_string(c.marked), palette::kMarkedMiss);
     if (c.have_truth) {
-        ui.label("Automatic (> " + fmt("%.1f", data_.tolerance_mm()) + " mm): " + std::to_string(c.automatic) + "  -> " +
+        ui.label("Automatic (>" + fmt("%.1f", data_.tolerance_mm()) + " mm): " + std::to_string(c.automatic) + " -> " +
                      fmt("%.1f", 100.0 * c.automatic_success_rate()) + "%",
                  palette::kAutoMiss);
         ui.label("Marked vs automatic disagree: " + std::to_string(c.disagree));
@@ -390,14 +381,15 @@ void Workstation::draw_plots(ui::Context& ui, const WorkstationLayout& L) {
         p.series.push_back(ui::PlotSeries{angle_.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false});
         if (data_.have_truth()) p.series.push_back(ui::PlotSeries{angle_.data(), ty.data(), n, palette::kTruth, false});
         p.series.push_back(ui::PlotSeries{auto_x_.data(), ay.data(), auto_x_.size(), palette::kAutoMiss, true, 5});
-        p.series.push_back(ui::PlotSeries{marked_x_.data(), my.data(), marked_x_.size(), palette::kMarkedMiss, true, 5});
+        p.series.push_back(ui::PlotSeries{marked_x_.data(), my.data(), marked_x_.size(), palette::kMarkedMiss, true, 7});
         return p;
     };
-    const std::string legend = data_.have_truth() ? "   tracked (blue), truth (green), misses: marked (red), automatic (orange)"
-                                                  : "   tracked (blue), marked misses (red)";
-    if (auto x = ui.plot("plot_u", spec(("u (px)" + legend).c_str(), u_, tu_, marked_u_, auto_u_, u_min_, u_max_), h))
+    const std::string u_title = data_.have_truth() ? "u (px): tracked (blue), truth (green)" : "u (px): tracked (blue)";
+    const std::string v_title = data_.have_truth() ? "v (px): misses marked (red), automatic (orange)"
+                                                   : "v (px): marked misses (red)";
+    if (auto x = ui.plot("plot_u", spec(u_title.c_str(), u_, tu_, marked_u_, auto_u_, u_min_, u_max_), h))
         current_ = data_.nearest_row_by_angle(*x);
-    if (auto x = ui.plot("plot_v", spec("v (px)", v_, tv_, marked_v_, auto_v_, v_min_, v_max_), h))
+    if (auto x = ui.plot("plot_v", spec(v_title.c_str(), v_, tv_, marked_v_, auto_v_, v_min_, v_max_), h))
         current_ = data_.nearest_row_by_angle(*x);
     ui.end_panel();
 }

@@ -276,7 +276,7 @@ bool Context::button(std::string_view label) {
     return clicked;
 }
 
-bool Context::toggle(std::string_view label, bool& value) {
+bool Context::toggle(std::string_view label, bool& value, std::optional<Color> text_color) {
     const Id id = get_id(label);
     const Rect r = layout_next();
     update_control(id, r);
@@ -288,7 +288,7 @@ bool Context::toggle(std::string_view label, bool& value) {
     draw_box(b, style_.border, s);
     if (value) draw_rect(Rect{b.x + 3 * s, b.y + 3 * s, b.w - 6 * s, b.h - 6 * s}, style_.accent);
     const int tx = b.x + box + style_.padding * s;
-    draw_text(tx, r.y + (r.h - line_height_px(s)) / 2, fit_text(label, r.x + r.w - tx, s), style_.text);
+    draw_text(tx, r.y + (r.h - line_height_px(s)) / 2, fit_text(label, r.x + r.w - tx, s), text_color.value_or(style_.text));
     return clicked;
 }
 
@@ -386,11 +386,10 @@ std::optional<double> Context::plot(std::string_view name, const PlotSpec& spec,
         return std::string(buf);
     };
     if (yr > 0) {
-        for (double v : {spec.y_min, spec.y_max}) {
-            const std::string t = tick(v);
-            draw_text(inner.x - text_width_px(t, s) - 3 * s, std::clamp(to_py(v) - lh / 2, r.y, r.y + r.h - lh), t,
-                      style_.text_dim);
-        }
+        // Extremes only, aligned inside the data area's height so they never meet the title.
+        const std::string top = tick(spec.y_max), bottom = tick(spec.y_min);
+        draw_text(inner.x - text_width_px(top, s) - 3 * s, inner.y, top, style_.text_dim);
+        draw_text(inner.x - text_width_px(bottom, s) - 3 * s, inner.y + inner.h - lh, bottom, style_.text_dim);
     }
     if (xr > 0) {
         const std::string a = tick(spec.x_min), b = tick(spec.x_max);

@@ -123,7 +123,7 @@ public:
 
     // ---- widgets (rect from layout_next) ----
     bool button(std::string_view label);                        // true on press+release inside
-    bool toggle(std::string_view label, bool& value);           // true when flipped
+    bool toggle(std::string_view label, bool& value, std::optional<Color> text_color = std::nullopt);  // true when flipped
     bool slider(std::string_view label, float& value, float lo, float hi, const char* fmt = "%.2f");
     bool slider_int(std::string_view label, int& value, int lo, int hi);
     void label(std::string_view text, std::optional<Color> color = std::nullopt);

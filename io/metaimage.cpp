@@ -577,7 +577,7 @@ MetaImage read_metaimage_slice(const std::string& path, int index, const MetaRea
         if (h.ndims != 2 && h.size[2] != 1)
             fail(path, "is a 3D stack of " + std::to_string(h.size[2]) + " slices: an index_in_file is needed");
         check_memory(path, h, h.voxel_count, opts);
-        m.ndims = h.ndims;
+        m.ndims = 2;  // a 2D image, or a 3D file holding one slice
         m.data.resize(h.voxel_count);
         read_elements(path, h, 0, h.voxel_count, m.data.data(), opts);
         return m;

@@ -281,9 +281,17 @@ TEST(MetaImage, SliceOfStackRawAndCompressed) {
                 EXPECT_DOUBLE_EQ(s.grid.origin_mm.z, 3.0 + 0.5 * k);
             }
             expect_input_error([&] { read_metaimage_slice(path, 6); }, path, "out of range");
+            expect_input_error([&] { read_metaimage_slice(path, 0x7fffffff); }, path, "out of range");
             expect_input_error([&] { read_metaimage_slice(path, -1); }, path, "index_in_file is needed");
         }
     }
+    // A 3D file holding one slice reads as a 2D image without an index.
+    GridGeometry one = g;
+    one.size[2] = 1;
+    write_metaimage(dir + "/one.mha", VolumeF(one, 3.0f), MetaElementType::Float, true);
+    MetaImage o = read_metaimage_slice(dir + "/one.mha", -1);
+    EXPECT_EQ(o.ndims, 2);
+    EXPECT_EQ(o.data, std::vector<float>(35, 3.0f));
     // A slice needs only its own memory: a cap below the stack but above one slice is fine.
     MetaReadOptions small;
     small.memory_cap_bytes = 35 * 4;

@@ -1,7 +1,118 @@
-// PLACEHOLDER until its issue lands: replaced by the real command.
+// lungtrack synth: the digital dynamic thorax phantom and its simulated CBCT acquisition.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "app/args.h"
 #include "app/commands.h"
 #include "core/errors.h"
+#include "sim/acquisition.h"
 
 namespace lt {
-int cmd_synth(const CommandArgs&) { throw UsageError("'synth' is not implemented yet"); }
+namespace {
+
+glm::dvec3 vec3_option(const Args& a, const std::string& key, double limit) {
+    const auto v = a.numbers(key, 3);
+    for (double x : v)
+        if (std::abs(x) > limit)
+            throw UsageError("option --" + key + ": components must lie within ±" + std::to_string(int(limit)) + " mm");
+    return {v[0], v[1], v[2]};
+}
+
+// A one-line progress bar on a terminal; a few plain lines otherwise (logs, tests).
+class ProgressBar {
+public:
+    ProgressBar() : tty_(isatty(fileno(stderr)) != 0), t0_(std::chrono::steady_clock::now()) {}
+    void operator()(int done, int total) {
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+        if (tty_) {
+            const int width = 40, fill = int(double(width) * done / total);
+            std::fprintf(stderr, "\rprojections [%s%s] %d/%d  %.1f s", std::string(fill, '#').c_str(),
+                         std::string(width - fill, ' ').c_str(), done, total, s);
+            if (done == total) std::fputc('\n', stderr);
+        } else if (done == total || done * 4 / total != (done - 1) * 4 / total) {
+            std::fprintf(stderr, "projections %d/%d  %.1f s\n", done, total, s);
+        }
+        std::fflush(stderr);
+    }
+
+private:
+    bool tty_;
+    std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace
+
+int cmd_synth(const CommandArgs& argv) {
+    const Args a(argv,
+                 {"out", "preset", "variant", "seed", "tumor-diameter-mm", "tumor-lobe", "tumor-center-mm",
+                  "amplitude-si-mm", "amplitude-ap-mm", "amplitude-lr-mm", "period-s", "drift-mm-per-min", "trace",
+                  "photons", "spr", "blur-px", "bone-scale", "projections", "arc-deg", "start-deg", "duration-s",
+                  "detector-offset-mm", "isocenter-mm"},
+                 {"no-noise", "no-motion", "preview"});
+    const std::string out = a.str("out");
+    if (out.empty()) throw UsageError("option --out: empty folder name");
+    sim::SynthConfig c = sim::preset_config(a.str_or("preset", "clinical"));
+    sim::apply_variant(c, a.str_or("variant", "none"));
+
+    c.seed = std::uint64_t(a.number_or("seed", 1, 0, 2147483647.0));
+    if (a.has("seed") && a.number_or("seed", 1, 0, 2147483647.0) != std::floor(a.number_or("seed", 1, 0, 2147483647.0)))
+        throw UsageError("option --seed: expected an integer");
+    c.phantom.tumor_diameter_mm = a.number_or("tumor-diameter-mm", c.phantom.tumor_diameter_mm, 5.0, 60.0);
+    if (a.has("tumor-lobe")) {
+        c.phantom.tumor_lobe = a.str("tumor-lobe");
+        sim::lobe_centre_mm(c.phantom.tumor_lobe);  // validates the name now
+    }
+    if (a.has("tumor-center-mm")) c.phantom.tumor_centre_mm = vec3_option(a, "tumor-center-mm", 300.0);
+
+    const bool amplitude_given = a.has("amplitude-si-mm") || a.has("amplitude-ap-mm") || a.has("amplitude-lr-mm") ||
+                                 a.has("period-s") || a.has("drift-mm-per-min");
+    c.breathing.amplitude_si_mm = a.number_or("amplitude-si-mm", c.breathing.amplitude_si_mm, 0.0, 50.0);
+    c.breathing.amplitude_ap_mm = a.number_or("amplitude-ap-mm", c.breathing.amplitude_ap_mm, 0.0, 50.0);
+    c.breathing.amplitude_lr_mm = a.number_or("amplitude-lr-mm", c.breathing.amplitude_lr_mm, 0.0, 50.0);
+    c.breathing.period_s = a.number_or("period-s", c.breathing.period_s, 1.0, 20.0);
+    c.breathing.drift_si_mm_per_min = a.number_or("drift-mm-per-min", c.breathing.drift_si_mm_per_min, -10.0, 10.0);
+    c.trace_csv = a.str_or("trace", "");
+    c.motion = !a.flag("no-motion");
+    if (a.has("trace") && c.trace_csv.empty()) throw UsageError("option --trace: empty file name");
+    if (!c.trace_csv.empty() && (amplitude_given || !c.motion))
+        throw UsageError("--trace replaces the breathing model: do not combine it with --amplitude-*, --period-s, "
+                         "--drift-mm-per-min or --no-motion");
+    if (!c.motion && amplitude_given) throw UsageError("--no-motion contradicts the breathing options");
+
+    c.physics.photons_per_pixel = a.number_or("photons", c.physics.photons_per_pixel, 10.0, 1e8);
+    c.physics.spr = a.number_or("spr", c.physics.spr, 0.0, 5.0);
+    c.physics.blur_px = a.number_or("blur-px", c.physics.blur_px, 0.0, 5.0);
+    c.physics.noise = !a.flag("no-noise");
+    if (!c.physics.noise && a.has("photons")) throw UsageError("--no-noise contradicts --photons");
+    c.energy.bone_scale = a.number_or("bone-scale", c.energy.bone_scale, 0.2, 5.0);
+
+    c.projections = a.int_or("projections", c.projections, 1, 5000);
+    c.arc_deg = a.number_or("arc-deg", c.arc_deg, 1.0, 360.0);
+    c.start_deg = a.number_or("start-deg", c.start_deg, -360.0, 360.0);
+    c.duration_s = a.number_or("duration-s", c.duration_s, 0.1, 3600.0);
+    if (a.has("detector-offset-mm")) {
+        const auto v = a.numbers("detector-offset-mm", 2);
+        const double half_u = 0.5 * c.detector.cols * c.detector.pixel_u_mm, half_v = 0.5 * c.detector.rows * c.detector.pixel_v_mm;
+        if (std::abs(v[0]) > half_u || std::abs(v[1]) > half_v)
+            throw UsageError("option --detector-offset-mm: the offset may not exceed half the detector");
+        c.detector_offset_mm = {v[0], v[1]};
+    }
+    if (a.has("isocenter-mm")) c.isocenter_mm = vec3_option(a, "isocenter-mm", 300.0);
+    c.preview = a.flag("preview");
+
+    ProgressBar bar;
+    const sim::SynthReport r = sim::run_synth(c, out, [&](int d, int t) { bar(d, t); });
+    std::printf("synth: %s preset%s, %d projections -> %s\n", c.preset.c_str(),
+                c.variant == "none" ? "" : (", variant " + c.variant).c_str(), c.projections, out.c_str());
+    std::printf("synth: tumour centroid (%.1f, %.1f, %.1f) mm, %.2f cm3; isocentre (%.1f, %.1f, %.1f) mm\n",
+                r.tumor_centroid_mm.x, r.tumor_centroid_mm.y, r.tumor_centroid_mm.z, r.tumor_volume_mm3 / 1000.0,
+                r.isocenter_mm.x, r.isocenter_mm.y, r.isocenter_mm.z);
+    std::printf("synth: phantom %.1f s, projections %.1f s, total %.1f s\n", r.phantom_s, r.projections_s, r.total_s);
+    return 0;
+}
+
 }  // namespace lt

@@ -1,0 +1,39 @@
+// A fast CPU projector for the static anatomy: trilinear ray march (midpoint rule, step
+// <= the smallest voxel spacing) through a zero-padded copy of the volume, rays clipped to
+// the box of non-zero voxels. The simulator projects a downsampled copy of the anatomy on
+// a binned detector with it; renderer/drr_cpu stays the reference.
+#pragma once
+#include <array>
+
+#include "core/geometry.h"
+#include "core/image.h"
+#include "core/volume.h"
+
+namespace lt::sim {
+
+class StaticProjector {
+public:
+    // mu in 1/mm on any axis-aligned grid (identity direction).
+    explicit StaticProjector(const VolumeF& mu, double step_vox = 1.0);
+    // Line integrals for every pixel of `view`.
+    ImageF project(const ViewGeometry& view) const;
+    // One ray from a to b (mm).
+    double integrate(const glm::dvec3& a_mm, const glm::dvec3& b_mm) const;
+
+private:
+    GridGeometry grid_;
+    int nx_ = 0, ny_ = 0, nz_ = 0;                   // padded sizes
+    std::vector<float> data_;
+    glm::dvec3 box_lo_{0.0}, box_hi_{-1.0};          // clip box, unpadded index coords
+    double step_mm_ = 1.0;
+};
+
+// Mean over factor^3 blocks (the last block may be partial): a band-limited coarse copy.
+// factor_z may differ (thin slices are kept when factor_z == 1).
+VolumeF downsample_mean(const VolumeF& v, int factor_xy, int factor_z);
+
+// Bilinear upsampling of a binned detector image back to full resolution: binned pixel
+// b covers full pixels [b·f, b·f + f), so its centre sits at full coordinate b·f + (f−1)/2.
+ImageF upsample_binned(const ImageF& binned, int factor, int cols, int rows);
+
+}  // namespace lt::sim

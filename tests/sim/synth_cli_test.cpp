@@ -1,0 +1,218 @@
+// `lungtrack synth` end to end on the small preset: files, determinism, ground truth
+// against independent geometry, motion from traces, alignment with the reference DRR,
+// and clear errors for bad options.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/geometry_json.h"
+#include "io/groundtruth.h"
+#include "io/metaimage.h"
+#include "io/projection_io.h"
+#include "renderer/attenuation.h"
+#include "renderer/drr_cpu.h"
+#include "sim/detector_physics.h"
+#include "support/test_support.h"
+
+using namespace lt;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// One small series per option set, shared by the tests that only read it.
+std::string synth(const std::string& name, const std::string& options) {
+    const std::string dir = lt::test::scratch_dir(name);
+    const auto r = lt::test::run_lungtrack("synth --preset small --out " + dir + " " + options);
+    EXPECT_EQ(r.exit_status, 0) << r.output;
+    return dir;
+}
+
+double ncc(const ImageF& a, const ImageF& b, int dx, int dy, int margin) {
+    double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, n = 0;
+    for (int y = margin; y < a.height - margin; ++y)
+        for (int x = margin; x < a.width - margin; ++x) {
+            const double u = a.at(x, y), v = b.at(x + dx, y + dy);
+            sa += u, sb += v, saa += u * u, sbb += v * v, sab += u * v, n += 1;
+        }
+    const double cov = sab / n - sa / n * sb / n;
+    return cov / std::sqrt((saa / n - sa / n * sa / n) * (sbb / n - sb / n * sb / n));
+}
+
+}  // namespace
+
+TEST(SynthCli, WritesAConsistentSeries) {
+    const std::string dir = synth("synth_basic", "--projections 24");
+    const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
+    ASSERT_EQ(g.projections.size(), 24u);
+    EXPECT_EQ(g.detector.cols, 128);
+    EXPECT_DOUBLE_EQ(g.detector.pixel_u_mm, 3.2);
+    EXPECT_NEAR(g.projections[12].angle_deg, 180.0, 1e-9);
+    EXPECT_NEAR(g.projections[12].time_s, 60.0, 1e-9);
+    const VolumeF ct = read_ct_hu(dir + "/ct.mha");
+    EXPECT_EQ(ct.grid.size[0], 128);
+    EXPECT_EQ(ct.grid.size[2], 64);
+    const VolumeU8 label = read_label(dir + "/tumor.mha", ct.grid);
+    int n = 0;
+    for (auto v : label.voxels) n += v != 0;
+    EXPECT_GT(n, 20);
+    const auto gt = read_groundtruth_csv(dir + "/groundtruth.csv");
+    ASSERT_EQ(gt.size(), 24u);
+    const ImageF p = load_projection(g, 5);
+    EXPECT_EQ(p.width, 128);
+    float mx = 0;
+    for (float v : p.px) {
+        ASSERT_TRUE(std::isfinite(v));
+        mx = std::max(mx, v);
+    }
+    EXPECT_GT(mx, 2.0f);  // through the body
+    // Motion: the default breathing moves the tumour by several mm SI.
+    double zmin = 0, zmax = -1e9;
+    for (const auto& r : gt) zmin = std::min(zmin, r.displacement_mm.z), zmax = std::max(zmax, r.displacement_mm.z);
+    EXPECT_GT(zmax - zmin, 4.0);
+}
+
+TEST(SynthCli, SameSeedSameBytesOtherSeedOtherPhantom) {
+    const std::string a = synth("synth_seed_a", "--projections 6 --seed 5");
+    const std::string b = synth("synth_seed_b", "--projections 6 --seed 5");
+    const std::string c = synth("synth_seed_c", "--projections 6 --seed 6");
+    int files = 0;
+    for (const auto& e : fs::recursive_directory_iterator(a)) {
+        if (!e.is_regular_file()) continue;
+        const fs::path rel = fs::relative(e.path(), a);
+        EXPECT_EQ(slurp(e.path()), slurp(fs::path(b) / rel)) << rel;
+        ++files;
+    }
+    EXPECT_EQ(files, 6 + 4);
+    EXPECT_NE(slurp(fs::path(a) / "ct.mha"), slurp(fs::path(c) / "ct.mha"));
+    EXPECT_NE(slurp(fs::path(a) / "projections/proj_0003.exr"), slurp(fs::path(c) / "projections/proj_0003.exr"));
+}
+
+TEST(SynthCli, GroundTruthIsTheProjectedTumourCentroid) {
+    // Still and noise-free, and then moving: u, v equal the 3D centroid projected through the
+    // geometry contract (ViewGeometry), within 0.1 px.
+    for (const char* opts : {"--no-motion --no-noise", "--variant fast-breathing --detector-offset-mm 20,-8"}) {
+        const std::string dir = synth("synth_gt", std::string("--projections 36 --arc-deg 200 --start-deg -20 ") + opts);
+        const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
+        const auto gt = read_groundtruth_csv(dir + "/groundtruth.csv");
+        ASSERT_EQ(gt.size(), g.projections.size());
+        EXPECT_NEAR(g.projections.back().angle_deg, 180.0, 1e-9);  // short scan: both ends included
+        double worst = 0.0;
+        for (std::size_t i = 0; i < gt.size(); ++i) {
+            glm::dvec2 cr;
+            ASSERT_TRUE(ViewGeometry::make(g, i).project(gt[i].tumor_mm, cr));
+            worst = std::max(worst, glm::length(cr - glm::dvec2(gt[i].u_px, gt[i].v_px)));
+            EXPECT_DOUBLE_EQ(gt[i].angle_deg, g.projections[i].angle_deg);
+        }
+        if (!(worst < 0.1)) ADD_FAILURE() << opts << ": worst " << worst << " px";
+        // And the label in tumor.mha lies where the ground truth says at zero displacement.
+        const VolumeF ct = read_ct_hu(dir + "/ct.mha");
+        const VolumeU8 label = read_label(dir + "/tumor.mha", ct.grid);
+        glm::dvec3 sum(0.0);
+        double n = 0;
+        for (int k = 0; k < ct.grid.size[2]; ++k)
+            for (int j = 0; j < ct.grid.size[1]; ++j)
+                for (int i = 0; i < ct.grid.size[0]; ++i)
+                    if (label.at(i, j, k)) sum += ct.grid.index_to_world(glm::dvec3(i, j, k)), n += 1;
+        const glm::dvec3 c3 = gt[0].tumor_mm - gt[0].displacement_mm;
+        if (!(glm::length(sum / n - c3) < 2.0)) ADD_FAILURE() << "label centroid off by " << glm::length(sum / n - c3);
+    }
+}
+
+TEST(SynthCli, TracesDriveTheTumour) {
+    const std::string dir = lt::test::scratch_dir("synth_traces");
+    {
+        std::ofstream(dir + "/zero.csv") << "time_s,si_mm,ap_mm,lr_mm\n0,0,0,0\n200,0,0,0\n";
+        std::ofstream(dir + "/ramp.csv") << "time_s,si_mm,ap_mm,lr_mm\n0,0,0,0\n120,-12,6,3\n";
+    }
+    const std::string still = synth("synth_still", "--projections 12 --no-motion");
+    const std::string zero = synth("synth_zero", "--projections 12 --trace " + dir + "/zero.csv");
+    const std::string ramp = synth("synth_ramp", "--projections 12 --trace " + dir + "/ramp.csv");
+    const auto gs = read_groundtruth_csv(still + "/groundtruth.csv");
+    const auto gz = read_groundtruth_csv(zero + "/groundtruth.csv");
+    const auto gr = read_groundtruth_csv(ramp + "/groundtruth.csv");
+    ASSERT_EQ(gz.size(), 12u);
+    for (std::size_t i = 0; i < gz.size(); ++i) {
+        EXPECT_EQ(gz[i].displacement_mm, glm::dvec3(0.0));
+        EXPECT_EQ(gz[i].tumor_mm, gs[i].tumor_mm);
+        EXPECT_NEAR(gz[i].u_px, gs[i].u_px, 1e-9);
+        EXPECT_NEAR(gz[i].v_px, gs[i].v_px, 1e-9);
+        const double f = gr[i].time_s / 120.0;  // linear trace: LPS (lr, ap, si)
+        EXPECT_NEAR(gr[i].displacement_mm.x, 3.0 * f, 1e-9);
+        EXPECT_NEAR(gr[i].displacement_mm.y, 6.0 * f, 1e-9);
+        EXPECT_NEAR(gr[i].displacement_mm.z, -12.0 * f, 1e-9);
+    }
+    // A trace shorter than the acquisition is an input error.
+    std::ofstream(dir + "/short.csv") << "time_s,si_mm,ap_mm,lr_mm\n0,0,0,0\n10,1,0,0\n";
+    const auto r = lt::test::run_lungtrack("synth --preset small --projections 4 --out " + dir + "/o --trace " + dir + "/short.csv");
+    EXPECT_EQ(r.exit_status, 2);
+    EXPECT_NE(r.output.find("short.csv"), std::string::npos) << r.output;
+}
+
+TEST(SynthCli, ProjectionLinesUpWithTheReferenceDrr) {
+    const std::string dir = synth("synth_align", "--projections 4 --no-motion");
+    const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
+    const MuVolume mu = make_mu_volume(hu_volume_to_mu(read_ct_hu(dir + "/ct.mha")));
+    for (std::size_t i : {std::size_t(0), std::size_t(1)}) {
+        // Compare edges (image minus its blur): scatter and gain residuals are smooth and
+        // would otherwise dominate a whole-image correlation.
+        auto high_pass = [](ImageF a) {
+            const ImageF b = sim::gaussian_blur(a, 3.0);
+            for (std::size_t k = 0; k < a.px.size(); ++k) a.px[k] -= b.px[k];
+            return a;
+        };
+        const ImageF proj = high_pass(load_projection(g, i));
+        const ImageF drr = high_pass(render_drr_cpu(mu, ViewGeometry::make(g, i)));
+        // Similar but not equal (physics), and best aligned at zero shift.
+        const double c0 = ncc(proj, drr, 0, 0, 4);
+        EXPECT_GT(c0, 0.85);
+        EXPECT_LT(c0, 0.99);
+        for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx) {
+                if (dx || dy) EXPECT_LT(ncc(proj, drr, dx, dy, 4), c0 - 0.02) << dx << "," << dy;
+            }
+    }
+}
+
+TEST(SynthCli, BadOptionsAreClearErrors) {
+    const std::string out = lt::test::scratch_dir("synth_bad") + "/o";
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {"--preset small", "--out"},
+        {"--preset huge --out " + out, "preset"},
+        {"--preset small --variant windy --out " + out, "variant"},
+        {"--preset small --tumor-diameter-mm 100 --out " + out, "tumor-diameter-mm"},
+        {"--preset small --tumor-lobe liver --out " + out, "lobe"},
+        {"--preset small --tumor-center-mm 0,45,0 --out " + out, "lung"},
+        {"--preset small --tumor-center-mm 1,2 --out " + out, "tumor-center-mm"},
+        {"--preset small --photons -5 --out " + out, "photons"},
+        {"--preset small --photons lots --out " + out, "photons"},
+        {"--preset small --projections 0 --out " + out, "projections"},
+        {"--preset small --projections 2.5 --out " + out, "projections"},
+        {"--preset small --arc-deg 400 --out " + out, "arc-deg"},
+        {"--preset small --period-s 0 --out " + out, "period-s"},
+        {"--preset small --seed -1 --out " + out, "seed"},
+        {"--preset small --spr nan --out " + out, "spr"},
+        {"--preset small --trace /nonexistent/trace.csv --out " + out, "trace.csv"},
+        {"--preset small --trace x.csv --amplitude-si-mm 5 --out " + out, "--trace"},
+        {"--preset small --no-motion --amplitude-si-mm 5 --out " + out, "no-motion"},
+        {"--preset small --detector-offset-mm 900,0 --out " + out, "detector-offset-mm"},
+        {"--preset small --colour red --out " + out, "colour"},
+        {"--preset small --no-noise=1 --out " + out, "no-noise"},
+    };
+    for (const auto& [args, expect] : cases) {
+        const auto r = lt::test::run_lungtrack("synth " + args);
+        EXPECT_EQ(r.exit_status, 2) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find(expect), std::string::npos) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
+    }
+    EXPECT_FALSE(fs::exists(out + "/geometry.json"));
+}

@@ -267,6 +267,14 @@ TEST(DrrExact, RaysAlongVoxelPlanesTakeTheUpperVoxel) {
     EXPECT_NEAR(ray_y(0.0, 0.0), double(v.at(2, 0, 2)) * len, 1e-9);
     // On the lower faces x = -2, z = -2: i = 0, k = 0.
     EXPECT_NEAR(ray_y(-2.0, -2.0), double(v.at(0, 0, 0)) * len, 1e-9);
+    // Segments that start inside the volume exactly on the plane x = 0: each direction
+    // takes the voxels it moves into (i = 2, 3 going +x; i = 1, 0 going -x).
+    EXPECT_NEAR(integrate_ray_exact(vol, {0, 0.3, 0.5}, {2, 0.3, 0.5}), double(v.at(2, 0, 2)) + double(v.at(3, 0, 2)), 1e-9);
+    EXPECT_NEAR(integrate_ray_exact(vol, {0, 0.3, 0.5}, {-2, 0.3, 0.5}), double(v.at(1, 0, 2)) + double(v.at(0, 0, 2)), 1e-9);
+    EXPECT_NEAR(integrate_ray_exact(vol, {0, 0.3, 0.5}, {1, 0.3, 0.5}), double(v.at(2, 0, 2)), 1e-9);
+    // ... and segments that end exactly on it.
+    EXPECT_NEAR(integrate_ray_exact(vol, {-1, 0.3, 0.5}, {0, 0.3, 0.5}), double(v.at(1, 0, 2)), 1e-9);
+    EXPECT_NEAR(integrate_ray_exact(vol, {1, 0.3, 0.5}, {0, 0.3, 0.5}), double(v.at(2, 0, 2)), 1e-9);
     // A ray in the plane z = 0 at 45 degrees in x-y crosses voxel corners exactly.
     const double diag = integrate_ray_exact(vol, {-2, -2, 0}, {2, 2, 0});
     double want = 0.0;  // x from -2 to 2 through i = 0..3 at k = 2, each piece sqrt(1 + 1) mm long

@@ -195,6 +195,7 @@ void write_exr(const std::string& path, const ImageF& img) {
         // Float DRR mantissas hardly compress: zip saved 4% at 2.6x the write time (512², measured).
         spec.attribute("compression", "none");
         // OIIO stamps the current time (capDate) otherwise: the same image must give the same bytes.
+        spec.attribute("DateTime", "");
         if (!out->open(tmp, spec)) throw std::runtime_error(tmp + ": cannot open for writing: " + out->geterror());
         if (!out->write_image(OIIO::TypeDesc::FLOAT, img.px.data()))
             throw std::runtime_error(tmp + ": write failed: " + out->geterror());

@@ -6,11 +6,13 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <thread>
 
 #include "io/metaimage.h"
 #include "support/test_support.h"
@@ -118,6 +120,24 @@ TEST(ProjectionIo, FloatTiffAndExrExact) {
     EXPECT_EQ(in->spec().format, OIIO::TypeDesc::FLOAT);
     for (auto& f : std::filesystem::directory_iterator(dir))
         EXPECT_EQ(f.path().filename().string().find(".tmp-"), std::string::npos) << f.path();
+}
+
+TEST(ProjectionIo, ExrAndPngBytesDoNotDependOnTheClock) {
+    // Golden-image and determinism checks compare files: no time stamp may leak in.
+    const std::string dir = test::scratch_dir("pio_det");
+    ImageF img(8, 8, 1.5f);
+    img.at(3, 4) = -2.0f;
+    write_exr(dir + "/a.exr", img);
+    write_png_preview(dir + "/a.png", img, 0.0f, 4.0f);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // capDate has 1 s resolution
+    write_exr(dir + "/b.exr", img);
+    write_png_preview(dir + "/b.png", img, 0.0f, 4.0f);
+    auto bytes = [](const std::string& p) {
+        std::ifstream in(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    EXPECT_EQ(bytes(dir + "/a.exr"), bytes(dir + "/b.exr"));
+    EXPECT_EQ(bytes(dir + "/a.png"), bytes(dir + "/b.png"));
 }
 
 TEST(ProjectionIo, HandBuiltPfmTopRowFirst) {

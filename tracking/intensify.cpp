@@ -1,6 +1,7 @@
 #include "tracking/intensify.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
@@ -76,10 +77,83 @@ std::string to_string(Intensification v) {
     return "?";
 }
 
+IntensityModel fit_intensity_model(const ImageF& drr, const ImageF& proj, const RectI& exclude) {
+    if (drr.width != proj.width || drr.height != proj.height)
+        throw std::invalid_argument("fit_intensity_model: image sizes differ");
+    IntensityModel m;
+    m.cx = 0.5 * (drr.width - 1);
+    m.cy = 0.5 * (drr.height - 1);
+    // The DRR is standardised first so the normal equations stay well conditioned.
+    double n = 0.0, mean = 0.0, sq = 0.0;
+    auto used = [&](int x, int y) {
+        return exclude.empty() || x < exclude.x || y < exclude.y || x >= exclude.x + exclude.w || y >= exclude.y + exclude.h;
+    };
+    for (int y = 0; y < drr.height; ++y)
+        for (int x = 0; x < drr.width; ++x)
+            if (used(x, y)) {
+                n += 1.0;
+                mean += drr.at(x, y);
+            }
+    if (n < 8.0) return m;
+    mean /= n;
+    for (int y = 0; y < drr.height; ++y)
+        for (int x = 0; x < drr.width; ++x)
+            if (used(x, y)) sq += (drr.at(x, y) - mean) * (drr.at(x, y) - mean);
+    const double sd = std::sqrt(sq / n);
+    if (!(sd > 1e-12 * std::max(1.0, std::abs(mean)))) return m;
+    double A[5][5] = {}, B[5] = {};
+    for (int y = 0; y < drr.height; ++y)
+        for (int x = 0; x < drr.width; ++x) {
+            if (!used(x, y)) continue;
+            const double t = (drr.at(x, y) - mean) / sd;
+            const double f[5] = {1.0, t, t * t, (x - m.cx) / drr.width, (y - m.cy) / drr.height};
+            for (int i = 0; i < 5; ++i) {
+                B[i] += f[i] * proj.at(x, y);
+                for (int j = 0; j < 5; ++j) A[i][j] += f[i] * f[j];
+            }
+        }
+    // Gaussian elimination with partial pivoting.
+    int piv[5] = {0, 1, 2, 3, 4};
+    for (int col = 0; col < 5; ++col) {
+        int best = col;
+        for (int r = col + 1; r < 5; ++r)
+            if (std::abs(A[r][col]) > std::abs(A[best][col])) best = r;
+        if (!(std::abs(A[best][col]) > 1e-12 * n)) return m;
+        std::swap(A[col], A[best]);
+        std::swap(B[col], B[best]);
+        std::swap(piv[col], piv[best]);
+        for (int r = col + 1; r < 5; ++r) {
+            const double f = A[r][col] / A[col][col];
+            for (int j = col; j < 5; ++j) A[r][j] -= f * A[col][j];
+            B[r] -= f * B[col];
+        }
+    }
+    double k[5];
+    for (int i = 4; i >= 0; --i) {
+        double v = B[i];
+        for (int j = i + 1; j < 5; ++j) v -= A[i][j] * k[j];
+        k[i] = v / A[i][i];
+    }
+    // Back to the DRR's own units: t = (d - mean) / sd.
+    m.c[2] = k[2] / (sd * sd);
+    m.c[1] = k[1] / sd - 2.0 * k[2] * mean / (sd * sd);
+    m.c[0] = k[0] - k[1] * mean / sd + k[2] * mean * mean / (sd * sd);
+    m.c[3] = k[3] / drr.width;
+    m.c[4] = k[4] / drr.height;
+    m.ok = true;
+    return m;
+}
+
 namespace {
 ImageF subtract_fitted(const ImageF& proj, const ImageF& drr, const RectI& exclude) {
-    const IntensityFit f = fit_intensity(drr, proj, exclude);
     ImageF out(proj.width, proj.height);
+    const IntensityModel m = fit_intensity_model(drr, proj, exclude);
+    if (m.ok) {
+        for (int y = 0; y < proj.height; ++y)
+            for (int x = 0; x < proj.width; ++x) out.at(x, y) = float(proj.at(x, y) - m(drr.at(x, y), x, y));
+        return out;
+    }
+    const IntensityFit f = fit_intensity(drr, proj, exclude);
     for (std::size_t i = 0; i < out.px.size(); ++i) out.px[i] = float(proj.px[i] - (f.a * drr.px[i] + f.b));
     return out;
 }

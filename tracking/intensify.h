@@ -20,9 +20,22 @@ struct IntensityFit {
 };
 IntensityFit fit_intensity(const ImageF& drr, const ImageF& proj, const RectI& exclude = {});
 
+// Least-squares proj ≈ c0 + c1·d + c2·d² + c3·x + c4·y (x, y in window pixels, centred):
+// the quadratic term absorbs scatter / beam-hardening compression of the X-ray's line
+// integrals, the plane a smooth scatter background. ok is false when the system is singular.
+struct IntensityModel {
+    double c[5] = {0, 0, 0, 0, 0};
+    double cx = 0.0, cy = 0.0;  // window centre used for x, y
+    bool ok = false;
+    double operator()(double d, int x, int y) const {
+        return c[0] + c[1] * d + c[2] * d * d + c[3] * (x - cx) + c[4] * (y - cy);
+    }
+};
+IntensityModel fit_intensity_model(const ImageF& drr, const ImageF& proj, const RectI& exclude = {});
+
 enum class Intensification {
     HisteqSubtract,  // the paper: histeq(proj) - histeq(drr)
-    FitSubtract,     // proj - (a·drr + b)
+    FitSubtract,     // proj - model(drr), the model of fit_intensity_model (linear when singular)
     FitHisteq,       // histeq(proj) - (a·histeq(drr) + b): equalised, then fitted
 };
 Intensification parse_intensification(const std::string& name);  // UsageError when unknown

@@ -66,6 +66,54 @@ double gradient_energy(const ImageF& img, const RectI& img_rect, const RectI& r)
     return n ? sum / n : 0.0;
 }
 
+// Gauss-Newton refinement of the anatomy shift s (W's top-left + s on the projection) that
+// minimises the intensity-model residual outside `exclude` (window pixels): the tumour is
+// in the projection but not in the tumour-free DRR, so left in it would pull the match.
+glm::dvec2 refine_alignment(const ImageF& proj, const RectI& W, const ImageF& drr, glm::dvec2 s, const RectI& exclude,
+                            int iterations) {
+    const glm::dvec2 start = s;
+    auto used = [&](int x, int y) {
+        return exclude.empty() || x < exclude.x || y < exclude.y || x >= exclude.x + exclude.w || y >= exclude.y + exclude.h;
+    };
+    for (int it = 0; it < iterations; ++it) {
+        // one pixel of border for the central-difference gradients
+        const ImageF big = crop_bilinear(proj, W.x + s.x - 1, W.y + s.y - 1, W.w + 2, W.h + 2);
+        ImageF sub(W.w, W.h);
+        for (int y = 0; y < W.h; ++y)
+            for (int x = 0; x < W.w; ++x) sub.at(x, y) = big.at(x + 1, y + 1);
+        const IntensityModel m = fit_intensity_model(drr, sub, exclude);
+        if (!m.ok) break;
+        double hxx = 0, hxy = 0, hyy = 0, bx = 0, by = 0;
+        for (int y = 0; y < W.h; ++y)
+            for (int x = 0; x < W.w; ++x) {
+                if (!used(x, y)) continue;
+                const double r = sub.at(x, y) - m(drr.at(x, y), x, y);
+                const double gx = 0.5 * (big.at(x + 2, y + 1) - big.at(x, y + 1));
+                const double gy = 0.5 * (big.at(x + 1, y + 2) - big.at(x + 1, y));
+                hxx += gx * gx;
+                hxy += gx * gy;
+                hyy += gy * gy;
+                bx += gx * r;
+                by += gy * r;
+            }
+        const double det = hxx * hyy - hxy * hxy;
+        if (!(det > 1e-12 * (hxx + hyy) * (hxx + hyy)) || !(det > 0.0)) break;
+        glm::dvec2 step(-(hyy * bx - hxy * by) / det, -(hxx * by - hxy * bx) / det);
+        const double len = glm::length(step);
+        if (len > 1.0) step /= len;  // trust region: at most a pixel per step
+        s += step;
+        if (len < 0.01) break;
+    }
+    return glm::length(s - start) <= 3.0 ? s : start;  // a diverging refinement is not trusted
+}
+
+ImageF crop(const ImageF& img, const RectI& r) {
+    ImageF out(r.w, r.h);
+    for (int y = 0; y < r.h; ++y)
+        for (int x = 0; x < r.w; ++x) out.at(x, y) = img.at(r.x + x, r.y + y);
+    return out;
+}
+
 RectI expand(const RectI& r, int m) { return RectI{r.x - m, r.y - m, r.w + 2 * m, r.h + 2 * m}; }
 
 }  // namespace
@@ -123,11 +171,8 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
                              ", the detector is " + std::to_string(view.cols) + "x" + std::to_string(view.rows));
     const RectI detector{0, 0, view.cols, view.rows};
 
-    // Where the tumour would be at its planning position, for results that cannot be tracked.
-    glm::dvec2 planned(0.0);
-    view.project(scene_.tumor_centroid_mm, planned);
-    r.u_px = planned.x;
-    r.v_px = planned.y;
+    // NaN position until something is found: "not tracked" must not look like a position.
+    r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();
     r.status = "no_tumor";
 
     auto t0 = Clock::now();
@@ -148,26 +193,28 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         return r;
     }
     r.centroid_drr_px = glm::dvec2(T.x + sx / sum, T.y + sy / sum);
-    r.u_px = r.centroid_drr_px.x;
-    r.v_px = r.centroid_drr_px.y;
 
     // Matching window: window_scale x T, T plus motion room inside, placed on structure.
     const int ww = std::min(view.cols, std::max(T.w + 2, int(std::lround(opts_.window_scale * T.w))));
     const int wh = std::min(view.rows, std::max(T.h + 2, int(std::lround(opts_.window_scale * T.h))));
-    auto axis_positions = [&](int t0p, int tsize, int wsize, int det) {
-        const int slack = wsize - tsize;
-        const int freedom = int(std::lround(opts_.placement_freedom * slack));
-        const int motion = (slack - freedom) / 2;
+    // Motion room m around T (capped by the slack); the rest of the slack is placement freedom.
+    const double mm_to_px = view.sid_mm / view.sad_mm;
+    const int room_u = std::min((ww - T.w) / 2, int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_u_mm)));
+    const int room_v = std::min((wh - T.h) / 2, int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_v_mm)));
+    r.motion_room_px[0] = room_u;
+    r.motion_room_px[1] = room_v;
+    auto axis_positions = [&](int t0p, int tsize, int wsize, int det, int motion) {
         const int lo = t0p + tsize + motion - wsize, hi = t0p - motion;
         std::vector<int> pos;
-        const int n = opts_.placement_steps;
+        const int n = hi > lo ? opts_.placement_steps : 1;
         for (int k = 0; k < n; ++k) {
             const int p = n == 1 ? (lo + hi) / 2 : lo + int(std::lround(double(k) * (hi - lo) / (n - 1)));
             pos.push_back(std::clamp(p, 0, det - wsize));
         }
         return pos;
     };
-    const std::vector<int> xs = axis_positions(T.x, T.w, ww, view.cols), ys = axis_positions(T.y, T.h, wh, view.rows);
+    const std::vector<int> xs = axis_positions(T.x, T.w, ww, view.cols, room_u),
+                           ys = axis_positions(T.y, T.h, wh, view.rows, room_v);
     std::vector<RectI> cands;
     RectI uni = RectI{xs[0], ys[0], ww, wh};
     for (int y : ys)
@@ -177,7 +224,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
             const int ux1 = std::max(uni.x + uni.w, x + ww), uy1 = std::max(uni.y + uni.h, y + wh);
             uni = RectI{ux0, uy0, ux1 - ux0, uy1 - uy0};
         }
-    std::size_t choice = cands.size() / 2;  // centre of the grid
+    std::size_t choice = cands.size() / 2;  // centre of the grid (or the only one)
     if (cands.size() > 1) {
         const int b = opts_.placement_binning;
         const ViewGeometry cv = binned_view(view, b);
@@ -236,36 +283,70 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.cc_first = peak.cc;
     r.second_peak_first = peak.second_cc;
     r.first = RectI{peak.x, peak.y, ww, wh};
-    const glm::dvec2 s = peak.subpixel - glm::dvec2(W.x, W.y);
-    r.anatomy_shift_px = s;
+    const glm::dvec2 s_first = peak.subpixel - glm::dvec2(W.x, W.y);
     const bool first_weak = peak.cc < opts_.recover_below_cc || peak.second_cc > peak.cc - opts_.ambiguity_margin;
 
-    // Intensification of the found subregion against the DRR window.
-    t0 = Clock::now();
-    const ImageF sub = crop_bilinear(projection, W.x + s.x, W.y + s.y, ww, wh);
-    const RectI excluded = expand(RectI{T.x - W.x + int(std::lround(predicted_tumor_px.x)),
-                                        T.y - W.y + int(std::lround(predicted_tumor_px.y)), T.w, T.h},
-                                  opts_.box_margin_px);
-    const ImageF intens = intensify(sub, window, opts_.intensification, excluded);
-    r.times.intensify_s = seconds_since(t0);
-
-    // Second search: tumour template inside the intensified subregion, coarse then fine.
-    t0 = Clock::now();
+    // Pass 1: intensify at the first search's shift, the fit leaving out the predicted tumour
+    // box; find the tumour. Pass 2: align the anatomy outside the found tumour box (Gauss-
+    // Newton on the intensity-model residual: the tumour would pull it), intensify, search again.
+    RectI excluded = expand(RectI{T.x - W.x + int(std::lround(predicted_tumor_px.x)),
+                                  T.y - W.y + int(std::lround(predicted_tumor_px.y)), T.w, T.h},
+                            opts_.box_margin_px);
+    // The second search looks for T's top-left within the motion room (window pixels).
+    const RectI corridor{T.x - W.x - room_u - 1, T.y - W.y - room_v - 1, 2 * room_u + 3, 2 * room_v + 3};
+    glm::dvec2 s = s_first;
+    NccPeak peak2;
     const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
-    NccPeak coarse_peak;
-    RectI fine_cand{};  // empty: every position
-    if (T.w >= 8 && T.h >= 8) {
-        backend_.set_target(downsample2(intens));
-        coarse_peak = backend_.search(downsample2(tumor), RectI{}, 0.5 * excl2);
-        if (coarse_peak.valid) fine_cand = RectI{2 * coarse_peak.x - 2, 2 * coarse_peak.y - 2, 6, 6};
+    for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
+        t0 = Clock::now();
+        if (opts_.refine_alignment) {
+            // Pass 1 leaves out everything the tumour may cover (when enough remains), later
+            // passes only the box where it was found.
+            const RectI reach{corridor.x, corridor.y, corridor.w + T.w - 1, corridor.h + T.h - 1};
+            const bool enough = double(ww) * wh - double(reach.w) * reach.h >= 0.3 * double(ww) * wh;
+            if (pass > 0 || enough) s = refine_alignment(projection, W, window, s, pass > 0 ? excluded : reach, 4);
+        }
+        // Intensify only the region the second search reads (the corridor plus the template):
+        // the intensity model is then local, which a global model of scatter and beam
+        // hardening across spine and lung is not.
+        const RectI region = opts_.local_fit ? RectI{corridor.x, corridor.y, corridor.w + T.w - 1, corridor.h + T.h - 1}
+                                                   .intersect(RectI{0, 0, ww, wh})
+                                             : RectI{0, 0, ww, wh};
+        const ImageF sub = crop_bilinear(projection, W.x + s.x + region.x, W.y + s.y + region.y, region.w, region.h);
+        const ImageF intens = intensify(sub, crop(window, region), opts_.intensification,
+                                        RectI{excluded.x - region.x, excluded.y - region.y, excluded.w, excluded.h});
+        r.times.intensify_s += seconds_since(t0);
+        if (opts_.keep_images) r.intensified = intens;
+
+        // Second search: tumour template inside the motion corridor, coarse then fine.
+        t0 = Clock::now();
+        const RectI cor{corridor.x - region.x, corridor.y - region.y, corridor.w, corridor.h};
+        NccPeak coarse_peak;
+        RectI fine_cand = cor;
+        if (T.w >= 8 && T.h >= 8) {
+            backend_.set_target(downsample2(intens));
+            const RectI cc{cor.x / 2, cor.y / 2, cor.w / 2 + 2, cor.h / 2 + 2};
+            coarse_peak = backend_.search(downsample2(tumor), cc, 0.5 * excl2);
+            if (coarse_peak.valid) fine_cand = RectI{2 * coarse_peak.x - 2, 2 * coarse_peak.y - 2, 6, 6}.intersect(cor);
+        }
+        backend_.set_target(intens);
+        peak2 = backend_.search(tumor, fine_cand, excl2);
+        r.times.second_search_s += seconds_since(t0);
+        if (!peak2.valid) break;
+        peak2.x += region.x;  // back to window pixels
+        peak2.y += region.y;
+        peak2.subpixel += glm::dvec2(region.x, region.y);
+        excluded = expand(RectI{peak2.x, peak2.y, T.w, T.h}, opts_.box_margin_px);
     }
-    backend_.set_target(intens);
-    const NccPeak peak2 = backend_.search(tumor, fine_cand, excl2);
-    r.times.second_search_s = seconds_since(t0);
+    r.anatomy_shift_px = s;
     if (!peak2.valid) {
         r.status = "weak";
         lost_ = first_weak;
         return r;
+    }
+    if (opts_.keep_images) {
+        r.window_image = window;
+        r.tumor_template = tumor;
     }
     r.cc_second = peak2.cc;
     const glm::dvec2 found = glm::dvec2(W.x, W.y) + s + peak2.subpixel;  // T's top-left on the projection

@@ -23,13 +23,18 @@ struct TrackerOptions {
     double window_scale = 3.0;       // matching window side / tumour box side (paper: 2-4)
     int search_radius_px = 10;       // first search: +- this around the prediction
     int box_margin_px = 3;           // added around the projected label box
-    double placement_freedom = 0.5;  // share of the window's slack used for placement; the rest is motion room
+    double motion_margin_mm = 20.0;  // tumour motion room (at the isocentre) kept inside the window around T;
+                                     // the second search looks only there. Capped by the window's slack.
     int placement_steps = 3;         // candidate offsets per axis
     int placement_binning = 4;       // coarse DRR used to score placements
     double recover_below_cc = 0.5;   // first-search peak weaker than this -> full search
     double ambiguity_margin = 0.02;  // second peak within this of the best -> full search
     double weak_second_cc = 0.3;     // second-search peak below this -> status "weak"
     Intensification intensification = Intensification::FitSubtract;
+    bool refine_alignment = true;    // Gauss-Newton anatomy alignment outside the tumour box
+    int passes = 2;                  // intensify + second search, re-excluding the found tumour
+    bool local_fit = true;           // intensify only the second search's region (corridor + template)
+    bool keep_images = false;        // fill TrackResult's images (workstation, debugging)
 };
 
 struct StageTimes {
@@ -40,7 +45,7 @@ struct StageTimes {
 struct TrackResult {
     std::size_t index = 0;
     double angle_deg = 0.0;
-    double u_px = 0.0, v_px = 0.0;   // tracked tumour centroid (detector pixels)
+    double u_px = 0.0, v_px = 0.0;   // tracked tumour centroid (detector pixels); NaN when nothing was found
     double cc_first = 0.0, cc_second = 0.0;
     double second_peak_first = -1.0; // ambiguity of the first search
     std::string status;              // ok | recovered | weak | no_tumor
@@ -50,11 +55,15 @@ struct TrackResult {
     RectI window_drr;                // matching window's place on the DRR
     int window_choice = 0;           // index of the chosen placement (row-major over steps^2)
     double window_score = 0.0;       // its mean squared gradient on the coarse DRR
+    int motion_room_px[2] = {0, 0};  // tumour motion room kept around T inside the window (u, v)
     bool full_search = false;        // first search ran over the whole projection
     glm::dvec2 anatomy_shift_px{0.0};// found W position - W on the DRR
     glm::dvec2 tumor_shift_px{0.0};  // found T position - T on the DRR
     glm::dvec2 centroid_drr_px{0.0}; // tumour-only DRR centroid (planning position)
     StageTimes times;
+    // With TrackerOptions::keep_images: the matching-window DRR, the tumour template and the
+    // intensified subregion the second search ran on (window-sized).
+    ImageF window_image, tumor_template, intensified;
 };
 
 // A view with pixels `binning` times larger whose pixel C centres on fine pixel

@@ -129,7 +129,7 @@ TEST(Tracker, RecoversAfterAForcedMiss) {
         if (i == 3) {
             EXPECT_EQ(r.status, "weak");
             EXPECT_TRUE(r.full_search);
-            EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));
+            EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));  // a (poor) best guess exists
             continue;
         }
         if (i == 4) {
@@ -179,14 +179,15 @@ TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
     }
 }
 
-TEST(Tracker, FlatProjectionIsWeakNeverNaN) {
+TEST(Tracker, FlatProjectionIsWeakWithFiniteScoresAndNoPosition) {
     Rig rig(test::small_geometry(3), glm::dvec3(0.0));
     Tracker tracker(rig.backend, rig.scene, rig.g);
     for (int i = 0; i < 3; ++i) {
         const TrackResult r = tracker.track(i, ImageF(256, 256, 60000.0f));
         EXPECT_EQ(r.status, "weak");
         EXPECT_EQ(r.cc_first, 0.0);
-        EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));
+        EXPECT_EQ(r.cc_second, 0.0);
+        EXPECT_TRUE(std::isnan(r.u_px) && std::isnan(r.v_px));  // not tracked, and saying so
     }
 }
 
@@ -195,7 +196,7 @@ TEST(Tracker, EmptyTumourDrrIsReportedNotTracked) {
     Tracker tracker(rig.backend, rig.scene, rig.g);
     const TrackResult r = tracker.track(0, make_projection(rig.g, rig.c0, Frame{}, 0.0, 0));
     EXPECT_EQ(r.status, "no_tumor");
-    if (!(std::abs(r.u_px - rig.c0.x) < 1e-6 && std::abs(r.v_px - rig.c0.y) < 1e-6)) ADD_FAILURE() << "planning position expected";
+    EXPECT_TRUE(std::isnan(r.u_px) && std::isnan(r.v_px));
 }
 
 TEST(Tracker, WrongProjectionSizeIsAnInputError) {

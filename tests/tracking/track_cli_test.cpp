@@ -1,0 +1,113 @@
+// `lungtrack track` end to end on the small synthetic preset (the CI accuracy check), and its
+// refusal of mismatched or unreadable inputs (exit status 2, nothing written).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "io/metaimage.h"
+#include "support/test_support.h"
+
+namespace lt {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One small phantom per test binary (synth takes a few seconds).
+const std::string& small_phantom() {
+    static const std::string dir = [] {
+        const std::string d = test::scratch_dir("track_cli_small");
+        const test::RunResult r = test::run_lungtrack("synth --preset small --out " + d);
+        if (r.exit_status != 0) ADD_FAILURE() << "synth failed: " << r.output;
+        return d;
+    }();
+    return dir;
+}
+
+std::string inputs(const std::string& d) {
+    return "--ct " + d + "/ct.mha --tumor " + d + "/tumor.mha --geometry " + d + "/geometry.json";
+}
+
+std::string read_text(const std::string& path) {
+    std::ifstream f(path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+TEST(TrackCli, SmallPresetIsTrackedWithinTheMeasuredAccuracy) {
+    const std::string& d = small_phantom();
+    const std::string out = test::scratch_dir("track_cli_small_out");
+    const test::RunResult r =
+        test::run_lungtrack("track " + inputs(d) + " --groundtruth " + d + "/groundtruth.csv --out " + out + " --report");
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+
+    const nlohmann::json s = nlohmann::json::parse(read_text(out + "/summary.json"));
+    EXPECT_EQ(s["projections"].get<int>(), 72);
+    const auto& gt = s["groundtruth"];
+    const double within2 = gt["within_2mm"].get<double>(), median = gt["median_mm"].get<double>();
+    // Measured 93% within 2 mm, median 0.73 mm (docs/benchmarks.md "## track"); the issue's
+    // target (99%, 0.5 mm) is not reached yet on this preset. This guards against regressions.
+    if (!(within2 >= 0.90)) ADD_FAILURE() << "within 2 mm: " << within2;
+    if (!(median <= 0.9)) ADD_FAILURE() << "median error " << median << " mm";
+    EXPECT_LE(gt["within_1mm"].get<double>(), within2);
+    EXPECT_EQ(gt["misses"].size(), std::size_t(std::lround((1.0 - within2) * 72)));
+
+    // track.csv: the DESIGN.md columns first, one row per projection.
+    std::istringstream csv(read_text(out + "/track.csv"));
+    std::string header, line;
+    std::getline(csv, header);
+    EXPECT_EQ(header.rfind("index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,"
+                           "second_x,second_y,second_w,second_h,",
+                           0),
+              0u)
+        << header;
+    int rows = 0;
+    while (std::getline(csv, line)) ++rows;
+    EXPECT_EQ(rows, 72);
+    EXPECT_TRUE(fs::is_regular_file(out + "/report/trajectory.png"));
+    EXPECT_GT(fs::file_size(out + "/report/trajectory.png"), 1000u);
+}
+
+TEST(TrackCli, MismatchedOrUnreadableInputsExitTwoAndWriteNothing) {
+    const std::string& d = small_phantom();
+    const std::string bad = test::scratch_dir("track_cli_bad");
+    // a label on another grid
+    VolumeU8 other(GridGeometry{{10, 10, 10}, glm::dvec3(0.0), glm::dvec3(1.0), glm::dmat3(1.0)}, 1);
+    write_metaimage(bad + "/other_label.mha", other, false);
+    // ground truth with a row missing
+    {
+        std::istringstream gt(read_text(d + "/groundtruth.csv"));
+        std::ofstream cut(bad + "/short_gt.csv");
+        std::string line;
+        for (int i = 0; std::getline(gt, line) && i < 40; ++i) cut << line << '\n';
+    }
+    std::ofstream(bad + "/garbage.mha") << "ObjectType = Image\nNDims = 3\nDimSize = 1 2\n";
+
+    const std::string out = bad + "/out";
+    const std::string g = " --geometry " + d + "/geometry.json --out " + out;
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"--ct " + d + "/missing.mha --tumor " + d + "/tumor.mha" + g, "missing.mha"},
+        {"--ct " + bad + "/garbage.mha --tumor " + d + "/tumor.mha" + g, "garbage.mha"},
+        {"--ct " + d + "/ct.mha --tumor " + bad + "/other_label.mha" + g, "other_label.mha"},
+        {inputs(d) + " --out " + out + " --groundtruth " + bad + "/short_gt.csv", "short_gt.csv"},
+        {inputs(d) + " --out " + out + " --backend gl", "gl"},
+        {inputs(d) + " --out " + out + " --window-scale 0.5", "window-scale"},
+        {inputs(d) + " --out " + out + " --intensification nope", "nope"},
+        {inputs(d) + " --out " + out + " --frobnicate 1", "frobnicate"},
+        {"--ct " + d + "/ct.mha --out " + out, "--tumor"},
+    };
+    for (const auto& [args, named] : cases) {
+        const test::RunResult r = test::run_lungtrack("track " + args);
+        EXPECT_EQ(r.exit_status, 2) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find(named), std::string::npos) << "message should name '" << named << "': " << r.output;
+        EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+        EXPECT_FALSE(fs::exists(out + "/track.csv")) << args;
+    }
+}
+
+}  // namespace
+}  // namespace lt

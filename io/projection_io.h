@@ -10,7 +10,9 @@
 namespace lt {
 
 // Raw pixel values of a 2D image file (integers as their integer values, never normalised).
-// index_in_file selects a slice of a 3D MetaImage stack (-1 for a 2D file).
+// Types by extension: .exr .tif .tiff .pfm .png (OpenImageIO), .mha .mhd (MetaImage).
+// index_in_file selects a slice of a 3D MetaImage stack (-1 for a 2D file); it is an
+// InputError for other types.
 // Row 0 is the top row as the image is seen (also for PFM, which stores the bottom row first;
 // note plastimatch writes its .pfm top row first, so its files read upside down here).
 // Channels: 1 channel as is; 2 channels (grey + alpha): channel 0; 3 or 4 (RGB[A]): R, G
@@ -34,7 +36,9 @@ ImageF load_projection(const CbctGeometry& g, std::size_t i, ProjectionLoadInfo*
 inline constexpr double kMinIntensityFraction = 1e-6;
 inline constexpr double kMaxClampedFraction = 0.10;
 
-// float32 single-channel OpenEXR, atomic.
+// float32 single-channel ("Y") OpenEXR, uncompressed, no time stamp (same image, same
+// bytes), atomic (temporary name ending in .exr, then rename). Output failures throw
+// std::runtime_error; an empty image throws std::invalid_argument.
 void write_exr(const std::string& path, const ImageF& img);
 // 8-bit grey PNG preview, atomic: value `level` maps to mid-grey, `window` is the full
 // range shown (level ± window/2 -> 0..255, clamped; NaN -> 0; window <= 0 is treated as tiny).

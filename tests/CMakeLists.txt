@@ -6,7 +6,7 @@ include(GoogleTest)
 set(LT_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${LT_TEST_TMP})
 
-foreach(area core io renderer sim tracking gl app)
+foreach(area core io renderer sim tracking gl app numerics)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(srcs)
     add_executable(test_${area} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)

@@ -15,10 +15,13 @@
 #include "app/window.h"
 #include "app/workstation.h"
 #include "app/workstation_script.h"
+#include "app/workstation_tracking.h"
 #include "core/errors.h"
 #include "io/geometry_json.h"
 #include "io/groundtruth.h"
+#include "io/metaimage.h"
 #include "io/projection_io.h"
+#include "renderer/scene.h"
 #include "renderer/ui_gl_backend.h"
 
 namespace lt {
@@ -49,31 +52,59 @@ void save_screenshot(const std::string& path, int w, int h) {
 
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
-                    {"results", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width", "height",
-                     "ct", "tumor", "out", "backend", "window-scale", "search-radius-px"},
+                    {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
+                     "height", "ui-scale", "ct", "tumor", "backend", "window-scale", "search-radius-px"},
                     {"hidden"});
-    if (args.has("ct") || args.has("tumor"))
-        throw UsageError("view: tracking in the background is not available yet; run 'lungtrack track' first, then "
-                         "'lungtrack view --geometry G --results DIR'");
-    const std::string results = args.str("results");
+    if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
+        throw UsageError("view: give the results folder once (--results or --out)");
+    const std::string results = args.has("results") ? args.str("results") : args.str("out");
     const std::string geometry_path = args.str("geometry");
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
     const int width = args.int_or("width", 1600, 320, 8192);
     const int height = args.int_or("height", 1000, 240, 8192);
+    const int forced_scale = args.int_or("ui-scale", 0, 1, 8);
+    const bool with_tracker = args.has("ct");
+    if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
+    if (args.str_or("backend", "cpu") != "cpu")
+        throw UsageError("view: the background tracker runs on the CPU backend (the GL context draws the view)");
+    TrackerOptions topt;
+    topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
+    topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
 
     // All inputs are read and checked before a window opens.
-    CbctGeometry geometry = read_geometry_json(geometry_path);
-    std::vector<TrackRow> rows = read_track_csv(results + "/track.csv");
+    const CbctGeometry geometry = read_geometry_json(geometry_path);
+    const std::string csv_path = results + "/track.csv";
+    const bool have_csv = std::filesystem::exists(csv_path);
+    if (!have_csv && !with_tracker)
+        throw InputError(csv_path, "missing (run 'lungtrack track' first, or give --ct and --tumor to track here)");
+    std::vector<TrackRow> rows = have_csv ? read_track_csv(csv_path) : pending_rows(geometry);
     std::vector<GroundTruthRow> truth;
     if (args.has("groundtruth")) truth = read_groundtruth_csv(args.str("groundtruth"));
+    std::unique_ptr<Scene> scene;
+    if (with_tracker) {
+        const VolumeF ct = read_ct_hu(args.str("ct"));
+        scene = std::make_unique<Scene>(make_scene(ct, read_label(args.str("tumor"), ct.grid)));
+    }
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
     const std::string screenshot_path = args.str_or("screenshot", "");
+    if (with_tracker) {
+        std::error_code ec;
+        std::filesystem::create_directories(results, ec);
+        if (!std::filesystem::is_directory(results)) throw UsageError("cannot create results folder '" + results + "'");
+    }
 
     SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
     Workstation ws(std::move(data), results + "/annotations.json",
                    [geometry](std::size_t index) { return load_projection(geometry, index); });
     ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
+    ws.set_rerun_defaults(topt.window_scale, topt.search_radius_px);
+    std::unique_ptr<BackgroundTracker> tracker;
+    if (with_tracker) {
+        tracker = std::make_unique<BackgroundTracker>(*scene, geometry);
+        if (!have_csv) tracker->start(0, topt);
+    }
+    bool was_running = tracker && tracker->running();
 
     WindowOptions wo;
     wo.width = width;
@@ -90,10 +121,34 @@ int cmd_view(const CommandArgs& argv) {
     const double script_dt_s = 1.0 / 60.0;  // scripted runs use a virtual clock: reproducible playback
     while (!win.should_close()) {
         win.poll(script ? nullptr : &ui);  // a script owns the input
+        if (tracker) {
+            ws.apply_rows(tracker->take_new_rows());
+            const bool running = tracker->running();
+            if (was_running && !running) {
+                ws.apply_rows(tracker->take_new_rows());  // the last rows, taken after the thread ended
+                if (tracker->error().empty()) {
+                    write_track_csv_minimal(csv_path, ws.data().rows());
+                    std::printf("view: tracked %zu projections (from %zu); results in %s\n", tracker->done(),
+                                tracker->first(), csv_path.c_str());
+                } else {
+                    std::fprintf(stderr, "view: tracking stopped: %s\n", tracker->error().c_str());
+                }
+            }
+            was_running = running;
+            Workstation::TrackingStatus st;
+            st.active = true;
+            st.running = running;
+            st.done = tracker->done();
+            st.total = tracker->total();
+            st.first = tracker->first();
+            st.seconds_per_projection = tracker->seconds_per_projection();
+            st.error = tracker->error();
+            ws.set_tracking_status(st);
+        }
         ScriptPlayer::FrameActions act;
-        if (script) act = script->feed(ui, win.pixel_ratio());
+        if (script) act = script->feed(ui, win.pixel_ratio(), tracker && (tracker->running() || was_running));
         const int fbw = win.framebuffer_width(), fbh = win.framebuffer_height();
-        ui.set_scale(win.ui_scale());
+        ui.set_scale(forced_scale > 0 ? forced_scale : win.ui_scale());
 
         const auto t0 = std::chrono::steady_clock::now();
         ui.begin_frame(fbw, fbh);
@@ -116,7 +171,23 @@ int cmd_view(const CommandArgs& argv) {
         win.swap();
         ++frame_no;
         if (act.quit || final_shot) break;
+        if (auto rr = ws.take_rerun_request(); rr && tracker) {
+            TrackerOptions o = topt;
+            o.window_scale = rr->window_scale;
+            o.search_radius_px = rr->search_radius_px;
+            tracker->stop();
+            std::vector<TrackRow> redo;  // shown as pending until the new results arrive
+            for (const TrackRow& r : pending_rows(geometry))
+                if (std::size_t(r.index) >= rr->first_index) redo.push_back(r);
+            ws.apply_rows(tracker->take_new_rows());
+            ws.apply_rows(redo);
+            tracker->start(rr->first_index, o);
+            was_running = true;
+            std::printf("view: re-tracking from projection %zu (window scale %.2f, search radius %d px)\n",
+                        rr->first_index, o.window_scale, o.search_radius_px);
+        }
     }
+    if (tracker) tracker->stop();
     std::printf("view: %ld frames at %dx%d (scale %d); UI build median %.3f ms (p95 %.3f), GL draw median %.3f ms (p95 %.3f)\n",
                 frame_no, win.framebuffer_width(), win.framebuffer_height(), win.ui_scale(), percentile(build_ms, 0.5),
                 percentile(build_ms, 0.95), percentile(draw_ms, 0.5), percentile(draw_ms, 0.95));

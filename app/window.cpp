@@ -36,6 +36,7 @@ bool map_key(int glfw_key, ui::Key& out) {
     case GLFW_KEY_TAB: out = ui::Key::Tab; return true;
     case GLFW_KEY_M: out = ui::Key::M; return true;
     case GLFW_KEY_N: out = ui::Key::N; return true;
+    case GLFW_KEY_R: out = ui::Key::R; return true;
     default: return false;
     }
 }

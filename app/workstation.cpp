@@ -73,20 +73,57 @@ Workstation::Workstation(SeriesData data, std::string annotations_path, Projecti
     a_min_ = *std::min_element(angle_.begin(), angle_.end());
     a_max_ = *std::max_element(angle_.begin(), angle_.end());
     if (!(a_max_ > a_min_)) a_max_ = a_min_ + 1.0;
+    compute_ranges();
+    rebuild_marker_series();
+}
+
+void Workstation::compute_ranges() {
     u_min_ = v_min_ = std::numeric_limits<double>::infinity();
     u_max_ = v_max_ = -std::numeric_limits<double>::infinity();
     minmax_finite(u_, u_min_, u_max_);
     minmax_finite(tu_, u_min_, u_max_);
     minmax_finite(v_, v_min_, v_max_);
     minmax_finite(tv_, v_min_, v_max_);
-    for (double* p : {&u_min_, &v_min_})
-        if (!std::isfinite(*p)) *p = 0;
-    for (double* p : {&u_max_, &v_max_})
-        if (!std::isfinite(*p)) *p = 1;
+    const DetectorSpec& det = data_.geometry().detector;
+    if (!std::isfinite(u_min_)) u_min_ = 0, u_max_ = det.cols - 1;  // nothing yet: the detector
+    if (!std::isfinite(v_min_)) v_min_ = 0, v_max_ = det.rows - 1;
     // A little headroom so markers at the extremes stay visible.
     const double mu = std::max(2.0, 0.08 * (u_max_ - u_min_)), mv = std::max(2.0, 0.08 * (v_max_ - v_min_));
     u_min_ -= mu, u_max_ += mu, v_min_ -= mv, v_max_ += mv;
+}
+
+void Workstation::apply_rows(const std::vector<TrackRow>& rows) {
+    if (rows.empty()) return;
+    for (const TrackRow& r : rows) {
+        const std::size_t i = data_.set_row(r);
+        if (i >= data_.size()) continue;
+        u_[i] = r.tracked() ? r.u_px : kNan;
+        v_[i] = r.tracked() ? r.v_px : kNan;
+    }
+    compute_ranges();
     rebuild_marker_series();
+}
+
+std::optional<Workstation::RerunRequest> Workstation::take_rerun_request() {
+    auto r = rerun_;
+    rerun_.reset();
+    return r;
+}
+
+void Workstation::draw_tracking_controls(ui::Context& ui) {
+    if (!tracking_.active) return;
+    const ui::Style& st = ui.style();
+    ui.layout_row({0});
+    ui.layout_space(4);
+    ui.label("Tracking (CPU, background)", st.text_dim);
+    ui.slider("Window scale", rerun_window_scale_, 1.2f, 6.0f, "%.2f");
+    ui.tooltip("Matching window side / tumour box side (paper: 2-4)");
+    ui.slider_int("Search radius px", rerun_radius_px_, 0, 64);
+    ui.tooltip("First search: +- this around the prediction");
+    if (ui.button("Re-track from here (R)"))
+        rerun_ = RerunRequest{std::size_t(data_.rows()[current_].index), double(rerun_window_scale_), rerun_radius_px_};
+    ui.tooltip("Restart the tracker here with these options (full search first)");
+    if (!tracking_.error.empty()) ui.label("stopped: " + tracking_.error, palette::kMarkedMiss);
 }
 
 void Workstation::rebuild_marker_series() {
@@ -172,6 +209,8 @@ void Workstation::handle_keys(ui::Context& ui, double now_s) {
     if (ui.key_pressed(ui::Key::Home)) current_ = 0;
     if (ui.key_pressed(ui::Key::End)) current_ = last;
     if (ui.key_pressed(ui::Key::M)) toggle_miss();
+    if (ui.key_pressed(ui::Key::R) && tracking_.active)
+        rerun_ = RerunRequest{std::size_t(data_.rows()[current_].index), double(rerun_window_scale_), rerun_radius_px_};
     if (ui.key_pressed(ui::Key::Space)) {
         playing_ = !playing_;
         if (playing_ && current_ == last) current_ = 0;
@@ -215,7 +254,21 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         const double e = data_.error_mm(i);
         info += std::isfinite(e) ? "   error " + fmt("%.2f", e) + " mm" : std::string("   error n/a");
     }
+    if (row.pending()) info = "#" + std::to_string(row.index) + "  angle " + fmt("%.2f", row.angle_deg) + " deg   not tracked yet";
     ui.draw_text(L.header.x + 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, info, ui.style().text);
+    if (tracking_.active && (tracking_.running || tracking_.done + tracking_.first < tracking_.total)) {
+        // Progress of the background run, right-aligned in the header.
+        const std::size_t todo = tracking_.total - tracking_.first;
+        const std::string t = "tracking " + std::to_string(tracking_.first + tracking_.done) + "/" +
+                              std::to_string(tracking_.total) +
+                              (tracking_.seconds_per_projection > 0 ? "  " + fmt("%.2f", tracking_.seconds_per_projection) + " s each" : "");
+        const int bw = 160 * s, bh = 10 * s, tw = ui::text_width_px(t, s);
+        const int bx = L.header.x + L.header.w - bw - 8 * s, by = L.header.y + (L.header.h - bh) / 2;
+        ui.draw_rect(ui::Rect{bx, by, bw, bh}, ui.style().base);
+        const int fill = todo ? int(double(bw) * double(tracking_.done) / double(todo)) : bw;
+        ui.draw_rect(ui::Rect{bx, by, fill, bh}, ui.style().accent);
+        ui.draw_text(bx - tw - 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, t, ui.style().text_dim);
+    }
 
     ui.push_clip(L.image_area);
     if (!image_.empty()) {
@@ -356,6 +409,8 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     if (!save_error_.empty()) ui.label("NOT SAVED: " + save_error_, palette::kMarkedMiss);
     else ui.label("Marks saved to annotations.json", st.text_dim);
 
+    draw_tracking_controls(ui);
+    ui.layout_row({0});
     ui.layout_space(6);
     ui.label("Keys: <- -> step  PgUp/PgDn 10", st.text_dim);
     ui.label("Home/End  Space play  M miss", st.text_dim);

@@ -4,6 +4,7 @@
 // change), and the live success rate. The GL side (window, backend) lives in cmd_view.cpp.
 #pragma once
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,27 @@ public:
     void set_status_line(std::string s) { status_line_ = std::move(s); }
     void set_frame_times(double ui_ms, double draw_ms) { ui_ms_ = ui_ms, draw_ms_ = draw_ms; }
 
+    // Background tracking (view with the same inputs as track): progress shown in the header,
+    // results arriving through apply_rows, and the panel's re-run controls.
+    struct TrackingStatus {
+        bool active = false;   // a background tracker exists
+        bool running = false;
+        std::size_t done = 0, total = 0, first = 0;
+        double seconds_per_projection = 0.0;
+        std::string error;
+    };
+    void set_tracking_status(const TrackingStatus& t) { tracking_ = t; }
+    void apply_rows(const std::vector<TrackRow>& rows);
+    struct RerunRequest {
+        std::size_t first_index = 0;
+        double window_scale = 3.0;
+        int search_radius_px = 10;
+    };
+    void set_rerun_defaults(double window_scale, int search_radius_px) {
+        rerun_window_scale_ = float(window_scale), rerun_radius_px_ = search_radius_px;
+    }
+    std::optional<RerunRequest> take_rerun_request();
+
     struct Toggles {
         bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
     } toggles;
@@ -67,6 +89,8 @@ private:
     void toggle_miss();
     void save_marks();
     void rebuild_marker_series();
+    void compute_ranges();
+    void draw_tracking_controls(ui::Context& ui);
     void handle_keys(ui::Context& ui, double now_s);
     void draw_image_view(ui::Context& ui, const WorkstationLayout& L);
     void draw_panel(ui::Context& ui, const WorkstationLayout& L, double now_s);
@@ -97,6 +121,11 @@ private:
     // Plot series (angle on x).
     std::vector<double> angle_, u_, v_, tu_, tv_;
     std::vector<double> marked_x_, marked_u_, marked_v_, auto_x_, auto_u_, auto_v_;
+    TrackingStatus tracking_;
+    float rerun_window_scale_ = 3.0f;
+    int rerun_radius_px_ = 10;
+    std::optional<RerunRequest> rerun_;
+
     double u_min_ = 0, u_max_ = 1, v_min_ = 0, v_max_ = 1, a_min_ = 0, a_max_ = 1;
 };
 

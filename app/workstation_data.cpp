@@ -133,14 +133,12 @@ SeriesData::SeriesData(CbctGeometry geometry, std::vector<TrackRow> rows, std::v
     std::map<int, const GroundTruthRow*> by_index;
     for (const auto& t : truth) by_index[t.index] = &t;
     have_truth_ = !truth.empty();
-    const double pu = geometry_.detector.pixel_u_mm, pv = geometry_.detector.pixel_v_mm, iso = geometry_.iso_scale();
     for (std::size_t i = 0; i < rows_.size(); ++i) {
         auto it = by_index.find(rows_[i].index);
         if (it == by_index.end()) continue;
         truth_u_[i] = it->second->u_px;
         truth_v_[i] = it->second->v_px;
-        error_mm_[i] = rows_[i].tracked() ? std::hypot((rows_[i].u_px - truth_u_[i]) * pu, (rows_[i].v_px - truth_v_[i]) * pv) * iso
-                                          : std::numeric_limits<double>::infinity();
+        compute_error(i);
     }
     std::vector<double> steps;
     for (std::size_t i = 1; i < rows_.size(); ++i) {
@@ -154,11 +152,36 @@ SeriesData::SeriesData(CbctGeometry geometry, std::vector<TrackRow> rows, std::v
     }
 }
 
+void SeriesData::compute_error(std::size_t i) {
+    const double pu = geometry_.detector.pixel_u_mm, pv = geometry_.detector.pixel_v_mm, iso = geometry_.iso_scale();
+    const TrackRow& r = rows_[i];
+    if (!std::isfinite(truth_u_[i]) || r.pending()) {
+        error_mm_[i] = std::numeric_limits<double>::quiet_NaN();
+        return;
+    }
+    error_mm_[i] = r.tracked() ? std::hypot((r.u_px - truth_u_[i]) * pu, (r.v_px - truth_v_[i]) * pv) * iso
+                               : std::numeric_limits<double>::infinity();
+}
+
+std::size_t SeriesData::position_of(int index) const {
+    auto it = std::lower_bound(rows_.begin(), rows_.end(), index, [](const TrackRow& r, int k) { return r.index < k; });
+    return (it != rows_.end() && it->index == index) ? std::size_t(it - rows_.begin()) : rows_.size();
+}
+
+std::size_t SeriesData::set_row(const TrackRow& row) {
+    const std::size_t i = position_of(row.index);
+    if (i == rows_.size()) return i;
+    rows_[i] = row;
+    compute_error(i);
+    return i;
+}
+
 MissCounts SeriesData::counts(const Annotations& marks) const {
     MissCounts c;
-    c.projections = rows_.size();
     c.have_truth = have_truth_;
     for (std::size_t i = 0; i < rows_.size(); ++i) {
+        if (rows_[i].pending()) continue;
+        ++c.projections;
         const bool marked = marks.is_miss(rows_[i].index), automatic = automatic_miss(i);
         c.marked += marked;
         c.automatic += automatic;

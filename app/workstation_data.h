@@ -2,6 +2,7 @@
 // ground truth, the marks, and the numbers derived from them (errors at the isocentre,
 // automatic misses, success rates).
 #pragma once
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -18,9 +19,10 @@ struct TrackRow {
     double angle_deg = 0.0;
     double u_px = 0.0, v_px = 0.0;  // NaN when the tracker found no tumour
     double cc_first = 0.0, cc_second = 0.0;
-    std::string status;
+    std::string status;             // the tracker's; "pending" while a background run has not reached it
     RectI first, second;            // matching window and tumour box as found (detector pixels)
     bool tracked() const;           // finite centroid
+    bool pending() const { return status == "pending"; }
 };
 
 // Strict reader of `lungtrack track`'s track.csv: a header naming at least the DESIGN.md
@@ -56,8 +58,15 @@ public:
     double truth_v(std::size_t i) const { return truth_v_[i]; }
     // Tracking error at the isocentre, mm (NaN without truth; +inf when not tracked).
     double error_mm(std::size_t i) const { return error_mm_[i]; }
-    bool automatic_miss(std::size_t i) const { return have_truth_ && !(error_mm_[i] <= tolerance_mm_); }
+    bool automatic_miss(std::size_t i) const {
+        return have_truth_ && !rows_[i].pending() && std::isfinite(truth_u_[i]) && !(error_mm_[i] <= tolerance_mm_);
+    }
+    // Over the rows that have a result (status "pending" rows are not counted yet).
     MissCounts counts(const Annotations& marks) const;
+    // Replaces the row with the same index (a result arriving from the background tracker).
+    // Returns its position, or size() when no row has that index.
+    std::size_t set_row(const TrackRow& row);
+    std::size_t position_of(int index) const;
     // Row whose angle is nearest to angle_deg (a plot click).
     std::size_t nearest_row_by_angle(double angle_deg) const;
     // Seconds between projections (median of time_s steps; 1/15 s when times are missing).
@@ -70,6 +79,7 @@ private:
     double tolerance_mm_ = 2.0;
     std::vector<double> truth_u_, truth_v_, error_mm_;
     double frame_interval_s_ = 1.0 / 15.0;
+    void compute_error(std::size_t i);
 };
 
 }  // namespace lt

@@ -18,7 +18,7 @@ const std::map<std::string, ui::Key>& key_names() {
         {"HOME", ui::Key::Home},   {"END", ui::Key::End},             {"SPACE", ui::Key::Space},
         {"ENTER", ui::Key::Enter}, {"ESCAPE", ui::Key::Escape},       {"BACKSPACE", ui::Key::Backspace},
         {"DELETE", ui::Key::Delete}, {"TAB", ui::Key::Tab},           {"M", ui::Key::M},
-        {"N", ui::Key::N}};
+        {"N", ui::Key::N},         {"R", ui::Key::R}};
     return names;
 }
 
@@ -90,6 +90,9 @@ std::vector<ScriptStep> parse_script(const std::string& text, const std::string&
             if (ls >> extra) throw fail("unexpected '" + extra + "' after the path");
             s.kind = ScriptStep::Kind::Screenshot;
             s.text = p;
+        } else if (cmd == "wait_tracking") {
+            read_ints(0, 0, 0, nullptr);
+            s.kind = ScriptStep::Kind::WaitTracking;
         } else if (cmd == "quit") {
             s.kind = ScriptStep::Kind::Quit;
         } else {
@@ -111,7 +114,7 @@ std::vector<ScriptStep> read_script(const std::string& path) {
     return parse_script(ss.str(), path);
 }
 
-ScriptPlayer::FrameActions ScriptPlayer::feed(ui::Context& ui, double ratio) {
+ScriptPlayer::FrameActions ScriptPlayer::feed(ui::Context& ui, double ratio, bool tracking_busy) {
     FrameActions act;
     auto px = [&](int v) { return int(std::floor(double(v) * ratio)); };
     while (next_ < steps_.size()) {
@@ -144,6 +147,10 @@ ScriptPlayer::FrameActions ScriptPlayer::feed(ui::Context& ui, double ratio) {
                 continue;
             }
             done = phase_ + 1 >= s.frames;
+            break;
+        case ScriptStep::Kind::WaitTracking:
+            // The frame after the tracker went idle is drawn with its last results.
+            done = !tracking_busy;
             break;
         case ScriptStep::Kind::Screenshot: act.screenshot = s.text; break;
         case ScriptStep::Kind::Quit: act.quit = true; break;

@@ -1,13 +1,14 @@
 // `lungtrack view --script FILE`: replays input without a person, one frame at a time.
 // One command per line ('#' starts a comment); coordinates are window coordinates:
 //   key NAME            LEFT RIGHT UP DOWN PAGEUP PAGEDOWN HOME END SPACE ENTER ESCAPE
-//                       BACKSPACE DELETE TAB M N        (one frame)
+//                       BACKSPACE DELETE TAB M N R      (one frame)
 //   click X Y           press, next frame release        (two frames)
 //   drag X0 Y0 X1 Y1    press at 0, move to 1, release   (three frames)
 //   move X Y            (one frame)
 //   type TEXT           the rest of the line as typed characters (one frame)
 //   wait_frames N       N frames without input
 //   screenshot PATH     saves the next frame as PNG (one frame)
+//   wait_tracking       frames until the background tracker is idle
 //   quit                ends the view after this frame (also implied at the end)
 #pragma once
 #include <string>
@@ -18,7 +19,7 @@
 namespace lt {
 
 struct ScriptStep {
-    enum class Kind { Key, Click, Drag, Move, Type, Wait, Screenshot, Quit } kind = Kind::Wait;
+    enum class Kind { Key, Click, Drag, Move, Type, Wait, WaitTracking, Screenshot, Quit } kind = Kind::Wait;
     ui::Key key = ui::Key::Space;
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
     int frames = 1;
@@ -39,8 +40,8 @@ public:
         bool quit = false;       // close after this frame
     };
     // Feeds this frame's events to `ui` (before begin_frame). pixel_ratio: framebuffer pixels per
-    // window unit.
-    FrameActions feed(ui::Context& ui, double pixel_ratio);
+    // window unit. tracking_busy: a background tracker is still running (for wait_tracking).
+    FrameActions feed(ui::Context& ui, double pixel_ratio, bool tracking_busy = false);
     bool finished() const { return next_ >= steps_.size(); }
 
 private:

@@ -1,0 +1,103 @@
+// `lungtrack view` with the same inputs as `track`: the background tracker fills the view and
+// leaves the same results as `lungtrack track`; re-running from a projection restarts there.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "app/workstation_data.h"
+#include "io/geometry_json.h"
+#include "io/metaimage.h"
+#include "io/projection_io.h"
+#include "renderer/scene.h"
+#include "support/test_support.h"
+#include "tracking/cpu_backend.h"
+#include "tracking/tracker.h"
+
+namespace lt {
+namespace {
+
+class ViewTracking : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        phantom_ = test::scratch_dir("view_tracking_phantom");
+        const auto r = test::run_lungtrack("synth --out " + phantom_ + " --preset small");
+        ASSERT_EQ(r.exit_status, 0) << r.output;
+    }
+    static std::string inputs() {
+        return "--ct " + phantom_ + "/ct.mha --tumor " + phantom_ + "/tumor.mha --geometry " + phantom_ + "/geometry.json";
+    }
+    static test::RunResult view(const std::string& args) {
+        const char* display = std::getenv("DISPLAY");
+        const bool have_display = display && *display;
+        if (have_display) return test::run_lungtrack("view " + args);
+        test::RunResult r;
+        const std::string cmd = "xvfb-run -a -s '-screen 0 1280x1024x24' " + std::string(LT_BINARY) + " view " + args + " 2>&1";
+        FILE* pipe = popen(cmd.c_str(), "r");
+        char buf[4096];
+        std::size_t n;
+        while (pipe && (n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+        const int st = pipe ? pclose(pipe) : -1;
+        r.exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+        return r;
+    }
+    static std::string script(const std::string& dir, const std::string& text) {
+        std::ofstream(dir + "/script.txt") << text;
+        return dir + "/script.txt";
+    }
+    static std::string phantom_;
+};
+std::string ViewTracking::phantom_;
+
+TEST_F(ViewTracking, BackgroundRunMatchesASequentialTracker) {
+    const std::string out = test::scratch_dir("view_tracking_bg");
+    const auto r = view(inputs() + " --out " + out + " --width 900 --height 700 --script " +
+                        script(out, "wait_tracking\nscreenshot " + out + "/done.png\n"));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_NE(r.output.find("tracked 72 projections (from 0)"), std::string::npos) << r.output;
+    const auto rows = read_track_csv(out + "/track.csv");
+
+    // The reference: the same tracker with the same (default) options, run here in order.
+    const CbctGeometry g = read_geometry_json(phantom_ + "/geometry.json");
+    const VolumeF ct = read_ct_hu(phantom_ + "/ct.mha");
+    const Scene scene = make_scene(ct, read_label(phantom_ + "/tumor.mha", ct.grid));
+    CpuBackend backend(scene);
+    Tracker tracker(backend, scene, g);
+    ASSERT_EQ(rows.size(), g.projections.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const TrackResult t = tracker.track(i, load_projection(g, i));
+        EXPECT_EQ(rows[i].index, int(i));
+        EXPECT_EQ(rows[i].status, t.status) << i;
+        EXPECT_EQ(rows[i].first, t.first) << i;
+        EXPECT_EQ(rows[i].second, t.second) << i;
+        // track.csv holds 4 decimals.
+        if (!(std::fabs(rows[i].u_px - t.u_px) <= 5.1e-5 && std::fabs(rows[i].v_px - t.v_px) <= 5.1e-5))
+            ADD_FAILURE() << "row " << i << ": " << rows[i].u_px << "," << rows[i].v_px << " vs " << t.u_px << "," << t.v_px;
+    }
+}
+
+TEST_F(ViewTracking, RetrackFromAProjectionRestartsThere) {
+    const std::string out = test::scratch_dir("view_tracking_rerun");
+    const auto r = view(inputs() + " --out " + out + " --search-radius-px 6 --script " +
+                        script(out, "wait_tracking\nkey HOME\nkey PAGEDOWN\nkey PAGEDOWN\nkey R\nwait_tracking\n"));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_NE(r.output.find("re-tracking from projection 20 (window scale 3.00, search radius 6 px)"), std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("tracked 52 projections (from 20)"), std::string::npos) << r.output;
+    const auto rows = read_track_csv(out + "/track.csv");
+    ASSERT_EQ(rows.size(), 72u);
+    for (const auto& row : rows) EXPECT_FALSE(row.pending()) << row.index;
+}
+
+TEST_F(ViewTracking, MissingResultsWithoutTrackerInputsIsAnInputError) {
+    const std::string out = test::scratch_dir("view_tracking_none");
+    const auto r = view("--geometry " + phantom_ + "/geometry.json --results " + out + " --script " + script(out, "quit\n"));
+    EXPECT_EQ(r.exit_status, 2);
+    EXPECT_NE(r.output.find("track.csv: missing"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace lt

@@ -30,8 +30,8 @@ Material lung_material(std::uint64_t seed) {
     return [seed](const dvec3& p) {
         // Parenchymal variation: coarse and fine noise plus the gravity-dependent
         // density gradient of a supine patient (posterior lung denser).
-        return -845.0 + 30.0 * value_noise(seed + 11, p.x, p.y, p.z, 20.0) +
-               14.0 * value_noise(seed + 12, p.x, p.y, p.z, 6.0) + 45.0 * (p.y - kWallCy) / 88.0;
+        return -845.0 + 40.0 * value_noise(seed + 11, p.x, p.y, p.z, 20.0) +
+               20.0 * value_noise(seed + 12, p.x, p.y, p.z, 6.0) + 45.0 * (p.y - kWallCy) / 88.0;
     };
 }
 
@@ -245,10 +245,14 @@ Phantom build_phantom(const PhantomParams& p, const GridGeometry& grid) {
     for (const auto& [a, b] : airways) L.push_back({capsule(a, b, 10.5), constant_hu(40.0)});
     for (const auto& [a, b] : airways) L.push_back({capsule(a, b, 8.0), constant_hu(-1000.0)});
     Rng tree_rng(hash_combine(seed, 0x3u));
-    vessel_tree(L, lung_r, {-30, 5, 15}, {-1, 0.1, 0.2}, tree_rng);
-    vessel_tree(L, lung_r, {-30, 5, 5}, {-1, 0.2, -0.6}, tree_rng);
-    vessel_tree(L, lung_l, {32, 5, 12}, {1, 0.1, 0.2}, tree_rng);
-    vessel_tree(L, lung_l, {32, 5, 2}, {1, 0.2, -0.6}, tree_rng);
+    // Hilar vessel trees towards the upper, middle/lingula and lower lung of each side.
+    for (double side : {-1.0, 1.0}) {
+        const SolidPtr& lung = side < 0 ? lung_r : lung_l;
+        vessel_tree(L, lung, {31 * side, 5, 18}, {side, 0.0, 0.9}, tree_rng);
+        vessel_tree(L, lung, {31 * side, 0, 10}, {side, -0.5, 0.1}, tree_rng);
+        vessel_tree(L, lung, {31 * side, 10, 8}, {side, 0.4, -0.2}, tree_rng);
+        vessel_tree(L, lung, {31 * side, 8, 0}, {0.8 * side, 0.3, -1.0}, tree_rng);
+    }
     // Diaphragm domes: liver on the right, spleen/stomach (with its gas bubble) on the left.
     L.push_back({intersect(ellipsoid({-45, 10, -175}, {125, 105, 115}), muscle), constant_hu(55.0)});
     L.push_back({intersect(ellipsoid({50, 10, -190}, {110, 100, 115}), muscle), constant_hu(40.0)});

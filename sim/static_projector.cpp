@@ -31,6 +31,23 @@ StaticProjector::StaticProjector(const VolumeF& mu, double step_vox) : grid_(mu.
     for (int a = 0; a < 3; ++a) {
         box_lo_[a] = lo[a] - 1.0;
         box_hi_[a] = hi[a] + 1.0;
+        nz_lo_[a] = lo[a];
+        nz_hi_[a] = hi[a];
+    }
+    // Slice-major copies: axis 0 slices hold (j, k), axis 1 (i, k), axis 2 (i, j); one zero
+    // voxel below and two above in-slice, so bilinear sampling needs no bounds checks.
+    static constexpr int kP[3] = {1, 0, 0}, kQ[3] = {2, 2, 1};
+    for (int a = 0; a < 3; ++a) {
+        SliceStack& st = stacks_[a];
+        st.np = s[kP[a]] + 3;
+        st.nq = s[kQ[a]] + 3;
+        st.data.assign(std::size_t(st.np) * st.nq * s[a], 0.0f);
+        for (int k = 0; k < s[2]; ++k)
+            for (int j = 0; j < s[1]; ++j)
+                for (int i = 0; i < s[0]; ++i) {
+                    const int idx[3] = {i, j, k};
+                    st.data[(std::size_t(idx[a]) * st.nq + (idx[kQ[a]] + 1)) * st.np + (idx[kP[a]] + 1)] = mu.at(i, j, k);
+                }
     }
     step_mm_ = step_vox * std::min({grid_.spacing_mm.x, grid_.spacing_mm.y, grid_.spacing_mm.z});
 }
@@ -98,9 +115,82 @@ double StaticProjector::integrate(const glm::dvec3& a_mm, const glm::dvec3& b_mm
 
 ImageF StaticProjector::project(const ViewGeometry& view) const {
     ImageF img(view.cols, view.rows, 0.0f);
+    if (nz_hi_[0] < nz_lo_[0]) return img;
+    static constexpr int kP[3] = {1, 0, 0}, kQ[3] = {2, 2, 1};
+    struct RaySetup {
+        float u0, du, w0, dw;  // padded in-slice coordinates at slice 0, and per slice
+        int s0, s1;            // slices crossed (inclusive)
+        int pixel;
+        float weight_mm;       // path length per slice
+    };
+    std::array<std::vector<RaySetup>, 3> groups;
+    const glm::dvec3 o = grid_.world_to_index(view.source_mm);
     for (int r = 0; r < view.rows; ++r)
-        for (int c = 0; c < view.cols; ++c)
-            img.at(c, r) = float(integrate(view.source_mm, view.pixel_to_world(c, r)));
+        for (int c = 0; c < view.cols; ++c) {
+            const glm::dvec3 end_mm = view.pixel_to_world(c, r);
+            const glm::dvec3 d = grid_.world_to_index(end_mm) - o;
+            int a = 0;  // major axis in index units: in-slice steps stay below one voxel
+            if (std::abs(d.y) > std::abs(d[a])) a = 1;
+            if (std::abs(d.z) > std::abs(d[a])) a = 2;
+            const int p = kP[a], q = kQ[a];
+            const double kp = d[p] / d[a], kq = d[q] / d[a];
+            // Slices: inside the non-zero box, between source and pixel, and where the in-slice
+            // coordinates stay within the support [lo - 1, hi + 1].
+            double lo = nz_lo_[a], hi = nz_hi_[a];
+            lo = std::max(lo, std::min(o[a], o[a] + d[a]));
+            hi = std::min(hi, std::max(o[a], o[a] + d[a]));
+            for (int ax : {p, q}) {
+                const double k = ax == p ? kp : kq;
+                const double base = o[ax] - o[a] * k;  // coordinate at slice 0
+                const double b0 = nz_lo_[ax] - 1.0, b1 = nz_hi_[ax] + 1.0;
+                if (std::abs(k) < 1e-12) {
+                    if (base < b0 || base > b1) hi = lo - 1.0;
+                    continue;
+                }
+                double s_a = (b0 - base) / k, s_b = (b1 - base) / k;
+                if (s_a > s_b) std::swap(s_a, s_b);
+                lo = std::max(lo, s_a);
+                hi = std::min(hi, s_b);
+            }
+            const int s0 = int(std::ceil(lo)), s1 = int(std::floor(hi));
+            if (s1 < s0) continue;
+            const double dist_mm = glm::length(end_mm - view.source_mm);
+            groups[a].push_back({float(o[p] - o[a] * kp + 1.0), float(kp), float(o[q] - o[a] * kq + 1.0), float(kq), s0, s1,
+                                 r * view.cols + c, float(dist_mm / std::abs(d[a]))});
+        }
+    std::vector<float> acc(std::size_t(view.cols) * view.rows, 0.0f);
+    for (int a = 0; a < 3; ++a) {
+        const auto& g = groups[a];
+        if (g.empty()) continue;
+        const SliceStack& st = stacks_[a];
+        const std::size_t np = std::size_t(st.np), slice_size = np * std::size_t(st.nq);
+        const float lim_u = float(st.np - 2) - 1e-3f, lim_w = float(st.nq - 2) - 1e-3f;
+        // Blocks of neighbouring rays: their setups stay in L1 and the few slice rows they
+        // cross stay in L2 while the block sweeps through all its slices.
+        constexpr std::size_t kBlock = 512;
+        for (std::size_t b0 = 0; b0 < g.size(); b0 += kBlock) {
+            const std::size_t b1 = std::min(g.size(), b0 + kBlock);
+            int s_min = g[b0].s0, s_max = g[b0].s1;
+            for (std::size_t i = b0; i < b1; ++i) s_min = std::min(s_min, g[i].s0), s_max = std::max(s_max, g[i].s1);
+            for (int sl = s_min; sl <= s_max; ++sl) {
+                const float* slice = st.data.data() + std::size_t(sl) * slice_size;
+                const float fs = float(sl);
+                for (std::size_t i = b0; i < b1; ++i) {
+                    const RaySetup& ray = g[i];
+                    if (sl < ray.s0 || sl > ray.s1) continue;
+                    const float u = std::clamp(ray.u0 + fs * ray.du, 0.0f, lim_u);
+                    const float w = std::clamp(ray.w0 + fs * ray.dw, 0.0f, lim_w);
+                    const int iu = int(u), iw = int(w);
+                    const float fu = u - float(iu), fw = w - float(iw);
+                    const float* px = slice + std::size_t(iw) * np + std::size_t(iu);
+                    const float top = px[0] + fu * (px[1] - px[0]);
+                    const float bot = px[np] + fu * (px[np + 1] - px[np]);
+                    acc[ray.pixel] += top + fw * (bot - top);
+                }
+            }
+        }
+        for (const auto& ray : g) img.px[ray.pixel] = acc[ray.pixel] * ray.weight_mm;
+    }
     return img;
 }
 

@@ -1,7 +1,10 @@
-// A fast CPU projector for the static anatomy: trilinear ray march (midpoint rule, step
-// <= the smallest voxel spacing) through a zero-padded copy of the volume, rays clipped to
-// the box of non-zero voxels. The simulator projects a downsampled copy of the anatomy on
-// a binned detector with it; renderer/drr_cpu stays the reference.
+// A fast CPU projector for the static anatomy. project(): Joseph's method — each ray is
+// sampled once per voxel slice across its major axis (bilinear within the slice, weight =
+// slice spacing / cos), slices outer and rays inner over slice-major copies of the volume,
+// so each slice stays in cache while all rays cross it. integrate(): a trilinear ray march
+// (midpoint rule) for single rays. Both clip to the box of non-zero voxels. The simulator
+// projects a downsampled copy of the anatomy on a binned detector with it;
+// renderer/drr_cpu stays the reference.
 #pragma once
 #include <array>
 
@@ -21,7 +24,13 @@ public:
     double integrate(const glm::dvec3& a_mm, const glm::dvec3& b_mm) const;
 
 private:
+    struct SliceStack {            // the volume with slices across one axis, padded in-slice
+        int np = 0, nq = 0;        // padded in-slice sizes (p fastest)
+        std::vector<float> data;   // slice s at data[s · np · nq]
+    };
     GridGeometry grid_;
+    std::array<SliceStack, 3> stacks_;
+    std::array<int, 3> nz_lo_{0, 0, 0}, nz_hi_{-1, -1, -1};
     int nx_ = 0, ny_ = 0, nz_ = 0;                   // padded sizes
     std::vector<float> data_;
     glm::dvec3 box_lo_{0.0}, box_hi_{-1.0};          // clip box, unpadded index coords

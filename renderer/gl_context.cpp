@@ -184,6 +184,10 @@ void GlContext::make_current() {
         throw GlError("eglMakeCurrent failed");
 }
 
+void GlContext::release_current() {
+    if (impl_->owns) eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+}
+
 std::string GlContext::describe() const { return info_.renderer + " | " + info_.version + " | " + info_.platform; }
 
 void GlContext::check(const char* what) {

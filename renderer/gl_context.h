@@ -30,6 +30,9 @@ public:
 
     // Headless: makes this context current on the calling thread. Adopted: no-op.
     void make_current();
+    // Headless: leaves no EGL context current on this thread (do this before making another
+    // API's context, e.g. a GLFW window's, current). Adopted: no-op.
+    void release_current();
     const GlInfo& info() const { return info_; }
     std::string describe() const;  // "llvmpipe (...) | 4.5 (Core Profile) Mesa ... | egl-surfaceless"
 

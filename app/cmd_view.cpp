@@ -102,6 +102,7 @@ int cmd_view(const CommandArgs& argv) {
     std::unique_ptr<BackgroundTracker> tracker;
     if (with_tracker) {
         tracker = std::make_unique<BackgroundTracker>(*scene, geometry);
+        ws.set_images_lookup([t = tracker.get()](int index) { return t->images(index); });
         if (!have_csv) tracker->start(0, topt);
     }
     bool was_running = tracker && tracker->running();
@@ -156,8 +157,7 @@ int cmd_view(const CommandArgs& argv) {
         ui.end_frame();
         build_ms.push_back(ms_since(t0));
 
-        const ImageF* img = nullptr;
-        if (ws.take_projection_update(img)) backend.upload_image(kProjectionTextureId, *img);
+        for (const auto& [id, img] : ws.take_image_updates()) backend.upload_image(id, *img);
         const auto t1 = std::chrono::steady_clock::now();
         backend.draw(ui.commands(), fbw, fbh);
         glFinish();  // so the draw time includes the GPU (llvmpipe: the CPU) work

@@ -146,11 +146,30 @@ void Workstation::rebuild_marker_series() {
 
 void Workstation::set_current_row(std::size_t row) { current_ = std::min(row, data_.size() - 1); }
 
-bool Workstation::take_projection_update(const ImageF*& image) {
-    if (!image_dirty_) return false;
+std::vector<std::pair<int, const ImageF*>> Workstation::take_image_updates() {
+    std::vector<std::pair<int, const ImageF*>> out;
+    if (image_dirty_ && !image_.empty()) out.emplace_back(kProjectionTextureId, &image_);
     image_dirty_ = false;
-    image = &image_;
-    return true;
+    if (track_images_dirty_ && track_images_) {
+        if (!track_images_->drr_window.empty()) out.emplace_back(kDrrWindowTextureId, &track_images_->drr_window);
+        if (!track_images_->intensified.empty()) out.emplace_back(kIntensifiedTextureId, &track_images_->intensified);
+    }
+    track_images_dirty_ = false;
+    return out;
+}
+
+void Workstation::refresh_track_images() {
+    if (!images_lookup_) return;
+    auto imgs = images_lookup_(data_.rows()[current_].index);
+    if (imgs == track_images_) return;
+    track_images_ = std::move(imgs);
+    track_images_dirty_ = true;
+    if (track_images_) {
+        auto_window_level(track_images_->drr_window, drr_level_, drr_window_);
+        if (!track_images_->intensified.empty()) auto_window_level(track_images_->intensified, int_level_, int_window_);
+        if (!(drr_window_ > 0)) drr_window_ = 1.f;
+        if (!(int_window_ > 0)) int_window_ = 1.f;
+    }
 }
 
 void Workstation::load_current_projection() {
@@ -237,6 +256,7 @@ void Workstation::frame(ui::Context& ui, double now_s) {
     draw_plots(ui, L);
     draw_panel(ui, L, now_s);
     load_current_projection();
+    refresh_track_images();
     draw_image_view(ui, L);
 }
 
@@ -279,6 +299,27 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
             ui.draw_text(L.image_rect.x + 8 * s, L.image_rect.y + 8 * s, "cannot show this projection:\n" + image_error_,
                          palette::kMarkedMiss);
     }
+    // The tracker's tumour-free DRR of the matching window, at its found place: blended, or as
+    // a checkerboard with the projection (edges that continue across tiles = good registration).
+    const bool have_drr = track_images_ && !track_images_->drr_window.empty() && !row.first.empty() && !row.pending();
+    if (have_drr && (toggles.drr_blend || toggles.drr_checker)) {
+        const ImageF& d = track_images_->drr_window;
+        const ui::Rect wr = L.to_screen(RectI{row.first.x, row.first.y, d.width, d.height});
+        if (toggles.drr_checker) {
+            constexpr int kTiles = 6;
+            for (int ty = 0; ty < kTiles; ++ty)
+                for (int tx = 0; tx < kTiles; ++tx) {
+                    if ((tx + ty) % 2) continue;
+                    const int x0 = wr.x + wr.w * tx / kTiles, x1 = wr.x + wr.w * (tx + 1) / kTiles;
+                    const int y0 = wr.y + wr.h * ty / kTiles, y1 = wr.y + wr.h * (ty + 1) / kTiles;
+                    ui.draw_image(ui::Rect{x0, y0, x1 - x0, y1 - y0}, kDrrWindowTextureId, drr_level_, drr_window_,
+                                  ui::Colormap::Grey, 255, float(tx) / kTiles, float(ty) / kTiles, float(tx + 1) / kTiles,
+                                  float(ty + 1) / kTiles);
+                }
+        } else {
+            ui.draw_image(wr, kDrrWindowTextureId, drr_level_, drr_window_, ui::Colormap::Grey, 128);
+        }
+    }
     const int t = 2 * s;
     auto tag = [&](int x, int y, const std::string& text, ui::Color c) {
         const int w = ui::text_width_px(text, s) + 4 * s, h = ui::line_height_px(s);
@@ -316,6 +357,18 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         tag_y += ui::line_height_px(s) + 2 * s;
     }
     if (automatic) tag(ir.x + 6 * s, tag_y, "AUTOMATIC MISS (error > " + fmt("%.1f", data_.tolerance_mm()) + " mm)", palette::kAutoMiss);
+    // Inset: the intensified region the second search ran on, as a heat map, bottom right.
+    if (toggles.intensified && track_images_ && !track_images_->intensified.empty() && !row.pending()) {
+        const ImageF& q = track_images_->intensified;
+        const int side = 200 * s;
+        const double z = std::min(double(side) / q.width, double(side) / q.height);
+        const int w = std::max(1, int(q.width * z)), h = std::max(1, int(q.height * z));
+        const ui::Rect box{L.image_area.x + L.image_area.w - w - 8 * s, L.image_area.y + L.image_area.h - h - 8 * s, w, h};
+        ui.draw_rect(ui::Rect{box.x - 2 * s, box.y - ui::line_height_px(s) - 2 * s, box.w + 4 * s, box.h + ui::line_height_px(s) + 4 * s},
+                     ui::Color{0, 0, 0, 200});
+        ui.draw_image(box, kIntensifiedTextureId, int_level_, int_window_, ui::Colormap::Heat);
+        ui.draw_text(box.x, box.y - ui::line_height_px(s) - s, "intensified (2nd search)", ui.style().text);
+    }
     ui.pop_clip();
 }
 
@@ -360,6 +413,14 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     ui.toggle("Tumour box (2nd search)", toggles.tumour_box, palette::kTumourBox);
     ui.toggle("Tracked centroid (+)", toggles.centroid, palette::kTracked);
     if (data_.have_truth()) ui.toggle("Ground truth (x)", toggles.truth, palette::kTruth);
+    if (images_lookup_) {
+        if (ui.toggle("DRR blend (matching window)", toggles.drr_blend) && toggles.drr_blend) toggles.drr_checker = false;
+        ui.tooltip("The tracker's tumour-free DRR at the found place, half transparent");
+        if (ui.toggle("DRR checkerboard", toggles.drr_checker) && toggles.drr_checker) toggles.drr_blend = false;
+        ui.tooltip("DRR and projection in alternate tiles: anatomy continuing across tiles = good match");
+        ui.toggle("Intensified image (inset)", toggles.intensified);
+        ui.tooltip("The histogram-equalised, subtracted region the second search ran on");
+    }
     if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) level_ = auto_level_, window_ = auto_window_;
     const float range = std::max(1e-6f, image_max_ - image_min_);
     if (ui.slider("Level", level_, image_min_, image_max_, "%.3f")) toggles.auto_window = false;

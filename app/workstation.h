@@ -4,6 +4,7 @@
 // change), and the live success rate. The GL side (window, backend) lives in cmd_view.cpp.
 #pragma once
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,6 +17,8 @@
 namespace lt {
 
 inline constexpr int kProjectionTextureId = 1;
+inline constexpr int kDrrWindowTextureId = 2;
+inline constexpr int kIntensifiedTextureId = 3;
 
 namespace palette {
 inline constexpr ui::Color kMatchingWindow{0, 200, 255, 255};  // first search window (cyan)
@@ -54,8 +57,11 @@ public:
     const SeriesData& data() const { return data_; }
     const Annotations& annotations() const { return marks_; }
 
-    // The projection image changed since the last call (upload it as kProjectionTextureId).
-    bool take_projection_update(const ImageF*& image);
+    // Images that changed since the last call, with their texture ids (upload them).
+    std::vector<std::pair<int, const ImageF*>> take_image_updates();
+    // Where the tracker's images of a projection come from (background tracking only).
+    using ImagesLookup = std::function<std::shared_ptr<const TrackImages>(int projection_index)>;
+    void set_images_lookup(ImagesLookup f) { images_lookup_ = std::move(f); }
     void set_status_line(std::string s) { status_line_ = std::move(s); }
     void set_frame_times(double ui_ms, double draw_ms) { ui_ms_ = ui_ms, draw_ms_ = draw_ms; }
 
@@ -82,10 +88,12 @@ public:
 
     struct Toggles {
         bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
+        bool drr_blend = false, drr_checker = false, intensified = false;
     } toggles;
 
 private:
     void load_current_projection();
+    void refresh_track_images();
     void toggle_miss();
     void save_marks();
     void rebuild_marker_series();
@@ -105,6 +113,10 @@ private:
     std::size_t loaded_ = std::size_t(-1);
     ImageF image_;
     bool image_dirty_ = false;
+    ImagesLookup images_lookup_;
+    std::shared_ptr<const TrackImages> track_images_;
+    bool track_images_dirty_ = false;
+    float drr_level_ = 0.f, drr_window_ = 1.f, int_level_ = 0.f, int_window_ = 1.f;
     std::string image_error_;
     float level_ = 0.f, window_ = 1.f, auto_level_ = 0.f, auto_window_ = 1.f;
     float image_min_ = 0.f, image_max_ = 1.f;

@@ -25,6 +25,12 @@ struct TrackRow {
     bool pending() const { return status == "pending"; }
 };
 
+// What the tracker saw for one projection (TrackerOptions::keep_images).
+struct TrackImages {
+    ImageF drr_window;   // the matching window's tumour-free DRR (placed at TrackRow::first)
+    ImageF intensified;  // the intensified subregion the second search ran on
+};
+
 // Strict reader of `lungtrack track`'s track.csv: a header naming at least the DESIGN.md
 // columns (any order, extra columns ignored), one row per projection, indices unique.
 // u/v/cc may be "nan" (no tumour); everything else must be finite. InputError otherwise.

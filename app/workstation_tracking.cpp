@@ -67,14 +67,20 @@ void BackgroundTracker::start(std::size_t first, const TrackerOptions& opts) {
 void BackgroundTracker::run(std::size_t first, TrackerOptions opts) {
     try {
         CpuBackend backend(scene_);
+        opts.keep_images = true;  // the view shows the DRR window and the intensified region
         Tracker tracker(backend, scene_, geometry_, opts);
         const auto t0 = std::chrono::steady_clock::now();
         for (std::size_t i = first; i < geometry_.projections.size() && !stop_; ++i) {
             const ImageF proj = load_projection(geometry_, i);
-            TrackRow row = to_track_row(tracker.track(i, proj));
+            TrackResult res = tracker.track(i, proj);
+            auto imgs = std::make_shared<TrackImages>();
+            imgs->drr_window = std::move(res.window_image);
+            imgs->intensified = std::move(res.intensified);
+            TrackRow row = to_track_row(res);
             {
                 std::lock_guard<std::mutex> lock(mutex_);
                 pending_.push_back(std::move(row));
+                images_[int(i)] = std::move(imgs);
             }
             ++done_;
             seconds_per_projection_ =
@@ -93,6 +99,12 @@ std::vector<TrackRow> BackgroundTracker::take_new_rows() {
     std::vector<TrackRow> out;
     out.swap(pending_);
     return out;
+}
+
+std::shared_ptr<const TrackImages> BackgroundTracker::images(int index) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = images_.find(index);
+    return it == images_.end() ? nullptr : it->second;
 }
 
 std::string BackgroundTracker::error() const {

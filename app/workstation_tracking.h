@@ -4,6 +4,8 @@
 #pragma once
 #include <atomic>
 #include <cstddef>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -18,6 +20,7 @@ namespace lt {
 
 // A tracker result in the view's terms.
 TrackRow to_track_row(const TrackResult& r);
+
 
 class BackgroundTracker {
 public:
@@ -40,6 +43,8 @@ public:
     // The InputError text that stopped the run (a bad projection file), empty otherwise.
     std::string error() const;
     double seconds_per_projection() const { return seconds_per_projection_.load(); }
+    // The images of projection `index` from the latest run that reached it (null when none).
+    std::shared_ptr<const TrackImages> images(int index) const;
 
 private:
     void run(std::size_t first, TrackerOptions opts);
@@ -53,6 +58,7 @@ private:
     std::size_t first_ = 0;
     mutable std::mutex mutex_;
     std::vector<TrackRow> pending_;
+    std::map<int, std::shared_ptr<const TrackImages>> images_;
     std::string error_;
 };
 

@@ -267,8 +267,8 @@ void UiGlBackend::draw(const ui::CommandList& list, int fb_w, int fb_h, ui::Colo
             auto it = images_.find(c.texture_id);
             if (it == images_.end()) break;  // not uploaded yet: nothing to draw
             flush(fb_w, fb_h);
-            push_quad(float(c.rect.x), float(c.rect.y), float(c.rect.x + c.rect.w), float(c.rect.y + c.rect.h), 0.f, 0.f,
-                      1.f, 1.f, c.color);
+            push_quad(float(c.rect.x), float(c.rect.y), float(c.rect.x + c.rect.w), float(c.rect.y + c.rect.h), c.u0, c.v0,
+                      c.u1, c.v1, c.color);
             glNamedBufferData(vbo_, GLsizeiptr(verts_.size() * sizeof(Vertex)), verts_.data(), GL_STREAM_DRAW);
             glUseProgram(image_program_);
             glUniform2f(glGetUniformLocation(image_program_, "fb_size"), float(fb_w), float(fb_h));

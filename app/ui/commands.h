@@ -25,6 +25,7 @@ struct Command {
     int texture_id = 0;   // Image: a handle the app registered with the backend
     float level = 0.f, window = 1.f;  // Image: value `level` maps to mid-grey, `window` the full range
     Colormap colormap = Colormap::Grey;
+    float u0 = 0.f, v0 = 0.f, u1 = 1.f, v1 = 1.f;  // Image: the part of the texture shown (0..1, v down)
 };
 
 class CommandList {

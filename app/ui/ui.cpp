@@ -249,7 +249,8 @@ void Context::draw_text(int x, int y, std::string_view text, Color col) {
     cmds_.push_text(c, text);
 }
 
-void Context::draw_image(Rect r, int texture_id, float level, float window, Colormap map, std::uint8_t alpha) {
+void Context::draw_image(Rect r, int texture_id, float level, float window, Colormap map, std::uint8_t alpha, float u0,
+                         float v0, float u1, float v1) {
     if (r.empty() || clip().intersect(r).empty()) return;
     Command c;
     c.type = CommandType::Image;
@@ -259,6 +260,7 @@ void Context::draw_image(Rect r, int texture_id, float level, float window, Colo
     c.window = window;
     c.colormap = map;
     c.color = Color{255, 255, 255, alpha};
+    c.u0 = u0, c.v0 = v0, c.u1 = u1, c.v1 = v1;
     cmds_.push(c);
 }
 

@@ -141,7 +141,7 @@ public:
     void draw_line(int x0, int y0, int x1, int y1, Color c, int thickness = 1);
     void draw_text(int x, int y, std::string_view text, Color c);
     void draw_image(Rect r, int texture_id, float level, float window, Colormap map = Colormap::Grey,
-                    std::uint8_t alpha = 255);
+                    std::uint8_t alpha = 255, float u0 = 0.f, float v0 = 0.f, float u1 = 1.f, float v1 = 1.f);
     void push_clip(Rect r);
     void pop_clip();
     Rect clip() const;

@@ -284,3 +284,62 @@ TEST(ViewWorkstation, ABadProjectionIsShownAsAnErrorNotACrash) {
 
 }  // namespace
 }  // namespace lt
+
+namespace lt {
+namespace {
+
+TEST(ViewWorkstation, TrackerImagesShowAsBlendCheckerboardAndInset) {
+    Harness h;
+    auto imgs = std::make_shared<TrackImages>();
+    imgs->drr_window = ImageF(30, 24, 1.0f);
+    imgs->drr_window.at(0, 0) = 2.0f;
+    imgs->intensified = ImageF(12, 10, 0.5f);
+    imgs->intensified.at(3, 3) = 1.5f;
+    h.ws.set_images_lookup([&](int index) { return index == 0 ? imgs : nullptr; });
+    h.frame();
+    auto updates = h.ws.take_image_updates();
+    std::vector<int> ids;
+    for (auto& [id, img] : updates) ids.push_back(id);
+    EXPECT_EQ(ids, (std::vector<int>{kProjectionTextureId, kDrrWindowTextureId, kIntensifiedTextureId}));
+    EXPECT_TRUE(h.ws.take_image_updates().empty());  // nothing changed since
+
+    auto images_with = [&](int id) {
+        std::vector<ui::Command> out;
+        for (const auto& c : h.ui.commands().commands)
+            if (c.type == ui::CommandType::Image && c.texture_id == id) out.push_back(c);
+        return out;
+    };
+    EXPECT_TRUE(images_with(kDrrWindowTextureId).empty());  // off by default
+    h.ws.toggles.drr_blend = true;
+    h.frame();
+    auto blend = images_with(kDrrWindowTextureId);
+    ASSERT_EQ(blend.size(), 1u);
+    EXPECT_EQ(blend[0].color.a, 128);
+    const WorkstationLayout L = WorkstationLayout::compute(800, 600, 1, 64, 48);
+    EXPECT_EQ(blend[0].rect, L.to_screen(RectI{10, 8, 30, 24}));  // at the found matching window
+
+    h.ws.toggles.drr_blend = false;
+    h.ws.toggles.drr_checker = true;
+    h.frame();
+    auto tiles = images_with(kDrrWindowTextureId);
+    ASSERT_EQ(tiles.size(), 18u);  // half of 6 x 6
+    float covered = 0;
+    for (const auto& c : tiles) {
+        covered += (c.u1 - c.u0) * (c.v1 - c.v0);
+        EXPECT_EQ(c.color.a, 255);
+    }
+    if (!(std::fabs(covered - 0.5f) < 1e-5f)) ADD_FAILURE() << covered;
+
+    h.ws.toggles.intensified = true;
+    h.frame();
+    auto inset = images_with(kIntensifiedTextureId);
+    ASSERT_EQ(inset.size(), 1u);
+    EXPECT_EQ(inset[0].colormap, ui::Colormap::Heat);
+
+    h.key(ui::Key::Right);  // projection 1 has no images: nothing drawn, nothing stale
+    EXPECT_TRUE(images_with(kDrrWindowTextureId).empty());
+    EXPECT_TRUE(images_with(kIntensifiedTextureId).empty());
+}
+
+}  // namespace
+}  // namespace lt

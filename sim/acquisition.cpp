@@ -128,6 +128,9 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     SynthReport rep;
     namespace fs = std::filesystem;
     if (c.projections < 1) throw UsageError("at least one projection is needed");
+    std::error_code ec;
+    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+        throw UsageError("--out " + out_dir + ": exists and is not a folder");
 
     // Isocentre at the planned tumour position unless given; the CT follows it along z.
     const glm::dvec3 nominal = c.phantom.tumor_centre_mm ? *c.phantom.tumor_centre_mm : lobe_centre_mm(c.phantom.tumor_lobe);
@@ -159,7 +162,9 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     rep.tumor_centroid_mm = ph.tumor.centroid_mm;
     rep.tumor_volume_mm3 = ph.tumor.volume_mm3;
 
-    fs::create_directories(fs::path(out_dir) / "projections");
+    // The folder only once the inputs proved good (a bad trace or tumour leaves nothing).
+    fs::create_directories(fs::path(out_dir) / "projections", ec);
+    if (ec) throw UsageError("--out " + out_dir + ": cannot create the folder (" + ec.message() + ")");
     write_metaimage((fs::path(out_dir) / "ct.mha").string(), ph.ct_hu, MetaElementType::Short, true);
     write_metaimage((fs::path(out_dir) / "tumor.mha").string(), ph.label, true);
 

@@ -55,7 +55,14 @@ DetectorModel::DetectorModel(const DetectorParams& p, int cols, int rows, double
 ImageF DetectorModel::measure(const ImageF& p, Rng& rng) const {
     const int w = p.width, h = p.height;
     ImageF primary(w, h);
-    for (std::size_t i = 0; i < p.px.size(); ++i) primary.px[i] = std::exp(-p.px[i]);
+    // Beam hardening: thick paths see a harder, less attenuated beam (capped where the
+    // quadratic would turn over, far beyond thorax line integrals).
+    const double bh = p_.beam_hardening;
+    const double p_turn = bh > 0.0 ? 0.5 / bh : 1e30;
+    for (std::size_t i = 0; i < p.px.size(); ++i) {
+        const double li = std::min(double(p.px[i]), p_turn);
+        primary.px[i] = float(std::exp(-(li - bh * li * li)));
+    }
     ImageF total = primary;
     if (p_.spr > 0.0) {
         // Scatter is very low-frequency: blur a block-averaged copy and interpolate back.
@@ -95,7 +102,11 @@ ImageF DetectorModel::measure(const ImageF& p, Rng& rng) const {
     for (std::size_t i = 0; i < total.px.size(); ++i) {
         const double expected = double(total.px[i]) * gain_.px[i];
         double rel = expected;
-        if (p_.noise) rel = std::max(rng.poisson(i0 * expected), 0.5) / i0;  // 0 counts: half a photon
+        if (p_.noise) {
+            double counts = rng.poisson(i0 * expected);
+            if (p_.electronic_noise > 0.0) counts += p_.electronic_noise * rng.gaussian();
+            rel = std::max(counts, 0.5) / i0;  // 0 counts (or below): half a photon
+        }
         out.px[i] = float(-std::log(std::max(rel, 1e-30)));
     }
     return out;

@@ -1,6 +1,7 @@
 // What makes a CBCT projection differ from a DRR: an effective beam energy (bone contrast
-// unlike the CT's), low-frequency scatter, detector blur, a flat-field residual and
-// Poisson quantum noise, then the log transform back to line integrals.
+// unlike the CT's), beam hardening, low-frequency scatter, detector blur, a flat-field
+// residual, Poisson quantum and electronic noise, then the log transform back to line
+// integrals.
 #pragma once
 #include <cstdint>
 
@@ -26,6 +27,8 @@ struct DetectorParams {
     double scatter_sigma_mm = 40.0;    // scatter kernel width on the detector
     double blur_px = 0.6;              // detector (scintillator) Gaussian sigma, pixels
     double gain_error = 0.01;          // flat-field residual (relative, smooth)
+    double beam_hardening = 0.012;     // polychromatic beam: effective p' = p − b·p² (p in mu·mm)
+    double electronic_noise = 2.0;     // additive Gaussian read-out noise, sigma in counts
     bool noise = true;
 };
 

@@ -139,6 +139,8 @@ TEST(SimDetector, PoissonNoiseVarianceMatchesThePhotonCount) {
         dp.spr = 0.0;
         dp.blur_px = 0.8;  // blur acts on the expectation: a flat field stays flat
         dp.gain_error = 0.0;
+        dp.beam_hardening = 0.0;
+        dp.electronic_noise = 0.0;
         const DetectorModel det(dp, 200, 200, 0.8, 1);
         Rng rng(42);
         const ImageF out = det.measure(ImageF(200, 200, float(p)), rng);
@@ -159,6 +161,7 @@ TEST(SimDetector, ScatterBlurAndGainOnAFlatField) {
     dp.noise = false;
     dp.spr = 0.3;
     dp.gain_error = 0.0;
+    dp.beam_hardening = 0.0;
     const DetectorModel det(dp, 96, 64, 0.8, 1);
     Rng rng(1);
     const ImageF out = det.measure(ImageF(96, 64, 1.5f), rng);
@@ -183,6 +186,29 @@ TEST(SimDetector, ScatterBlurAndGainOnAFlatField) {
     const ImageF b = gaussian_blur(e, 1.0);
     EXPECT_NEAR(b.at(19, 5) + b.at(20, 5), 1.0, 1e-5);  // symmetric about the edge
     EXPECT_GT(b.at(19, 5), 0.1f);
+}
+
+TEST(SimDetector, BeamHardeningAndElectronicNoise) {
+    DetectorParams dp;
+    dp.noise = false;
+    dp.spr = 0.0;
+    dp.gain_error = 0.0;
+    dp.blur_px = 0.0;
+    dp.beam_hardening = 0.02;
+    Rng rng(1);
+    const ImageF out = DetectorModel(dp, 8, 8, 0.8, 1).measure(ImageF(8, 8, 5.0f), rng);
+    EXPECT_NEAR(out.px[0], 5.0 - 0.02 * 25.0, 1e-5);
+    // Read-out noise adds variance sigma² in counts: var(p) ≈ (λ + σ²) / λ².
+    dp.noise = true;
+    dp.beam_hardening = 0.0;
+    dp.electronic_noise = 20.0;
+    dp.photons_per_pixel = 400.0;
+    const ImageF n = DetectorModel(dp, 200, 200, 0.8, 1).measure(ImageF(200, 200, 0.0f), rng);
+    double s = 0, s2 = 0;
+    for (float v : n.px) s += v, s2 += double(v) * v;
+    const double mean = s / n.px.size(), var = s2 / n.px.size() - mean * mean;
+    const double expect = (400.0 + 400.0) / (400.0 * 400.0);
+    if (!(std::abs(var / expect - 1.0) < 0.05)) ADD_FAILURE() << var << " vs " << expect;
 }
 
 TEST(SimEnergy, BoneContrastDiffersFromTheCt) {

@@ -207,6 +207,8 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
         {"--preset small --detector-offset-mm 900,0 --out " + out, "detector-offset-mm"},
         {"--preset small --colour red --out " + out, "colour"},
         {"--preset small --no-noise=1 --out " + out, "no-noise"},
+        {"--preset small --out /dev/null/x", "cannot create"},
+        {"--preset small --out " + std::string(LT_SOURCE_DIR) + "/CMakeLists.txt", "not a folder"},
     };
     for (const auto& [args, expect] : cases) {
         const auto r = lt::test::run_lungtrack("synth " + args);
@@ -214,5 +216,5 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
         EXPECT_NE(r.output.find(expect), std::string::npos) << args << "\n" << r.output;
         EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
     }
-    EXPECT_FALSE(fs::exists(out + "/geometry.json"));
+    EXPECT_FALSE(fs::exists(out));  // nothing written for bad input
 }

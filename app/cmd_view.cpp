@@ -189,7 +189,7 @@ int cmd_view(const CommandArgs& argv) {
     }
     if (tracker) tracker->stop();
     std::printf("view: %ld frames at %dx%d (scale %d); UI build median %.3f ms (p95 %.3f), GL draw median %.3f ms (p95 %.3f)\n",
-                frame_no, win.framebuffer_width(), win.framebuffer_height(), win.ui_scale(), percentile(build_ms, 0.5),
+                frame_no, win.framebuffer_width(), win.framebuffer_height(), ui.scale(), percentile(build_ms, 0.5),
                 percentile(build_ms, 0.95), percentile(draw_ms, 0.5), percentile(draw_ms, 0.95));
     return 0;
 }

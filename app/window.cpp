@@ -2,6 +2,7 @@
 
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -109,7 +110,10 @@ double Window::pixel_ratio() const {
 }
 
 int Window::ui_scale() const {
-    const int s = int(std::lround(pixel_ratio()));
+    // macOS/Wayland report HiDPI as a larger framebuffer; X11 as a content scale (Xft.dpi / 96).
+    float cx = 1.f, cy = 1.f;
+    glfwGetWindowContentScale(window_, &cx, &cy);
+    const int s = std::max(int(std::lround(pixel_ratio())), int(std::lround(cx)));
     return s < 1 ? 1 : s;
 }
 

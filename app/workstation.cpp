@@ -252,6 +252,7 @@ void Workstation::frame(ui::Context& ui, double now_s) {
     const DetectorSpec& det = data_.geometry().detector;
     const WorkstationLayout L = WorkstationLayout::compute(ui.width(), ui.height(), ui.scale(), det.cols, det.rows);
     handle_keys(ui, now_s);
+    load_current_projection();  // so the panel's window/level shows this projection's values
     // Plots and panel may move the current projection; draw the image afterwards so it matches.
     draw_plots(ui, L);
     draw_panel(ui, L, now_s);
@@ -275,6 +276,7 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         info += std::isfinite(e) ? "   error " + fmt("%.2f", e) + " mm" : std::string("   error n/a");
     }
     if (row.pending()) info = "#" + std::to_string(row.index) + "  angle " + fmt("%.2f", row.angle_deg) + " deg   not tracked yet";
+    ui.push_clip(L.header);
     ui.draw_text(L.header.x + 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, info, ui.style().text);
     if (tracking_.active && (tracking_.running || tracking_.done + tracking_.first < tracking_.total)) {
         // Progress of the background run, right-aligned in the header.
@@ -289,6 +291,7 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         ui.draw_rect(ui::Rect{bx, by, fill, bh}, ui.style().accent);
         ui.draw_text(bx - tw - 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, t, ui.style().text_dim);
     }
+    ui.pop_clip();
 
     ui.push_clip(L.image_area);
     if (!image_.empty()) {

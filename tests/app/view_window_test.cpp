@@ -195,6 +195,20 @@ TEST(ViewWindow, BadScriptAndBadTrackCsvAreInputErrors) {
     EXPECT_NE(r.output.find("lacks column 'u_px'"), std::string::npos) << r.output;
 }
 
+TEST(ViewWindow, UiScaleTwoDoublesTheChromeAndKeepsOverlaysOnTheDetector) {
+    const Fixture f("view_window_scale2");
+    const auto r = f.view("--ui-scale 2 --script " + f.script("screenshot " + f.dir + "/s2.png\n"));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_NE(r.output.find("(scale 2)"), std::string::npos) << r.output;
+    const Shot s = read_png(f.dir + "/s2.png");
+    ASSERT_EQ(s.w, kWinW);
+    const WorkstationLayout L = WorkstationLayout::compute(kWinW, kWinH, 2, kCols, kDetRows);
+    EXPECT_EQ(L.header.h, 52);
+    const ui::Rect t0 = L.to_screen(RectI{Fixture::second_x(0), 16, 10, 8});
+    for (int dy = 0; dy < 4; ++dy) EXPECT_TRUE(s.is(t0.x + t0.w / 2, t0.y + dy, palette::kTumourBox)) << dy;  // 2 px x 2
+    EXPECT_FALSE(s.is(t0.x + t0.w / 2, t0.y + 4, palette::kTumourBox));
+}
+
 TEST(ViewWindow, ScreenshotOptionSavesAFrameWithoutAScript) {
     const Fixture f("view_window_shot");
     const auto r = f.view("--screenshot " + f.dir + "/s.png");

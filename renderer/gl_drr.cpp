@@ -4,6 +4,7 @@
 #include <GL/glcorearb.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -185,6 +186,14 @@ ImageF GlDrr::raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRa
     return out;
 }
 
+ImageF GlDrr::render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
+    if (opts.method == DrrMethod::Exact) return exact(vol, view, opts.roi);
+    GlRaymarchOptions o;
+    o.step_vox = opts.step_vox;
+    o.roi = opts.roi;
+    return raymarch(vol, view, o);
+}
+
 ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
     const RectI roi = checked_roi(view, roi_in);
     ImageF out(roi.w, roi.h, 0.0f);
@@ -217,8 +226,12 @@ ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& 
 ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
     const RectI roi = checked_roi(view, roi_in);
     ImageF out(roi.w, roi.h, 0.0f);
-    if (vol.empty() || out.px.empty()) return out;
     const GridGeometry& g = vol.grid();
+    // The two quad sets are the i- and j-planes: rays never run along both only when the
+    // orbit (about z) is perpendicular to them.
+    if (!(std::abs(g.direction[2].z) > 0.999))
+        throw UsageError("slice DRR: the volume's k axis must be along the orbit axis (z) for two-directional rendering");
+    if (vol.empty() || out.px.empty()) return out;
 
     if (!slice_fbo_ || accum_w_ < roi.w || accum_h_ < roi.h) {
         accum_w_ = std::max(accum_w_, roi.w);

@@ -44,12 +44,16 @@ public:
     explicit GlDrr(GlContext& ctx);
     ~GlDrr();
 
+    // The pass matching the CPU method of `opts` (Exact -> exact, Trilinear -> raymarch at
+    // opts.step_vox) over opts.roi: what `lungtrack drr --backend gl` needs. opts.threads is unused.
+    ImageF render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts);
+
     // Trilinear ray march; ROI-sized result (UsageError for a bad ROI or step).
     ImageF raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts = {});
     // Exact radiological path (the CPU Exact rule, as a DDA per pixel); ROI-sized result.
     ImageF exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
-    // Two-directional slice rendering; ROI-sized result. The volume's axes i and j must be
-    // perpendicular to the orbit axis (z), as for any CT in head-first supine orientation.
+    // Two-directional slice rendering; ROI-sized result. The volume's k axis must be along the
+    // orbit axis z (i and j perpendicular to it), as for any axial CT; UsageError otherwise.
     ImageF slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
 
     // Same passes, result left on the GPU: an SSBO of roi.w*roi.h floats (row-major) that

@@ -3,6 +3,8 @@
 
 #include <GL/glcorearb.h>
 
+#include <string>
+
 #include "core/errors.h"
 #include "renderer/gl_context.h"
 
@@ -34,6 +36,12 @@ GlBuffer make_buffer(std::size_t bytes, const void* data) {
 }
 
 GlTexture make_texture_3d_r32f(int w, int h, int d, const float* data) {
+    GLint max_size = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_size);
+    if (max_size <= 0) throw GlError("3D texture upload: no OpenGL context is current on this thread");
+    if (w < 1 || h < 1 || d < 1 || w > max_size || h > max_size || d > max_size)
+        throw GlError("volume of " + std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(d) +
+                      " voxels does not fit a 3D texture here (at most " + std::to_string(max_size) + " per axis)");
     unsigned id = 0;
     glCreateTextures(GL_TEXTURE_3D, 1, &id);
     GlTexture t = GlTexture::adopt(id);

@@ -1,3 +1,5 @@
+#define GL_GLEXT_PROTOTYPES
+#include <GL/glcorearb.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -12,10 +14,11 @@ using namespace lt;
 namespace {
 
 struct Fixture {
+    GlContext& ctx = test::gl();  // first: the GL objects below need a current context
     MuVolume vol = test::phantom_volume();
     CbctGeometry geo = test::small_geometry();
     GlVolume gvol{vol};
-    GlDrr drr{test::gl()};
+    GlDrr drr{ctx};
 };
 
 Fixture& fx() {
@@ -89,6 +92,7 @@ TEST(GlDrr, RaymarchRoiEqualsSamePixelsOfFullRender) {
 
 // A uniform box aligned with the grid: every ray's integral is mu x chord, for both passes.
 TEST(GlDrr, UniformBoxGivesMuTimesChord) {
+    GlContext& ctx = test::gl();
     GridGeometry g;
     g.size = {20, 24, 16};
     g.spacing_mm = glm::dvec3(3.0, 2.5, 4.0);
@@ -96,7 +100,7 @@ TEST(GlDrr, UniformBoxGivesMuTimesChord) {
     VolumeF mu(g, 0.02f);
     const MuVolume vol = make_mu_volume(std::move(mu));
     GlVolume gv(vol);
-    GlDrr drr(test::gl());
+    GlDrr drr(ctx);
     const CbctGeometry geo = test::small_geometry(64, 64);
     for (double angle : {0.0, 90.0, 180.0, 270.0}) {
         const ViewGeometry view = ViewGeometry::make(geo, angle);
@@ -147,4 +151,36 @@ TEST(GlDrr, SlicesRoiEqualsSamePixelsOfFullRender) {
             if (!(d <= worst)) worst = d;
         }
     if (!(worst < 1e-3)) ADD_FAILURE() << "slice ROI differs from the full render by " << worst;
+}
+
+TEST(GlDrr, RenderDispatchesLikeTheCpuMethods) {
+    Fixture& f = fx();
+    const ViewGeometry view = ViewGeometry::make(f.geo, 250.0);
+    for (DrrMethod m : {DrrMethod::Exact, DrrMethod::Trilinear}) {
+        DrrOptions o;
+        o.method = m;
+        o.step_vox = 0.8;
+        o.roi = RectI{3, 40, 100, 31};
+        const test::RelErr e = test::compare(f.drr.render(f.gvol, view, o), render_drr_cpu(f.vol, view, o));
+        if (!(e.rel_rms <= 1e-3)) ADD_FAILURE() << "method " << int(m) << ": rel RMS " << e.rel_rms;
+    }
+}
+
+TEST(GlDrr, RefusesWhatItCannotRender) {
+    test::gl();
+    // A volume longer than the largest 3D texture: a clear GlError, not a GL error later.
+    int max_size = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max_size);
+    ASSERT_GT(max_size, 0);
+    GridGeometry g;
+    g.size = {1, 1, max_size + 1};
+    VolumeF mu(g, 0.01f);
+    EXPECT_THROW(GlVolume{make_mu_volume(std::move(mu))}, GlError);
+    // Slices need the orbit axis along k.
+    GridGeometry t;
+    t.size = {8, 8, 8};
+    t.direction = glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, 0, 1), glm::dvec3(0, -1, 0));  // k along -y
+    VolumeF tilted(t, 0.01f);
+    GlVolume tv(make_mu_volume(std::move(tilted)));
+    EXPECT_THROW(fx().drr.slices(tv, ViewGeometry::make(fx().geo, 10.0)), UsageError);
 }

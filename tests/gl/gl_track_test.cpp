@@ -3,6 +3,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+
+#include <unistd.h>
 
 #include "gl/gl_test_env.h"
 #include "io/geometry_json.h"
@@ -25,7 +28,8 @@ struct SmallCase {
 
 SmallCase& small_case() {
     static SmallCase c = [] {
-        const std::string dir = test::scratch_dir("gl_track_small");
+        // One folder per process: ctest runs the tests of this file in parallel processes.
+        const std::string dir = test::scratch_dir("gl_track_small_" + std::to_string(getpid()));
         sim::run_synth(sim::preset_config("small"), dir);
         SmallCase s;
         s.geometry = read_geometry_json(dir + "/geometry.json");

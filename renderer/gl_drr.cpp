@@ -223,7 +223,7 @@ ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& 
     return out;
 }
 
-ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
+ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in, SliceSplit split) {
     const RectI roi = checked_roi(view, roi_in);
     ImageF out(roi.w, roi.h, 0.0f);
     const GridGeometry& g = vol.grid();
@@ -257,6 +257,7 @@ ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI&
     set3i(p, "tex_size", vol.tex_size);
     set3i(p, "vol_size", g.size);
     glProgramUniform2i(p.id(), p.uniform("roi_origin"), roi.x, roi.y);
+    glProgramUniform1i(p.id(), p.uniform("split_at_edge"), split == SliceSplit::VolumeEdge ? 1 : 0);
     const ViewInIndex vd = view_in_index(g, view, 0, 0);
     set3(p, "src_i", vd.src_i);
     set3(p, "p00_i", vd.p00_i);

@@ -34,6 +34,12 @@ public:
     bool empty_ = true;
 };
 
+// How the two-directional rendering splits the cone between the i-plane and j-plane sets.
+enum class SliceSplit {
+    Balanced,    // plane through the source where rays cross both plane sets equally often
+    VolumeEdge,  // the paper's plane through the source and the volume edge between the faces it sees
+};
+
 struct GlRaymarchOptions {
     double step_vox = 1.0;  // as DrrOptions::step_vox: fraction of the smallest spacing, [0.001, 8]
     RectI roi;              // empty: whole detector
@@ -54,7 +60,8 @@ public:
     ImageF exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
     // Two-directional slice rendering; ROI-sized result. The volume's k axis must be along the
     // orbit axis z (i and j perpendicular to it), as for any axial CT; UsageError otherwise.
-    ImageF slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
+    ImageF slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {},
+                  SliceSplit split = SliceSplit::Balanced);
 
     // Same passes, result left on the GPU: an SSBO of roi.w*roi.h floats (row-major) that
     // the NCC passes can read without a round trip.

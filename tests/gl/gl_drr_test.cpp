@@ -184,3 +184,35 @@ TEST(GlDrr, RefusesWhatItCannotRender) {
     GlVolume tv(make_mu_volume(std::move(tilted)));
     EXPECT_THROW(fx().drr.slices(tv, ViewGeometry::make(fx().geo, 10.0)), UsageError);
 }
+
+// The paper's split (plane through a volume edge) against ours (balanced), over the orbit:
+// against the exact DRR (what matters) and against a fine trilinear march of the same
+// interpolant (which isolates the slices' own sampling error from the interpolation).
+TEST(GlDrr, SliceSplitsComparedOverTheOrbit) {
+    Fixture& f = fx();
+    double worst[2] = {0.0, 0.0}, worst_fine[2] = {0.0, 0.0};
+    DrrOptions fine;
+    fine.method = DrrMethod::Trilinear;
+    fine.step_vox = 0.25;
+    for (double angle : {0.0, 3.0, 10.0, 22.5, 35.0, 44.5, 45.0, 45.5, 60.0, 80.0, 90.0, 100.0, 134.5, 135.0, 170.0}) {
+        const ViewGeometry view = ViewGeometry::make(f.geo, angle);
+        const ImageF ref = render_drr_cpu(f.vol, view, DrrOptions{}), ref_fine = render_drr_cpu(f.vol, view, fine);
+        double e[2], ef[2];
+        for (int k = 0; k < 2; ++k) {
+            const ImageF img = f.drr.slices(f.gvol, view, {}, k == 0 ? SliceSplit::Balanced : SliceSplit::VolumeEdge);
+            e[k] = test::compare(img, ref).rel_rms;
+            ef[k] = test::compare(img, ref_fine).rel_rms;
+            if (!(e[k] <= worst[k])) worst[k] = e[k];
+            if (!(ef[k] <= worst_fine[k])) worst_fine[k] = ef[k];
+            if (!(e[k] < 0.03)) ADD_FAILURE() << (k ? "volume-edge" : "balanced") << " split at " << angle << ": rel RMS " << e[k];
+        }
+        // The sampling error proper: half a percent at worst (45 deg), and the balanced split
+        // never worse than the paper's.
+        if (!(ef[0] < 1e-2)) ADD_FAILURE() << "balanced split at " << angle << ": rel RMS vs fine trilinear " << ef[0];
+        if (!(ef[0] <= ef[1] * 1.001 + 1e-7)) ADD_FAILURE() << "balanced split worse than the volume-edge one at " << angle;
+        std::printf("[ GL ] slices at %5.1f deg, rel RMS vs exact | vs fine trilinear: balanced %.2e | %.2e, volume edge %.2e | %.2e\n",
+                    angle, e[0], ef[0], e[1], ef[1]);
+    }
+    std::printf("[ GL ] slices, worst over the orbit vs exact | vs fine trilinear: balanced %.2e | %.2e, volume edge %.2e | %.2e\n",
+                worst[0], worst_fine[0], worst[1], worst_fine[1]);
+}

@@ -44,12 +44,19 @@ public:
     }
     double uniform() { return to_unit(next()); }                       // [0, 1)
     double uniform(double a, double b) { return a + (b - a) * uniform(); }
-    // Standard normal (Box-Muller; one value per call keeps the stream simple).
+    // Standard normal (Box-Muller: both values of a pair are used).
     double gaussian() {
+        if (has_spare_) {
+            has_spare_ = false;
+            return spare_;
+        }
         double u1 = uniform();
         if (u1 < 1e-300) u1 = 1e-300;
         const double u2 = uniform();
-        return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+        const double r = std::sqrt(-2.0 * std::log(u1)), a = 6.283185307179586 * u2;
+        spare_ = r * std::sin(a);
+        has_spare_ = true;
+        return r * std::cos(a);
     }
     // Poisson counts: exact (multiplication method) for small means, normal beyond
     // (at mean 64 the normal approximation's error is far below the noise itself).
@@ -72,6 +79,8 @@ public:
 private:
     static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
     std::uint64_t s_[4];
+    double spare_ = 0.0;
+    bool has_spare_ = false;
 };
 
 // Smooth value noise in [-1, 1] on a lattice of `cell_mm`, C1 (smoothstep) interpolated.

@@ -152,7 +152,7 @@ ImageF StaticProjector::project(const ViewGeometry& view) const {
                 lo = std::max(lo, s_a);
                 hi = std::min(hi, s_b);
             }
-            const int s0 = int(std::ceil(lo)), s1 = int(std::floor(hi));
+            const int s0 = int(std::ceil(lo - 1e-6)), s1 = int(std::floor(hi + 1e-6));
             if (s1 < s0) continue;
             const double dist_mm = glm::length(end_mm - view.source_mm);
             groups[a].push_back({float(o[p] - o[a] * kp + 1.0), float(kp), float(o[q] - o[a] * kq + 1.0), float(kq), s0, s1,
@@ -164,7 +164,6 @@ ImageF StaticProjector::project(const ViewGeometry& view) const {
         if (g.empty()) continue;
         const SliceStack& st = stacks_[a];
         const std::size_t np = std::size_t(st.np), slice_size = np * std::size_t(st.nq);
-        const float lim_u = float(st.np - 2) - 1e-3f, lim_w = float(st.nq - 2) - 1e-3f;
         // Blocks of neighbouring rays: their setups stay in L1 and the few slice rows they
         // cross stay in L2 while the block sweeps through all its slices.
         constexpr std::size_t kBlock = 512;
@@ -178,8 +177,10 @@ ImageF StaticProjector::project(const ViewGeometry& view) const {
                 for (std::size_t i = b0; i < b1; ++i) {
                     const RaySetup& ray = g[i];
                     if (sl < ray.s0 || sl > ray.s1) continue;
-                    const float u = std::clamp(ray.u0 + fs * ray.du, 0.0f, lim_u);
-                    const float w = std::clamp(ray.w0 + fs * ray.dw, 0.0f, lim_w);
+                    // The slice range keeps u, w inside the padding (rounding of a few ulp
+                    // stays inside the allocation too), so no clamping here.
+                    const float u = ray.u0 + fs * ray.du;
+                    const float w = ray.w0 + fs * ray.dw;
                     const int iu = int(u), iw = int(w);
                     const float fu = u - float(iu), fw = w - float(iw);
                     const float* px = slice + std::size_t(iw) * np + std::size_t(iu);

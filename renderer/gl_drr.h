@@ -64,7 +64,8 @@ public:
                   SliceSplit split = SliceSplit::Balanced);
 
     // Same passes, result left on the GPU: an SSBO of roi.w*roi.h floats (row-major) that
-    // the NCC passes can read without a round trip.
+    // the NCC passes can read without a round trip. The buffer belongs to this GlDrr and is
+    // overwritten by its next pass.
     const GlBuffer& raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts);
 
 private:

@@ -29,7 +29,9 @@ public:
 
     // Uploads the target and builds its SATs (data shifted by the target's mean).
     void set_target(const ImageF& target);
-    // Same, for a target already on the GPU (an SSBO of width*height floats, row-major).
+    // Same, for a target already on the GPU (an SSBO of width*height floats, row-major, e.g.
+    // GlDrr::raymarch_to_gpu); `mean` is the shift for the SATs (any value near the image's
+    // mean). The buffer is not copied: it must stay alive and unchanged while searching.
     void set_target_gpu(const GlBuffer& target, int width, int height, double mean);
     int target_width() const { return tw_; }
     int target_height() const { return th_; }

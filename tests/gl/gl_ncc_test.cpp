@@ -5,6 +5,8 @@
 #include <random>
 
 #include "gl/gl_test_env.h"
+#include "renderer/drr_cpu.h"
+#include "renderer/gl_drr.h"
 #include "tracking/gl_ncc.h"
 #include "tracking/ncc.h"
 
@@ -165,4 +167,49 @@ TEST(GlNcc, FindsShiftedTemplateWithSubpixelPeak) {
     }
     // Template larger than the target: no position.
     EXPECT_FALSE(ncc().search(ImageF(120, 10, 1.0f), RectI{}, 1.0).valid);
+}
+
+// The DRR stays on the GPU and becomes the NCC target without a round trip; same answers as
+// uploading the read-back image.
+TEST(GlNcc, TargetStraightFromGpuDrrEqualsUploadedImage) {
+    GlContext& ctx = test::gl();
+    GridGeometry g;
+    g.size = {32, 32, 32};
+    g.spacing_mm = glm::dvec3(4.0);
+    g.origin_mm = glm::dvec3(-62.0);
+    VolumeF mu(g, 0.0f);
+    for (int k = 4; k < 28; ++k)
+        for (int j = 6; j < 26; ++j)
+            for (int i = 3; i < 29; ++i) mu.at(i, j, k) = 0.01f + 0.001f * float((i * 7 + j * 3 + k) % 11);
+    const MuVolume vol = make_mu_volume(std::move(mu));
+    GlVolume gv(vol);
+    GlDrr drr(ctx);
+    CbctGeometry geo;
+    geo.detector = DetectorSpec{96, 80, 3.2, 3.2};
+    const ViewGeometry view = ViewGeometry::make(geo, 30.0);
+    GlRaymarchOptions o;
+    const ImageF img = drr.raymarch(gv, view, o);
+    double mean = 0.0;
+    for (float v : img.px) mean += v;
+    mean /= double(img.px.size());
+    ImageF templ(15, 13);
+    for (int y = 0; y < 13; ++y)
+        for (int x = 0; x < 15; ++x) templ.at(x, y) = img.at(40 + x, 30 + y);
+
+    GlNcc a(ctx), b(ctx);
+    a.set_target(img);
+    const GlBuffer& on_gpu = drr.raymarch_to_gpu(gv, view, o);
+    b.set_target_gpu(on_gpu, img.width, img.height, mean);
+    NccMap ma, mb;
+    const NccPeak pa = a.search(templ, RectI{}, 3.0, GlNccStrategy::Direct, &ma);
+    const NccPeak pb = b.search(templ, RectI{}, 3.0, GlNccStrategy::Direct, &mb);
+    ASSERT_TRUE(pa.valid && pb.valid);
+    EXPECT_EQ(pb.x, 40);
+    EXPECT_EQ(pb.y, 30);
+    EXPECT_EQ(pa.x, pb.x);
+    EXPECT_EQ(pa.y, pb.y);
+    ASSERT_EQ(ma.cc.size(), mb.cc.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < ma.cc.size(); ++i) worst = std::max(worst, std::abs(ma.cc[i] - mb.cc[i]));
+    if (!(worst < 1e-6)) ADD_FAILURE() << "GPU-resident target differs by " << worst;
 }

@@ -3,6 +3,7 @@
 // misses and the trajectory plot into DIR/report/. Ground truth only scores.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -128,14 +129,12 @@ int cmd_track(const CommandArgs& argv) {
     topt.recover_below_cc = a.number_or("recover-below-cc", topt.recover_below_cc, -1.0, 1.0);
     if (a.has("intensification")) topt.intensification = parse_intensification(a.str("intensification"));
     CpuBackendOptions bopt;
-    // trilinear by measurement: a coarse CT is a sampled continuous body, not voxel boxes
-    const std::string method = a.str_or("drr-method", "trilinear");
-    if (method == "exact")
-        bopt.drr.method = DrrMethod::Exact;
-    else if (method == "trilinear")
-        bopt.drr.method = DrrMethod::Trilinear;
-    else
-        throw UsageError("option --drr-method: '" + method + "' is not exact or trilinear");
+    // "auto" by measurement (docs/benchmarks.md "## track"): trilinear for coarse CTs (a sampled
+    // continuous body, not voxel boxes: 2x fewer misses on the 3.6 mm small preset), exact for
+    // fine ones (same accuracy on the 0.9 mm clinical preset, ~3x faster).
+    std::string method = a.str_or("drr-method", "auto");
+    if (method != "auto" && method != "exact" && method != "trilinear")
+        throw UsageError("option --drr-method: '" + method + "' is not auto, exact or trilinear");
     bopt.drr.step_vox = a.number_or("step-vox", 1.0, 0.05, 4.0);
     const std::string ncc = a.str_or("ncc", "ours");
     if (ncc == "ours")
@@ -162,6 +161,11 @@ int cmd_track(const CommandArgs& argv) {
     if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
     std::size_t n = geometry.projections.size();
     if (a.has("max-projections")) n = std::min(n, std::size_t(a.int_or("max-projections", int(n), 1, 1 << 20)));
+    if (method == "auto") {
+        const glm::dvec3& sp = ct.grid.spacing_mm;
+        method = std::max({sp.x, sp.y, sp.z}) >= 2.0 ? "trilinear" : "exact";
+    }
+    bopt.drr.method = method == "exact" ? DrrMethod::Exact : DrrMethod::Trilinear;
     const Scene scene = make_scene(ct, label);
     const double setup_s = seconds_since(t_setup);
 

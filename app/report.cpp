@@ -59,19 +59,22 @@ void write_projection_report_png(const std::string& path, const ImageF& projecti
         hi = finite[finite.size() - 1 - finite.size() / 100];
     }
     const float scale = hi > lo ? 255.0f / (hi - lo) : 0.0f;
+    const int zoom = std::max(1, 512 / std::max(projection.width, projection.height));  // small detectors drawn larger
     const int top = 20;  // caption strip
-    RgbaImage img(projection.width, projection.height + top, kDark);
-    for (int y = 0; y < projection.height; ++y)
-        for (int x = 0; x < projection.width; ++x) {
-            const float v = projection.at(x, y);
+    RgbaImage img(std::max(projection.width * zoom, 420), projection.height * zoom + top, kDark);
+    for (int y = 0; y < projection.height * zoom; ++y)
+        for (int x = 0; x < projection.width * zoom; ++x) {
+            const float v = projection.at(x / zoom, y / zoom);
             const std::uint8_t g = std::isfinite(v) ? std::uint8_t(std::clamp((v - lo) * scale, 0.0f, 255.0f)) : 0;
             put(img, x, y + top, Color{g, g, g, 255});
         }
-    auto shifted = [&](RectI q) { return RectI{q.x, q.y + top, q.w, q.h}; };
+    // Detector pixel centres are integers: pixel p covers [p - 0.5, p + 0.5), drawn at zoom·p.
+    auto to_img = [&](double p) { return (p + 0.5) * zoom - 0.5; };
+    auto shifted = [&](RectI q) { return RectI{q.x * zoom, q.y * zoom + top, q.w * zoom, q.h * zoom}; };
     rect(img, shifted(r.first), kCyan);
     rect(img, shifted(r.second), kYellow);
-    if (truth.known) cross(img, truth.u_px, truth.v_px + top, 6, kGreen);
-    cross(img, r.u_px, r.v_px + top, 6, kRed);
+    if (truth.known) cross(img, to_img(truth.u_px), to_img(truth.v_px) + top, 6, kGreen);
+    cross(img, to_img(r.u_px), to_img(r.v_px) + top, 6, kRed);
     ui::draw_text(img, 4, 2, caption, kWhite);
     ui::write_png_rgba8(path, img, {{"Software", "lungtrack track"}});
 }

@@ -50,20 +50,29 @@ RectI coarse_rect(const RectI& r, int b) {
     return RectI{x0, y0, x1 - x0, y1 - y0};
 }
 
-// Mean squared forward-difference gradient of `img` (covering `img_rect`) inside `r`.
-double gradient_energy(const ImageF& img, const RectI& img_rect, const RectI& r) {
+// Placement score: the smaller eigenvalue of the mean structure tensor (Shi-Tomasi) of the
+// coarse tumour-free DRR inside `r`, so the window is pinned in both directions; ribs alone
+// (strong, but all horizontal) would leave the match free to slide along them.
+double structure_score(const ImageF& img, const RectI& img_rect, const RectI& r) {
     const RectI q = r.intersect(img_rect);
-    double sum = 0.0;
+    double sxx = 0.0, sxy = 0.0, syy = 0.0;
     int n = 0;
     for (int y = q.y; y + 1 < q.y + q.h; ++y)
         for (int x = q.x; x + 1 < q.x + q.w; ++x) {
             const double v = img.at(x - img_rect.x, y - img_rect.y);
             const double gx = img.at(x + 1 - img_rect.x, y - img_rect.y) - v;
             const double gy = img.at(x - img_rect.x, y + 1 - img_rect.y) - v;
-            sum += gx * gx + gy * gy;
+            sxx += gx * gx;
+            sxy += gx * gy;
+            syy += gy * gy;
             ++n;
         }
-    return n ? sum / n : 0.0;
+    if (!n) return 0.0;
+    sxx /= n;
+    sxy /= n;
+    syy /= n;
+    const double half_trace = 0.5 * (sxx + syy), d = 0.5 * (sxx - syy);
+    return half_trace - std::sqrt(d * d + sxy * sxy);
 }
 
 // Gauss-Newton refinement of the anatomy shift s (W's top-left + s on the projection) that
@@ -234,7 +243,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
             double best = -1.0;
             const glm::dvec2 centre(cands[choice].x, cands[choice].y);
             for (std::size_t i = 0; i < cands.size(); ++i) {
-                const double e = gradient_energy(coarse, cu, coarse_rect(cands[i], b));
+                const double e = structure_score(coarse, cu, coarse_rect(cands[i], b));
                 const double dist = glm::length(glm::dvec2(cands[i].x, cands[i].y) - centre);
                 const double best_dist = glm::length(glm::dvec2(cands[choice].x, cands[choice].y) - centre);
                 if (e > best * (1.0 + 1e-9) || (std::abs(e - best) <= 1e-9 * best && dist < best_dist)) {
@@ -363,7 +372,19 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     started_ = true;
     lost_ = first_weak;
     if (!first_weak) {
-        predicted_anatomy_px = s;
+        // The anatomy is static up to setup shifts: predict with the median of recent trusted
+        // shifts, so slow drift of single matches cannot walk the constrained search away.
+        if (r.full_search) recent_anatomy_.clear();  // a recovery starts a new history
+        recent_anatomy_.push_back(s);
+        if (recent_anatomy_.size() > std::size_t(std::max(1, opts_.prediction_history))) recent_anatomy_.pop_front();
+        std::vector<double> xs_h, ys_h;
+        for (const glm::dvec2& h : recent_anatomy_) {
+            xs_h.push_back(h.x);
+            ys_h.push_back(h.y);
+        }
+        std::nth_element(xs_h.begin(), xs_h.begin() + xs_h.size() / 2, xs_h.end());
+        std::nth_element(ys_h.begin(), ys_h.begin() + ys_h.size() / 2, ys_h.end());
+        predicted_anatomy_px = glm::dvec2(xs_h[xs_h.size() / 2], ys_h[ys_h.size() / 2]);
         if (peak2.cc >= opts_.weak_second_cc) predicted_tumor_px = d - s;
     }
     return r;

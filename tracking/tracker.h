@@ -3,12 +3,13 @@
 //
 // Per projection: project the label box -> tumour box T; tumour-only DRR over T (second
 // template, its intensity-weighted centroid is the tumour position); matching window W of
-// window_scale x T, placed among a few offsets where the tumour-free DRR has most gradient
-// energy (coarse DRR); first search of W over the projection around the prediction, full
+// window_scale x T, placed among a few offsets where the tumour-free DRR has most 2D structure
+// (structure-tensor min eigenvalue on a coarse DRR); first search of W over the projection around the prediction, full
 // search at the start and as recovery; the found subregion (resampled at the sub-pixel shift)
 // intensified against the DRR window; second search of T inside it, coarse-to-fine, sub-pixel.
 #pragma once
 #include <cstddef>
+#include <deque>
 #include <string>
 
 #include "core/geometry.h"
@@ -30,6 +31,7 @@ struct TrackerOptions {
     double recover_below_cc = 0.5;   // first-search peak weaker than this -> full search
     double ambiguity_margin = 0.02;  // second peak within this of the best -> full search
     double weak_second_cc = 0.3;     // second-search peak below this -> status "weak"
+    int prediction_history = 15;     // anatomy prediction: median of this many recent shifts
     Intensification intensification = Intensification::FitSubtract;
     bool refine_alignment = true;    // Gauss-Newton anatomy alignment outside the tumour box
     int passes = 2;                  // intensify + second search, re-excluding the found tumour
@@ -54,7 +56,7 @@ struct TrackResult {
     RectI tumor_box;                 // projected label box (planning position)
     RectI window_drr;                // matching window's place on the DRR
     int window_choice = 0;           // index of the chosen placement (row-major over steps^2)
-    double window_score = 0.0;       // its mean squared gradient on the coarse DRR
+    double window_score = 0.0;       // its structure score (min eigenvalue of the coarse DRR's structure tensor)
     int motion_room_px[2] = {0, 0};  // tumour motion room kept around T inside the window (u, v)
     bool full_search = false;        // first search ran over the whole projection
     glm::dvec2 anatomy_shift_px{0.0};// found W position - W on the DRR
@@ -93,6 +95,7 @@ private:
     bool lost_ = true;                     // no trusted previous result: search everything
     bool started_ = false;                 // a first projection has been tracked
     glm::dvec2 predicted_anatomy_px{0.0};
+    std::deque<glm::dvec2> recent_anatomy_;  // trusted anatomy shifts, newest last
     glm::dvec2 predicted_tumor_px{0.0};    // tumour shift relative to the anatomy
 };
 

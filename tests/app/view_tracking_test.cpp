@@ -22,12 +22,14 @@ namespace {
 
 class ViewTracking : public ::testing::Test {
 protected:
-    static void SetUpTestSuite() {
-        phantom_ = test::scratch_dir("view_tracking_phantom");
+    // A phantom per test (not per suite): ctest runs each test in its own process, in parallel.
+    void SetUp() override {
+        phantom_ = test::scratch_dir(std::string("view_tracking_phantom_") +
+                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
         const auto r = test::run_lungtrack("synth --out " + phantom_ + " --preset small");
         ASSERT_EQ(r.exit_status, 0) << r.output;
     }
-    static std::string inputs() {
+    std::string inputs() const {
         return "--ct " + phantom_ + "/ct.mha --tumor " + phantom_ + "/tumor.mha --geometry " + phantom_ + "/geometry.json";
     }
     static test::RunResult view(const std::string& args) {
@@ -48,9 +50,8 @@ protected:
         std::ofstream(dir + "/script.txt") << text;
         return dir + "/script.txt";
     }
-    static std::string phantom_;
+    std::string phantom_;
 };
-std::string ViewTracking::phantom_;
 
 TEST_F(ViewTracking, BackgroundRunMatchesASequentialTracker) {
     const std::string out = test::scratch_dir("view_tracking_bg");

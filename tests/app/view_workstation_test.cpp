@@ -72,7 +72,8 @@ ImageF ramp(std::size_t k) {
 }
 
 struct Harness {
-    std::string dir = test::scratch_dir("view_ws");
+    // One folder per test: ctest runs tests in parallel processes.
+    std::string dir = test::scratch_dir(std::string("view_ws_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::string ann = dir + "/annotations.json";
     int loads = 0;
     Workstation ws{SeriesData(small_geometry(), small_rows(), small_truth(), 2.0), ann, [this](std::size_t k) {

@@ -58,9 +58,7 @@ int cmd_synth(const CommandArgs& argv) {
     sim::SynthConfig c = sim::preset_config(a.str_or("preset", "clinical"));
     sim::apply_variant(c, a.str_or("variant", "none"));
 
-    c.seed = std::uint64_t(a.number_or("seed", 1, 0, 2147483647.0));
-    if (a.has("seed") && a.number_or("seed", 1, 0, 2147483647.0) != std::floor(a.number_or("seed", 1, 0, 2147483647.0)))
-        throw UsageError("option --seed: expected an integer");
+    c.seed = std::uint64_t(a.int_or("seed", 1, 0, 2147483647));
     c.phantom.tumor_diameter_mm = a.number_or("tumor-diameter-mm", c.phantom.tumor_diameter_mm, 5.0, 60.0);
     if (a.has("tumor-lobe")) {
         c.phantom.tumor_lobe = a.str("tumor-lobe");

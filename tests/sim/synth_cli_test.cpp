@@ -200,6 +200,7 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
         {"--preset small --arc-deg 400 --out " + out, "arc-deg"},
         {"--preset small --period-s 0 --out " + out, "period-s"},
         {"--preset small --seed -1 --out " + out, "seed"},
+        {"--preset small --seed 1.5 --out " + out, "seed"},
         {"--preset small --spr nan --out " + out, "spr"},
         {"--preset small --trace /nonexistent/trace.csv --out " + out, "trace.csv"},
         {"--preset small --trace x.csv --amplitude-si-mm 5 --out " + out, "--trace"},

@@ -117,7 +117,7 @@ int cmd_view(const CommandArgs& argv) {
     ui::Context ui;
     UiGlBackend backend(ui::make_font_atlas());
 
-    std::vector<double> build_ms, draw_ms;
+    std::vector<double> build_ms, draw_ms, load_ms;
     long frame_no = 0;
     const double script_dt_s = 1.0 / 60.0;  // scripted runs use a virtual clock: reproducible playback
     while (!win.should_close()) {
@@ -155,7 +155,9 @@ int cmd_view(const CommandArgs& argv) {
         ui.begin_frame(fbw, fbh);
         ws.frame(ui, script ? double(frame_no) * script_dt_s : Window::time_s());
         ui.end_frame();
-        build_ms.push_back(ms_since(t0));
+        // UI time without the file loading that a scrub triggers (reported apart).
+        build_ms.push_back(std::max(0.0, ms_since(t0) - ws.last_frame_load_ms()));
+        if (ws.last_frame_load_ms() > 0) load_ms.push_back(ws.last_frame_load_ms());
 
         for (const auto& [id, img] : ws.take_image_updates()) backend.upload_image(id, *img);
         const auto t1 = std::chrono::steady_clock::now();
@@ -188,9 +190,11 @@ int cmd_view(const CommandArgs& argv) {
         }
     }
     if (tracker) tracker->stop();
-    std::printf("view: %ld frames at %dx%d (scale %d); UI build median %.3f ms (p95 %.3f), GL draw median %.3f ms (p95 %.3f)\n",
+    std::printf("view: %ld frames at %dx%d (scale %d); UI build median %.3f ms (p95 %.3f), GL draw median %.3f ms (p95 %.3f), "
+                "projection load median %.1f ms (%zu loads)\n",
                 frame_no, win.framebuffer_width(), win.framebuffer_height(), ui.scale(), percentile(build_ms, 0.5),
-                percentile(build_ms, 0.95), percentile(draw_ms, 0.5), percentile(draw_ms, 0.95));
+                percentile(build_ms, 0.95), percentile(draw_ms, 0.5), percentile(draw_ms, 0.95), percentile(load_ms, 0.5),
+                load_ms.size());
     return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "app/workstation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -174,6 +175,12 @@ void Workstation::refresh_track_images() {
 
 void Workstation::load_current_projection() {
     if (loaded_ == current_) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    struct AddTime {  // counted however the load ends
+        std::chrono::steady_clock::time_point t0;
+        double& ms;
+        ~AddTime() { ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); }
+    } add_time{t0, load_ms_};
     loaded_ = current_;
     image_error_.clear();
     try {
@@ -251,6 +258,7 @@ void Workstation::handle_keys(ui::Context& ui, double now_s) {
 void Workstation::frame(ui::Context& ui, double now_s) {
     const DetectorSpec& det = data_.geometry().detector;
     const WorkstationLayout L = WorkstationLayout::compute(ui.width(), ui.height(), ui.scale(), det.cols, det.rows);
+    load_ms_ = 0.0;
     handle_keys(ui, now_s);
     load_current_projection();  // so the panel's window/level shows this projection's values
     // Plots and panel may move the current projection; draw the image afterwards so it matches.
@@ -479,7 +487,7 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     ui.label("Keys: <- -> step  PgUp/PgDn 10", st.text_dim);
     ui.label("Home/End  Space play  M miss", st.text_dim);
     if (!status_line_.empty()) ui.label(status_line_, st.text_dim);
-    ui.label("UI build " + fmt("%.2f", ui_ms_) + " ms  draw " + fmt("%.2f", draw_ms_) + " ms", st.text_dim);
+    ui.label("UI " + fmt("%.2f", ui_ms_) + " ms  GL draw " + fmt("%.2f", draw_ms_) + " ms (median)", st.text_dim);
     ui.pop_id();
     ui.end_panel();
 }

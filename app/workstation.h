@@ -64,6 +64,8 @@ public:
     void set_images_lookup(ImagesLookup f) { images_lookup_ = std::move(f); }
     void set_status_line(std::string s) { status_line_ = std::move(s); }
     void set_frame_times(double ui_ms, double draw_ms) { ui_ms_ = ui_ms, draw_ms_ = draw_ms; }
+    // Time the last frame() spent loading files (projections), so UI time can be told apart.
+    double last_frame_load_ms() const { return load_ms_; }
 
     // Background tracking (view with the same inputs as track): progress shown in the header,
     // results arriving through apply_rows, and the panel's re-run controls.
@@ -128,7 +130,7 @@ private:
     std::size_t note_row_ = std::size_t(-1);
     std::string save_error_;
     std::string status_line_;
-    double ui_ms_ = 0.0, draw_ms_ = 0.0;
+    double ui_ms_ = 0.0, draw_ms_ = 0.0, load_ms_ = 0.0;
 
     // Plot series (angle on x).
     std::vector<double> angle_, u_, v_, tu_, tv_;

@@ -1,0 +1,156 @@
+#include "app/bench/bench_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "app/ui/font.h"
+#include "app/ui/rgba_image.h"
+#include "core/errors.h"
+
+namespace lt::bench {
+namespace {
+
+using ui::Color;
+using ui::RgbaImage;
+
+constexpr int kW = 960, kH = 600, kLeft = 90, kRight = 230, kTop = 44, kBottom = 58;
+constexpr Color kInk{30, 30, 36, 255}, kGrid{225, 225, 230, 255}, kFront{200, 30, 30, 255};
+constexpr Color kGroup[] = {{31, 119, 180, 255}, {255, 127, 14, 255}, {44, 160, 44, 255}, {148, 103, 189, 255},
+                            {140, 86, 75, 255},  {227, 119, 194, 255}, {127, 127, 127, 255}, {23, 190, 207, 255}};
+
+void put(RgbaImage& img, int x, int y, Color c) {
+    if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+    std::uint8_t* p = img.at(x, y);
+    p[0] = c.r, p[1] = c.g, p[2] = c.b, p[3] = 255;
+}
+
+void line(RgbaImage& img, double x0, double y0, double x1, double y1, Color c, int thick = 1) {
+    const int n = int(std::ceil(std::max(std::abs(x1 - x0), std::abs(y1 - y0)))) + 1;
+    for (int i = 0; i <= n; ++i) {
+        const double t = double(i) / n;
+        const int x = int(std::lround(x0 + t * (x1 - x0))), y = int(std::lround(y0 + t * (y1 - y0)));
+        for (int d = 0; d < thick; ++d) put(img, x, y + d, c);
+    }
+}
+
+// Maps data to pixels on a linear or log axis, padded so points do not sit on the frame.
+struct Axis {
+    bool log = true;
+    double lo = 0, hi = 1;
+    int p0 = 0, p1 = 1;  // pixel of lo, hi
+    double t(double v) const { return log ? std::log10(v) : v; }
+    double px(double v) const { return p0 + (t(v) - lo) / (hi - lo) * (p1 - p0); }
+    void fit(const std::vector<double>& vals) {
+        double a = INFINITY, b = -INFINITY;
+        for (double v : vals) a = std::min(a, t(v)), b = std::max(b, t(v));
+        if (!(b > a)) a -= 0.5, b += 0.5;
+        const double pad = 0.08 * (b - a);
+        lo = a - pad, hi = b + pad;
+    }
+};
+
+std::string tick_text(double v) {
+    char b[32];
+    if (v != 0.0 && (std::abs(v) < 1e-3 || std::abs(v) >= 1e5))
+        std::snprintf(b, sizeof b, "%.0e", v);
+    else
+        std::snprintf(b, sizeof b, "%g", v);
+    return b;
+}
+
+// Tick values inside [lo, hi] (axis units): decades (with 2 and 5 when few) or nice linear steps.
+std::vector<double> ticks(const Axis& a) {
+    std::vector<double> out;
+    if (a.log) {
+        const int d0 = int(std::floor(a.lo)), d1 = int(std::ceil(a.hi));
+        const bool fine = d1 - d0 <= 3;
+        for (int d = d0; d <= d1; ++d)
+            for (double m : fine ? std::vector<double>{1, 2, 5} : std::vector<double>{1}) {
+                const double v = m * std::pow(10.0, d);
+                if (std::log10(v) >= a.lo && std::log10(v) <= a.hi) out.push_back(v);
+            }
+    } else {
+        const double raw = (a.hi - a.lo) / 6.0, mag = std::pow(10.0, std::floor(std::log10(raw)));
+        const double step = raw / mag < 2 ? 2 * mag : raw / mag < 5 ? 5 * mag : 10 * mag;
+        for (double v = std::ceil(a.lo / step) * step; v <= a.hi; v += step) out.push_back(std::abs(v) < 1e-12 ? 0 : v);
+    }
+    return out;
+}
+
+bool drawable(const PlotPoint& p, const PlotSpec& s) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && (!s.log_x || p.x > 0) && (!s.log_y || p.y > 0);
+}
+
+}  // namespace
+
+void write_scatter_png(const std::string& path, const PlotSpec& spec) {
+    std::vector<double> xs, ys;
+    for (const PlotPoint& p : spec.points)
+        if (drawable(p, spec)) xs.push_back(p.x), ys.push_back(p.y);
+    if (xs.empty()) throw UsageError("plot '" + spec.title + "': no point to draw");
+    Axis ax{spec.log_x}, ay{spec.log_y};
+    ax.fit(xs), ay.fit(ys);
+    ax.p0 = kLeft, ax.p1 = kW - kRight;
+    ay.p0 = kH - kBottom, ay.p1 = kTop;
+
+    RgbaImage img(kW, kH, Color{255, 255, 255, 255});
+    // Grid and ticks.
+    for (double v : ticks(ax)) {
+        const double x = ax.px(v);
+        line(img, x, kTop, x, kH - kBottom, kGrid);
+        const std::string t = tick_text(v);
+        ui::draw_text(img, int(x) - ui::text_width_px(t) / 2, kH - kBottom + 6, t, kInk);
+    }
+    for (double v : ticks(ay)) {
+        const double y = ay.px(v);
+        line(img, kLeft, y, kW - kRight, y, kGrid);
+        const std::string t = tick_text(v);
+        ui::draw_text(img, kLeft - 6 - ui::text_width_px(t), int(y) - 8, t, kInk);
+    }
+    ui::stroke_rect(img, ui::Rect{kLeft, kTop, kW - kRight - kLeft, kH - kBottom - kTop}, kInk, 1);
+    ui::draw_text(img, kLeft, 12, spec.title, kInk);
+    const std::string xl = spec.x_label + (spec.log_x ? " (log)" : "");
+    ui::draw_text(img, kLeft + (kW - kRight - kLeft - ui::text_width_px(xl)) / 2, kH - 26, xl, kInk);
+    const std::string yl = spec.y_label + (spec.log_y ? " (log)" : "");
+    ui::draw_text(img, 8, kTop - 18 > 0 ? kTop - 18 : 0, yl, kInk);
+
+    // Pareto front: joined in order of time.
+    std::vector<const PlotPoint*> front;
+    for (const PlotPoint& p : spec.points)
+        if (p.on_front && drawable(p, spec)) front.push_back(&p);
+    std::sort(front.begin(), front.end(), [](auto* a, auto* b) { return a->x < b->x; });
+    for (std::size_t i = 1; i < front.size(); ++i)
+        line(img, ax.px(front[i - 1]->x), ay.px(front[i - 1]->y), ax.px(front[i]->x), ay.px(front[i]->y), kFront, 2);
+
+    // Points and their labels.
+    for (const PlotPoint& p : spec.points) {
+        if (!drawable(p, spec)) continue;
+        const int x = int(std::lround(ax.px(p.x))), y = int(std::lround(ay.px(p.y)));
+        const Color c = kGroup[std::size_t(std::max(0, p.group)) % std::size(kGroup)];
+        ui::fill_rect(img, ui::Rect{x - 4, y - 4, 9, 9}, c);
+        if (p.on_front) ui::stroke_rect(img, ui::Rect{x - 7, y - 7, 15, 15}, kFront, 2);
+        ui::draw_text(img, x + 9, y - 8, p.label, kInk);
+    }
+
+    // Legend.
+    int ly = kTop + 4;
+    const int lx = kW - kRight + 14;
+    for (std::size_t g = 0; g < spec.group_names.size(); ++g) {
+        ui::fill_rect(img, ui::Rect{lx, ly + 4, 9, 9}, kGroup[g % std::size(kGroup)]);
+        ui::draw_text(img, lx + 14, ly, spec.group_names[g], kInk);
+        ly += 20;
+    }
+    ui::stroke_rect(img, ui::Rect{lx - 3, ly + 1, 15, 15}, kFront, 2);
+    ui::draw_text(img, lx + 16, ly, "Pareto front", kInk);
+    ly += 28;
+    // Points that could not be drawn are named, not silently dropped.
+    for (const PlotPoint& p : spec.points)
+        if (!drawable(p, spec)) {
+            ui::draw_text(img, lx, ly, "not drawn: " + p.label, kInk);
+            ly += 18;
+        }
+    ui::write_png_rgba8(path, img, {{"Software", "lungtrack bench"}});
+}
+
+}  // namespace lt::bench

@@ -1,0 +1,121 @@
+// Whole-series rows and tracker sweeps of `lungtrack bench`, scored against the ground truth.
+#include <cmath>
+#include <cstdio>
+
+#include "app/bench/bench_sections.h"
+#include "renderer/gl_context.h"
+#include "tracking/cpu_backend.h"
+#include "tracking/gl_backend.h"
+
+namespace lt::bench {
+namespace {
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+// The defaults of `lungtrack track` (trilinear DRR at step 1: its measured choice).
+CpuBackendOptions track_defaults() {
+    CpuBackendOptions o;
+    o.drr.method = DrrMethod::Trilinear;
+    o.drr.step_vox = 1.0;
+    return o;
+}
+
+BenchRow series_row(const std::string& section, const std::string& variant, const std::string& engine,
+                    const SeriesResult& s, std::size_t n) {
+    BenchRow r;
+    r.section = section;
+    r.variant = variant;
+    r.engine = engine;
+    r.time = s.per_projection;
+    r.time_unit = "s/projection";
+    r.within_2mm = s.within_2mm;
+    r.median_mm = s.median_mm;
+    r.note = std::to_string(n) + " projections, " + fmt("%.1f", s.total_s) + " s in all, " +
+             std::to_string(s.full_searches) + " full searches, p95 " + fmt("%.2f", s.p95_mm) + " mm";
+    return r;
+}
+
+}  // namespace
+
+void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep) {
+    const std::size_t n = cfg.series_projections, ns = cfg.sweep_projections;
+    auto say = [&](const std::string& what, std::size_t count) {
+        std::fprintf(cfg.log, "bench: series %s (%zu projections)\n", what.c_str(), count);
+        std::fflush(cfg.log);
+    };
+
+    say("cpu, defaults", n);
+    {
+        CpuBackend b(in.scene, track_defaults());
+        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu", run_series(b, in, {}, n), n);
+        r.peer = "cpu+opencv: two-stage tracker, defaults";
+        rep.rows.push_back(r);
+    }
+    say("cpu with OpenCV NCC", n);
+    {
+        CpuBackendOptions o = track_defaults();
+        o.ncc = NccMethod::OpenCv;
+        CpuBackend b(in.scene, o);
+        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu+opencv", run_series(b, in, {}, n), n);
+        r.note += "; every search by cv::matchTemplate";
+        rep.rows.push_back(r);
+    }
+    if (cfg.gl) {
+        const std::size_t ng = cfg.gl_series_projections;
+        cfg.gl->make_current();
+        for (const auto& [name, method] : {std::pair{"exact DRR", GlDrrMethod::Exact},
+                                            std::pair{"two-directional DRR", GlDrrMethod::Slices}}) {
+            say(std::string("gl, ") + name, ng);
+            GlBackendOptions o;
+            o.drr_method = method;
+            auto b = make_gl_backend(in.scene, *cfg.gl, o);
+            BenchRow r = series_row("series", std::string("two-stage tracker, ") + name, cfg.gl_engine,
+                                    run_series(*b, in, {}, ng), ng);
+            rep.rows.push_back(r);
+        }
+    }
+
+    // Sweeps: one knob at a time around the defaults, on the first `ns` projections.
+    auto sweep = [&](const std::string& variant, const std::string& knob, double value, const TrackerOptions& topt,
+                     const CpuBackendOptions& bopt) {
+        say("sweep " + variant, ns);
+        CpuBackend b(in.scene, bopt);
+        BenchRow r = series_row("sweep-track", variant, "cpu", run_series(b, in, topt, ns), ns);
+        r.knob_name = knob;
+        r.knob = value;
+        rep.rows.push_back(r);
+    };
+    const TrackerOptions def;
+    for (int radius : cfg.quick ? std::vector<int>{4, 20} : std::vector<int>{4, 10, 20, 40}) {
+        TrackerOptions t = def;
+        t.search_radius_px = radius;
+        sweep("search radius " + std::to_string(radius) + " px" + (radius == def.search_radius_px ? " (default)" : ""),
+              "search_radius_px", radius, t, track_defaults());
+    }
+    for (double scale : cfg.quick ? std::vector<double>{2.0, 4.0} : std::vector<double>{2.0, 2.5, 3.5, 4.0}) {
+        TrackerOptions t = def;
+        t.window_scale = scale;
+        sweep("window scale " + fmt("%g", scale), "window_scale", scale, t, track_defaults());
+    }
+    for (const auto& [name, method, step] : {std::tuple{"DRR exact", DrrMethod::Exact, 1.0},
+                                             std::tuple{"DRR trilinear step 2", DrrMethod::Trilinear, 2.0},
+                                             std::tuple{"DRR trilinear step 0.5", DrrMethod::Trilinear, 0.5}}) {
+        if (cfg.quick && step == 0.5) continue;
+        CpuBackendOptions o = track_defaults();
+        o.drr.method = method;
+        o.drr.step_vox = step;
+        sweep(name, "step_vox", step, def, o);
+    }
+    rep.notes.push_back("pyramid level: the tracker exposes no image pyramid (its second search is coarse-to-fine "
+                        "internally, not a user knob), so there is no pyramid sweep");
+    rep.notes.push_back("detector binning for tracking: the tracker renders its DRRs at full detector resolution over "
+                        "ROIs (binning is used only to score window placements, placement_binning = " +
+                        std::to_string(def.placement_binning) +
+                        "); the binning trade is measured on DRRs (sweep-drr)");
+}
+
+}  // namespace lt::bench

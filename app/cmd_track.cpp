@@ -113,7 +113,8 @@ std::string csv_row(const TrackResult& r, const TruthPoint* truth, const CbctGeo
 int cmd_track(const CommandArgs& argv) {
     const Args a(argv,
                  {"ct", "tumor", "geometry", "out", "groundtruth", "backend", "window-scale", "search-radius-px",
-                  "intensification", "drr-method", "step-vox", "ncc", "max-projections", "recover-below-cc"},
+                  "intensification", "drr-method", "step-vox", "ncc", "max-projections", "recover-below-cc",
+                  "motion-margin-mm"},
                  {"report", "quiet"});
     const std::string ct_path = a.str("ct"), tumor_path = a.str("tumor"), geometry_path = a.str("geometry");
     const std::string out = a.str("out");
@@ -127,6 +128,7 @@ int cmd_track(const CommandArgs& argv) {
     topt.window_scale = a.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = a.int_or("search-radius-px", topt.search_radius_px, 0, 256);
     topt.recover_below_cc = a.number_or("recover-below-cc", topt.recover_below_cc, -1.0, 1.0);
+    topt.motion_margin_mm = a.number_or("motion-margin-mm", topt.motion_margin_mm, 0.0, 100.0);
     if (a.has("intensification")) topt.intensification = parse_intensification(a.str("intensification"));
     CpuBackendOptions bopt;
     // "auto" by measurement (docs/benchmarks.md "## track"): trilinear for coarse CTs (a sampled
@@ -222,6 +224,7 @@ int cmd_track(const CommandArgs& argv) {
                     {"search_radius_px", topt.search_radius_px},
                     {"intensification", to_string(topt.intensification)},
                     {"recover_below_cc", topt.recover_below_cc},
+                    {"motion_margin_mm", topt.motion_margin_mm},
                     {"drr_method", method},
                     {"step_vox", bopt.drr.step_vox},
                     {"ncc", ncc}};

@@ -204,12 +204,14 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.centroid_drr_px = glm::dvec2(T.x + sx / sum, T.y + sy / sum);
 
     // Matching window: window_scale x T, T plus motion room inside, placed on structure.
-    const int ww = std::min(view.cols, std::max(T.w + 2, int(std::lround(opts_.window_scale * T.w))));
-    const int wh = std::min(view.rows, std::max(T.h + 2, int(std::lround(opts_.window_scale * T.h))));
-    // Motion room m around T (capped by the slack); the rest of the slack is placement freedom.
+    // The window holds T plus the motion room on each side, and is at least window_scale x T.
     const double mm_to_px = view.sid_mm / view.sad_mm;
-    const int room_u = std::min((ww - T.w) / 2, int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_u_mm)));
-    const int room_v = std::min((wh - T.h) / 2, int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_v_mm)));
+    const int motion_u = int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_u_mm));
+    const int motion_v = int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_v_mm));
+    const int ww = std::min(view.cols, std::max({T.w + 2, T.w + 2 * motion_u, int(std::lround(opts_.window_scale * T.w))}));
+    const int wh = std::min(view.rows, std::max({T.h + 2, T.h + 2 * motion_v, int(std::lround(opts_.window_scale * T.h))}));
+    const int room_u = std::min((ww - T.w) / 2, motion_u);
+    const int room_v = std::min((wh - T.h) / 2, motion_v);
     r.motion_room_px[0] = room_u;
     r.motion_room_px[1] = room_v;
     auto axis_positions = [&](int t0p, int tsize, int wsize, int det, int motion) {

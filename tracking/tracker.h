@@ -21,11 +21,12 @@
 namespace lt {
 
 struct TrackerOptions {
-    double window_scale = 3.0;       // matching window side / tumour box side (paper: 2-4)
+    double window_scale = 2.0;       // matching window side / tumour box side (paper: 2-4); 2 measured best
     int search_radius_px = 10;       // first search: +- this around the prediction
     int box_margin_px = 3;           // added around the projected label box
-    double motion_margin_mm = 20.0;  // tumour motion room (at the isocentre) kept inside the window around T;
-                                     // the second search looks only there. Capped by the window's slack.
+    double motion_margin_mm = 20.0;  // tumour motion room (at the isocentre) kept inside the window on each
+                                     // side of T (the window grows to hold it, within the detector); the
+                                     // second search looks only there. Must cover the breathing amplitude.
     int placement_steps = 3;         // candidate offsets per axis
     int placement_binning = 4;       // coarse DRR used to score placements
     double recover_below_cc = 0.5;   // first-search peak weaker than this -> full search

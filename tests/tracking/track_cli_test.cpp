@@ -49,7 +49,7 @@ TEST(TrackCli, SmallPresetIsTrackedWithinTheMeasuredAccuracy) {
     EXPECT_EQ(s["projections"].get<int>(), 72);
     const auto& gt = s["groundtruth"];
     const double within2 = gt["within_2mm"].get<double>(), median = gt["median_mm"].get<double>();
-    // Measured 93% within 2 mm, median 0.73 mm (docs/benchmarks.md "## track"); the issue's
+    // Measured 93.1% within 2 mm, median 0.73 mm (docs/benchmarks.md "## track"); the issue's
     // target (99%, 0.5 mm) is not reached yet on this preset. This guards against regressions.
     if (!(within2 >= 0.90)) ADD_FAILURE() << "within 2 mm: " << within2;
     if (!(median <= 0.9)) ADD_FAILURE() << "median error " << median << " mm";

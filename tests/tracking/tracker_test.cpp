@@ -167,7 +167,9 @@ TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
     const CbctGeometry g = test::small_geometry(5, 0.0, 0.0);
     Rig rig(g, glm::dvec3(-57.0, 0.0, 0.0));
     ASSERT_LT(rig.c0.x, 25.0);
-    Tracker tracker(rig.backend, rig.scene, rig.g);
+    TrackerOptions o;
+    o.window_scale = 3.0;  // the analytic anatomy is smooth near this edge: a larger window holds structure
+    Tracker tracker(rig.backend, rig.scene, rig.g, o);
     for (int i = 0; i < 5; ++i) {
         const Frame f{{0.3, 0.6}, {1.0 + 0.4 * i, 4.0 - 1.5 * i}};
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));

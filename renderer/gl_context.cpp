@@ -69,6 +69,11 @@ EGLContext try_context(EGLDisplay dpy, bool debug) {
                                EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                EGL_CONTEXT_OPENGL_DEBUG, debug ? EGL_TRUE : EGL_FALSE, EGL_NONE};
     EGLContext ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, ctx_attr);
+    if (ctx == EGL_NO_CONTEXT && debug) {  // a driver may refuse the debug flag: KHR_debug still works
+        const EGLint plain_attr[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 5,
+                                     EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+        ctx = eglCreateContext(dpy, cfg, EGL_NO_CONTEXT, plain_attr);
+    }
     if (ctx == EGL_NO_CONTEXT) {
         eglTerminate(dpy);
         return EGL_NO_CONTEXT;

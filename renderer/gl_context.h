@@ -21,7 +21,8 @@ public:
 
     // Wraps the context already current on this thread (e.g. after glfwMakeContextCurrent on
     // a window made with set_glfw_hints_gl45()). Does not own it: destroying this object
-    // leaves the window's context alone. Throws GlError unless it is GL >= 4.5 core.
+    // leaves the window's context alone (destroy it, and every GL object made with it, while
+    // that context is still current). Throws GlError unless it is GL >= 4.5 core.
     static std::unique_ptr<GlContext> adopt_current(const std::string& platform = "glfw");
 
     ~GlContext();

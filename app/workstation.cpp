@@ -154,6 +154,8 @@ std::vector<std::pair<int, const ImageF*>> Workstation::take_image_updates() {
     if (track_images_dirty_ && track_images_) {
         if (!track_images_->drr_window.empty()) out.emplace_back(kDrrWindowTextureId, &track_images_->drr_window);
         if (!track_images_->intensified.empty()) out.emplace_back(kIntensifiedTextureId, &track_images_->intensified);
+        if (!track_images_->ncc_first.empty()) out.emplace_back(kNccFirstTextureId, &track_images_->ncc_first);
+        if (!track_images_->ncc_second.empty()) out.emplace_back(kNccSecondTextureId, &track_images_->ncc_second);
     }
     track_images_dirty_ = false;
     return out;
@@ -168,6 +170,16 @@ void Workstation::refresh_track_images() {
     if (track_images_) {
         auto_window_level(track_images_->drr_window, drr_level_, drr_window_);
         if (!track_images_->intensified.empty()) auto_window_level(track_images_->intensified, int_level_, int_window_);
+        // NCC maps: the heat scale spans each map's own range, so the peak's shape shows.
+        auto range = [](const ImageF& m, float& level, float& window) {
+            float lo = 1.f, hi = -1.f;
+            for (float v : m.px)
+                if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+            if (!(hi > lo)) lo = -1.f, hi = 1.f;
+            level = 0.5f * (lo + hi), window = hi - lo;
+        };
+        range(track_images_->ncc_first, ncc1_level_, ncc1_window_);
+        range(track_images_->ncc_second, ncc2_level_, ncc2_window_);
         if (!(drr_window_ > 0)) drr_window_ = 1.f;
         if (!(int_window_ > 0)) int_window_ = 1.f;
     }
@@ -331,6 +343,9 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
             ui.draw_image(wr, kDrrWindowTextureId, drr_level_, drr_window_, ui::Colormap::Grey, 128);
         }
     }
+    if (toggles.ncc_first && track_images_ && !track_images_->ncc_first.empty() && !row.pending())
+        ui.draw_image(L.to_screen(track_images_->ncc_first_at), kNccFirstTextureId, ncc1_level_, ncc1_window_,
+                      ui::Colormap::Heat, 190);
     const int t = 2 * s;
     auto tag = [&](int x, int y, const std::string& text, ui::Color c) {
         const int w = ui::text_width_px(text, s) + 4 * s, h = ui::line_height_px(s);
@@ -368,17 +383,27 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         tag_y += ui::line_height_px(s) + 2 * s;
     }
     if (automatic) tag(ir.x + 6 * s, tag_y, "AUTOMATIC MISS (error > " + fmt("%.1f", data_.tolerance_mm()) + " mm)", palette::kAutoMiss);
-    // Inset: the intensified region the second search ran on, as a heat map, bottom right.
-    if (toggles.intensified && track_images_ && !track_images_->intensified.empty() && !row.pending()) {
-        const ImageF& q = track_images_->intensified;
-        const int side = 200 * s;
+    // Insets, bottom right: the intensified region the second search ran on, and its NCC map.
+    int inset_right = L.image_area.x + L.image_area.w - 8 * s;
+    auto inset = [&](const ImageF& q, int texture, float level, float window, ui::Colormap map, const char* title) {
+        const int side = 180 * s;
         const double z = std::min(double(side) / q.width, double(side) / q.height);
         const int w = std::max(1, int(q.width * z)), h = std::max(1, int(q.height * z));
-        const ui::Rect box{L.image_area.x + L.image_area.w - w - 8 * s, L.image_area.y + L.image_area.h - h - 8 * s, w, h};
-        ui.draw_rect(ui::Rect{box.x - 2 * s, box.y - ui::line_height_px(s) - 2 * s, box.w + 4 * s, box.h + ui::line_height_px(s) + 4 * s},
+        const int tw = std::max(w, ui::text_width_px(title, s));
+        const ui::Rect box{inset_right - tw, L.image_area.y + L.image_area.h - h - 8 * s, w, h};
+        ui.draw_rect(ui::Rect{box.x - 2 * s, box.y - ui::line_height_px(s) - 2 * s, tw + 4 * s, box.h + ui::line_height_px(s) + 4 * s},
                      ui::Color{0, 0, 0, 200});
-        ui.draw_image(box, kIntensifiedTextureId, int_level_, int_window_, ui::Colormap::Heat);
-        ui.draw_text(box.x, box.y - ui::line_height_px(s) - s, "intensified (2nd search)", ui.style().text);
+        ui.draw_image(box, texture, level, window, map);
+        ui.draw_text(box.x, box.y - ui::line_height_px(s) - s, title, ui.style().text);
+        inset_right = box.x - 10 * s;
+    };
+    if (track_images_ && !row.pending()) {
+        if (toggles.intensified && !track_images_->intensified.empty())
+            inset(track_images_->intensified, kIntensifiedTextureId, int_level_, int_window_, ui::Colormap::Grey,
+                  "intensified (2nd search)");
+        if (toggles.ncc_second && !track_images_->ncc_second.empty())
+            inset(track_images_->ncc_second, kNccSecondTextureId, ncc2_level_, ncc2_window_, ui::Colormap::Heat,
+                  "NCC, 2nd search");
     }
     ui.pop_clip();
 }
@@ -431,6 +456,10 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
         ui.tooltip("DRR and projection in alternate tiles: anatomy continuing across tiles = good match");
         ui.toggle("Intensified image (inset)", toggles.intensified);
         ui.tooltip("The histogram-equalised, subtracted region the second search ran on");
+        ui.toggle("NCC map, 1st search (heat)", toggles.ncc_first);
+        ui.tooltip("NCC of the DRR window around the found place (its centre per pixel)");
+        ui.toggle("NCC map, 2nd search (inset)", toggles.ncc_second);
+        ui.tooltip("NCC of the tumour template over the intensified region");
     }
     if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) level_ = auto_level_, window_ = auto_window_;
     const float range = std::max(1e-6f, image_max_ - image_min_);

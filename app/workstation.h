@@ -19,6 +19,8 @@ namespace lt {
 inline constexpr int kProjectionTextureId = 1;
 inline constexpr int kDrrWindowTextureId = 2;
 inline constexpr int kIntensifiedTextureId = 3;
+inline constexpr int kNccFirstTextureId = 4;
+inline constexpr int kNccSecondTextureId = 5;
 
 namespace palette {
 inline constexpr ui::Color kMatchingWindow{0, 200, 255, 255};  // first search window (cyan)
@@ -90,7 +92,7 @@ public:
 
     struct Toggles {
         bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
-        bool drr_blend = false, drr_checker = false, intensified = false;
+        bool drr_blend = false, drr_checker = false, intensified = false, ncc_first = false, ncc_second = false;
     } toggles;
 
 private:
@@ -119,6 +121,7 @@ private:
     std::shared_ptr<const TrackImages> track_images_;
     bool track_images_dirty_ = false;
     float drr_level_ = 0.f, drr_window_ = 1.f, int_level_ = 0.f, int_window_ = 1.f;
+    float ncc1_level_ = 0.5f, ncc1_window_ = 1.f, ncc2_level_ = 0.5f, ncc2_window_ = 1.f;
     std::string image_error_;
     float level_ = 0.f, window_ = 1.f, auto_level_ = 0.f, auto_window_ = 1.f;
     float image_min_ = 0.f, image_max_ = 1.f;

@@ -29,6 +29,11 @@ struct TrackRow {
 struct TrackImages {
     ImageF drr_window;   // the matching window's tumour-free DRR (placed at TrackRow::first)
     ImageF intensified;  // the intensified subregion the second search ran on
+    // NCC of the DRR window over the projection around the found place; pixel (i, j) is the
+    // window centred on detector pixel (ncc_first_at.x + i, ncc_first_at.y + j).
+    ImageF ncc_first;
+    RectI ncc_first_at;
+    ImageF ncc_second;   // NCC of the tumour template over the intensified region (every position)
 };
 
 // Strict reader of `lungtrack track`'s track.csv: a header naming at least the DESIGN.md

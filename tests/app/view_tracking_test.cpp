@@ -82,10 +82,10 @@ TEST_F(ViewTracking, BackgroundRunMatchesASequentialTracker) {
 
 TEST_F(ViewTracking, RetrackFromAProjectionRestartsThere) {
     const std::string out = test::scratch_dir("view_tracking_rerun");
-    const auto r = view(inputs() + " --out " + out + " --search-radius-px 6 --script " +
+    const auto r = view(inputs() + " --out " + out + " --window-scale 2.5 --search-radius-px 6 --script " +
                         script(out, "wait_tracking\nkey HOME\nkey PAGEDOWN\nkey PAGEDOWN\nkey R\nwait_tracking\n"));
     ASSERT_EQ(r.exit_status, 0) << r.output;
-    EXPECT_NE(r.output.find("re-tracking from projection 20 (window scale 3.00, search radius 6 px)"), std::string::npos)
+    EXPECT_NE(r.output.find("re-tracking from projection 20 (window scale 2.50, search radius 6 px)"), std::string::npos)
         << r.output;
     EXPECT_NE(r.output.find("tracked 52 projections (from 20)"), std::string::npos) << r.output;
     const auto rows = read_track_csv(out + "/track.csv");

@@ -296,12 +296,17 @@ TEST(ViewWorkstation, TrackerImagesShowAsBlendCheckerboardAndInset) {
     imgs->drr_window.at(0, 0) = 2.0f;
     imgs->intensified = ImageF(12, 10, 0.5f);
     imgs->intensified.at(3, 3) = 1.5f;
+    imgs->ncc_first = ImageF(5, 5, 0.2f);
+    imgs->ncc_first.at(2, 2) = 0.9f;
+    imgs->ncc_first_at = RectI{23, 18, 5, 5};
+    imgs->ncc_second = ImageF(4, 3, 0.1f);
     h.ws.set_images_lookup([&](int index) { return index == 0 ? imgs : nullptr; });
     h.frame();
     auto updates = h.ws.take_image_updates();
     std::vector<int> ids;
     for (auto& [id, img] : updates) ids.push_back(id);
-    EXPECT_EQ(ids, (std::vector<int>{kProjectionTextureId, kDrrWindowTextureId, kIntensifiedTextureId}));
+    EXPECT_EQ(ids, (std::vector<int>{kProjectionTextureId, kDrrWindowTextureId, kIntensifiedTextureId, kNccFirstTextureId,
+                                     kNccSecondTextureId}));
     EXPECT_TRUE(h.ws.take_image_updates().empty());  // nothing changed since
 
     auto images_with = [&](int id) {
@@ -335,11 +340,24 @@ TEST(ViewWorkstation, TrackerImagesShowAsBlendCheckerboardAndInset) {
     h.frame();
     auto inset = images_with(kIntensifiedTextureId);
     ASSERT_EQ(inset.size(), 1u);
-    EXPECT_EQ(inset[0].colormap, ui::Colormap::Heat);
+    EXPECT_EQ(inset[0].colormap, ui::Colormap::Grey);
+
+    h.ws.toggles.ncc_first = true;
+    h.ws.toggles.ncc_second = true;
+    h.frame();
+    auto heat = images_with(kNccFirstTextureId);
+    ASSERT_EQ(heat.size(), 1u);
+    EXPECT_EQ(heat[0].colormap, ui::Colormap::Heat);
+    EXPECT_EQ(heat[0].rect, L.to_screen(RectI{23, 18, 5, 5}));  // one map pixel per detector pixel
+    // The heat scale spans the map's range: 0.2 .. 0.9.
+    if (!(std::fabs(heat[0].level - 0.55f) < 1e-6f && std::fabs(heat[0].window - 0.7f) < 1e-6f))
+        ADD_FAILURE() << heat[0].level << " " << heat[0].window;
+    EXPECT_EQ(images_with(kNccSecondTextureId).size(), 1u);
 
     h.key(ui::Key::Right);  // projection 1 has no images: nothing drawn, nothing stale
     EXPECT_TRUE(images_with(kDrrWindowTextureId).empty());
     EXPECT_TRUE(images_with(kIntensifiedTextureId).empty());
+    EXPECT_TRUE(images_with(kNccFirstTextureId).empty());
 }
 
 }  // namespace

@@ -16,6 +16,8 @@
 #include "io/projection_io.h"
 #include "renderer/attenuation.h"
 #include "renderer/drr_cpu.h"
+#include "renderer/gl_context.h"
+#include "renderer/gl_drr.h"
 #include "renderer/scene.h"
 
 namespace lt {
@@ -29,11 +31,17 @@ DrrMode parse_mode(const std::string& s) {
     throw UsageError("--mode: expected full, tumor-free or tumor-only, got '" + s + "'");
 }
 
-DrrMethod parse_method(const std::string& s) {
+// "slices" (the paper's two-directional rendering) exists as a GL pass only.
+DrrMethod parse_method(const std::string& s, bool gl, bool& slices) {
+    slices = false;
     if (s == "exact") return DrrMethod::Exact;
     if (s == "trilinear") return DrrMethod::Trilinear;
-    if (s == "slices") throw UsageError("--method slices: needs --backend gl, not available in this build yet");
-    throw UsageError("--method: expected exact or trilinear, got '" + s + "'");
+    if (s == "slices") {
+        if (!gl) throw UsageError("--method slices: the two-directional slice rendering needs --backend gl");
+        slices = true;
+        return DrrMethod::Trilinear;
+    }
+    throw UsageError("--method: expected exact, trilinear or slices, got '" + s + "'");
 }
 
 std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
@@ -47,13 +55,14 @@ std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
 int cmd_drr(const CommandArgs& argv) {
     const Args a(argv, {"ct", "geometry", "out", "tumor", "mode", "method", "step-vox", "roi", "mu-water", "backend"});
     const std::string backend = a.str_or("backend", "cpu");
-    if (backend == "gl") throw UsageError("--backend gl: not available in this build yet");
-    if (backend != "cpu") throw UsageError("--backend: expected cpu or gl, got '" + backend + "'");
+    if (backend != "cpu" && backend != "gl") throw UsageError("--backend: expected cpu or gl, got '" + backend + "'");
     const std::string ct_path = a.str("ct"), geometry_path = a.str("geometry"), out_dir = a.str("out");
     const DrrMode mode = parse_mode(a.str_or("mode", "full"));
     DrrOptions opts;
-    opts.method = parse_method(a.str_or("method", "exact"));
-    if (a.has("step-vox") && opts.method != DrrMethod::Trilinear)
+    const bool use_gl = backend == "gl";
+    bool slices = false;
+    opts.method = parse_method(a.str_or("method", "exact"), use_gl, slices);
+    if (a.has("step-vox") && (opts.method != DrrMethod::Trilinear || slices))
         throw UsageError("--step-vox applies to --method trilinear only");
     opts.step_vox = a.number_or("step-vox", 1.0, 1e-3, 8.0);
     opts.roi = a.rect_or_empty("roi");
@@ -79,6 +88,22 @@ int cmd_drr(const CommandArgs& argv) {
     const MuVolume vol = make_mu_volume(hu_volume_to_mu(hu, mu_water));
     hu = VolumeF();  // the HU copy is not needed any more
 
+    // GL: one headless context, the volume uploaded once, then one pass per projection.
+    std::unique_ptr<GlContext> gl_ctx;
+    std::unique_ptr<GlVolume> gl_vol;
+    std::unique_ptr<GlDrr> gl_drr;
+    if (use_gl) {
+        gl_ctx = GlContext::create_headless();
+        gl_vol = std::make_unique<GlVolume>(vol);
+        gl_drr = std::make_unique<GlDrr>(*gl_ctx);
+        std::printf("drr: GL %s\n", gl_ctx->describe().c_str());
+    }
+    auto render = [&](const ViewGeometry& view) {
+        if (!use_gl) return render_drr_cpu(vol, view, opts);
+        if (slices) return gl_drr->slices(*gl_vol, view, opts.roi);
+        return gl_drr->render(*gl_vol, view, opts);
+    };
+
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec || !std::filesystem::is_directory(out_dir)) throw InputError(out_dir, "cannot create the output folder");
@@ -91,7 +116,7 @@ int cmd_drr(const CommandArgs& argv) {
     for (std::size_t i = 0; i < n; ++i) {
         const ViewGeometry view = ViewGeometry::make(g, i);
         const auto t0 = std::chrono::steady_clock::now();
-        const ImageF img = render_drr_cpu(vol, view, opts);
+        const ImageF img = render(view);
         render_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         // One window/level for the whole series (from the first DRR), so previews compare.
         if (i == 0) {
@@ -114,8 +139,8 @@ int cmd_drr(const CommandArgs& argv) {
     std::sort(sorted.begin(), sorted.end());
     const double median_s = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
     const RectI roi = opts.roi.empty() ? detector : opts.roi;
-    std::printf("drr: wrote %zu DRRs (%dx%d, %s, %s) to %s; render median %.4f s/DRR, total %.2f s\n", n, roi.w, roi.h,
-                opts.method == DrrMethod::Exact ? "exact" : "trilinear",
+    std::printf("drr: wrote %zu DRRs (%dx%d, %s %s, %s) to %s; render median %.4f s/DRR, total %.2f s\n", n, roi.w,
+                roi.h, backend.c_str(), slices ? "slices" : opts.method == DrrMethod::Exact ? "exact" : "trilinear",
                 mode == DrrMode::Full ? "full" : mode == DrrMode::TumorFree ? "tumor-free" : "tumor-only", out_dir.c_str(),
                 median_s, total_s);
     return 0;

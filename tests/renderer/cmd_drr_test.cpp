@@ -110,6 +110,46 @@ TEST(CmdDrr, TumourModesTrilinearRoiAndMuWater) {
     expect_same(read_image_file(out2 + "/drr_0000.exr"), render_drr_cpu(only, ViewGeometry::make(c.geo, std::size_t(0))));
 }
 
+// --backend gl runs the GL passes (llvmpipe here): exact and trilinear match the CPU reference,
+// and the two-directional slices stay within 5 % of the CPU trilinear march (both interpolate;
+// on this small, sharp-edged phantom the exact DRR differs from either by about 10 %).
+TEST(CmdDrr, GlBackendMatchesCpuReference) {
+    const Case c = make_case("cmd_drr_gl");
+    const MuVolume vol = make_mu_volume(hu_volume_to_mu(c.hu));
+    const std::string base = "drr --backend gl --ct " + c.ct + " --geometry " + c.geometry + " --out ";
+    struct Variant {
+        std::string args;
+        DrrOptions cpu;
+        double rel_rms_tol;
+    };
+    DrrOptions exact, tri;
+    tri.method = DrrMethod::Trilinear;
+    tri.step_vox = 0.5;
+    const std::vector<Variant> variants = {{"--method exact", exact, 1e-4},
+                                           {"--method trilinear --step-vox 0.5", tri, 1e-3},
+                                           {"--method slices", tri, 0.05}};
+    int n = 0;
+    for (const Variant& v : variants) {
+        SCOPED_TRACE(v.args);
+        const std::string out = c.dir + "/out" + std::to_string(n++);
+        const auto r = test::run_lungtrack(base + out + " " + v.args);
+        ASSERT_EQ(r.exit_status, 0) << r.output;
+        for (std::size_t p = 0; p < 2; ++p) {
+            const ImageF gl = read_image_file(out + "/drr_000" + std::to_string(p) + ".exr");
+            const ImageF cpu = render_drr_cpu(vol, ViewGeometry::make(c.geo, p), v.cpu);
+            ASSERT_EQ(gl.width, cpu.width);
+            ASSERT_EQ(gl.height, cpu.height);
+            double diff2 = 0.0, ref2 = 0.0;
+            for (std::size_t q = 0; q < cpu.px.size(); ++q) {
+                diff2 += double(gl.px[q] - cpu.px[q]) * double(gl.px[q] - cpu.px[q]);
+                ref2 += double(cpu.px[q]) * double(cpu.px[q]);
+            }
+            const double rel = std::sqrt(diff2 / ref2);
+            if (!(rel < v.rel_rms_tol)) ADD_FAILURE() << "projection " << p << ": relative RMS " << rel;
+        }
+    }
+}
+
 TEST(CmdDrr, BadRequestsExit2AndWriteNothing) {
     const Case c = make_case("cmd_drr_bad");
     const std::string base = "drr --ct " + c.ct + " --geometry " + c.geometry + " --out " + c.dir + "/out";
@@ -126,11 +166,11 @@ TEST(CmdDrr, BadRequestsExit2AndWriteNothing) {
     const std::string other_label = c.dir + "/other.mha";
     write_metaimage(other_label, VolumeU8(test::centred_grid({5, 5, 5}, glm::dvec3(1.0)), 1), false);
     const std::vector<Bad> cases = {
-        {base + " --backend gl", "--backend gl: not available"},
         {base + " --backend cuda", "--backend"},
         {base + " --mode tumor-free", "needs --tumor"},
         {base + " --mode sideways --tumor " + c.label, "--mode"},
         {base + " --method slices", "--method slices"},
+        {base + " --backend gl --method slices --step-vox 0.5", "--step-vox"},
         {base + " --method exact --step-vox 0.5", "--step-vox"},
         {base + " --method trilinear --step-vox 0", "--step-vox"},
         {base + " --roi 30,0,11,4", "--roi"},

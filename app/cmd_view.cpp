@@ -190,6 +190,8 @@ int cmd_view(const CommandArgs& argv) {
         }
     }
     if (tracker) tracker->stop();
+    if (!ws.save_error().empty())  // the marks are still only in memory: say so loudly
+        throw InputError(ws.annotations_path(), "the latest marks could not be saved: " + ws.save_error());
     std::printf("view: %ld frames at %dx%d (scale %d); UI build median %.3f ms (p95 %.3f), GL draw median %.3f ms (p95 %.3f), "
                 "projection load median %.1f ms (%zu loads)\n",
                 frame_no, win.framebuffer_width(), win.framebuffer_height(), ui.scale(), percentile(build_ms, 0.5),

@@ -58,6 +58,9 @@ public:
     void set_current_row(std::size_t row);
     const SeriesData& data() const { return data_; }
     const Annotations& annotations() const { return marks_; }
+    // Why the last save of the marks failed (empty when they are on disk).
+    const std::string& save_error() const { return save_error_; }
+    const std::string& annotations_path() const { return annotations_path_; }
 
     // Images that changed since the last call, with their texture ids (upload them).
     std::vector<std::pair<int, const ImageF*>> take_image_updates();

@@ -152,7 +152,7 @@ void recommend(BenchReport& rep) {
 }  // namespace
 
 int cmd_bench(const CommandArgs& argv) {
-    const Args a(argv, {"out", "repeats", "max-projections", "preset"}, {"quick", "no-gl", "no-peers"});
+    const Args a(argv, {"out", "repeats", "max-projections", "sweep-projections", "preset"}, {"quick", "no-gl", "no-peers"});
     const std::string out = a.str_or("out", "bench-out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     BenchConfig cfg;
@@ -177,7 +177,8 @@ int cmd_bench(const CommandArgs& argv) {
     const std::size_t total = in.geometry.projections.size();
     const std::size_t cap = a.has("max-projections") ? std::size_t(a.int_or("max-projections", 1, 1, 1 << 20)) : total;
     cfg.series_projections = std::min(total, cap);
-    cfg.sweep_projections = std::min(cfg.series_projections, std::size_t(cfg.quick ? 24 : 120));
+    cfg.sweep_projections = std::min(
+        cfg.series_projections, std::size_t(a.int_or("sweep-projections", cfg.quick ? 24 : 120, 1, 1 << 20)));
     cfg.gl_series_projections = std::min(cfg.series_projections, std::size_t(cfg.quick ? 12 : 60));
 
     std::unique_ptr<GlContext> gl;

@@ -75,7 +75,8 @@ BenchInputs prepare_inputs(const std::string& cache_root, const std::string& pre
     return in;
 }
 
-SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const TrackerOptions& opts, std::size_t n) {
+SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const TrackerOptions& opts, std::size_t n,
+                        std::FILE* log) {
     n = std::min(n, in.geometry.projections.size());
     Tracker tracker(backend, in.scene, in.geometry, opts);
     std::vector<double> per, errors;
@@ -88,6 +89,10 @@ SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const Tr
         out.full_searches += r.full_search;
         out.tracked += std::isfinite(r.u_px) && std::isfinite(r.v_px);
         errors.push_back(error_at_iso_mm(in.geometry, r.u_px, r.v_px, in.truth_u_px[i], in.truth_v_px[i]));
+        if (log && n >= 100 && (i + 1) % 50 == 0) {
+            std::fprintf(log, "  %zu/%zu projections\n", i + 1, n);
+            std::fflush(log);
+        }
     }
     for (double s : per) out.total_s += s;
     out.per_projection = summarize(per);

@@ -36,6 +36,8 @@ struct SeriesResult {
     int full_searches = 0, tracked = 0;
     double within_2mm = NAN, median_mm = NAN, p95_mm = NAN;
 };
-SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const TrackerOptions& opts, std::size_t n);
+// Progress lines go to `log` (when not null) for long series.
+SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const TrackerOptions& opts, std::size_t n,
+                        std::FILE* log = nullptr);
 
 }  // namespace lt::bench

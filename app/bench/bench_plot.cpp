@@ -14,7 +14,7 @@ namespace {
 using ui::Color;
 using ui::RgbaImage;
 
-constexpr int kW = 960, kH = 600, kLeft = 90, kRight = 230, kTop = 44, kBottom = 58;
+constexpr int kW = 1080, kH = 620, kLeft = 90, kRight = 330, kTop = 44, kBottom = 58;
 constexpr Color kInk{30, 30, 36, 255}, kGrid{225, 225, 230, 255}, kFront{200, 30, 30, 255};
 constexpr Color kGroup[] = {{31, 119, 180, 255}, {255, 127, 14, 255}, {44, 160, 44, 255}, {148, 103, 189, 255},
                             {140, 86, 75, 255},  {227, 119, 194, 255}, {127, 127, 127, 255}, {23, 190, 207, 255}};
@@ -109,7 +109,7 @@ void write_scatter_png(const std::string& path, const PlotSpec& spec) {
         ui::draw_text(img, kLeft - 6 - ui::text_width_px(t), int(y) - 8, t, kInk);
     }
     ui::stroke_rect(img, ui::Rect{kLeft, kTop, kW - kRight - kLeft, kH - kBottom - kTop}, kInk, 1);
-    ui::draw_text(img, kLeft, 12, spec.title, kInk);
+    ui::draw_text(img, kLeft, 4, spec.title, kInk);
     const std::string xl = spec.x_label + (spec.log_x ? " (log)" : "");
     ui::draw_text(img, kLeft + (kW - kRight - kLeft - ui::text_width_px(xl)) / 2, kH - 26, xl, kInk);
     const std::string yl = spec.y_label + (spec.log_y ? " (log)" : "");
@@ -123,14 +123,60 @@ void write_scatter_png(const std::string& path, const PlotSpec& spec) {
     for (std::size_t i = 1; i < front.size(); ++i)
         line(img, ax.px(front[i - 1]->x), ay.px(front[i - 1]->y), ax.px(front[i]->x), ay.px(front[i]->y), kFront, 2);
 
-    // Points and their labels.
-    for (const PlotPoint& p : spec.points) {
+    // Points, then their labels placed greedily where they overlap no point, no earlier label
+    // and stay inside the frame; a label that fits nowhere becomes a number, named in the legend.
+    const ui::Rect frame{kLeft + 1, kTop + 1, kW - kRight - kLeft - 2, kH - kBottom - kTop - 2};
+    std::vector<ui::Rect> taken;
+    std::vector<std::pair<int, int>> centre(spec.points.size(), {0, 0});
+    for (std::size_t i = 0; i < spec.points.size(); ++i) {
+        const PlotPoint& p = spec.points[i];
         if (!drawable(p, spec)) continue;
         const int x = int(std::lround(ax.px(p.x))), y = int(std::lround(ay.px(p.y)));
+        centre[i] = {x, y};
         const Color c = kGroup[std::size_t(std::max(0, p.group)) % std::size(kGroup)];
         ui::fill_rect(img, ui::Rect{x - 4, y - 4, 9, 9}, c);
         if (p.on_front) ui::stroke_rect(img, ui::Rect{x - 7, y - 7, 15, 15}, kFront, 2);
-        ui::draw_text(img, x + 9, y - 8, p.label, kInk);
+        taken.push_back(ui::Rect{x - 7, y - 7, 15, 15});
+    }
+    auto free_at = [&](const ui::Rect& r) {
+        if (r.intersect(frame) != r) return false;
+        for (const ui::Rect& t : taken)
+            if (!r.intersect(t).empty()) return false;
+        return true;
+    };
+    std::vector<std::string> footnotes;
+    for (std::size_t i = 0; i < spec.points.size(); ++i) {
+        const PlotPoint& p = spec.points[i];
+        if (!drawable(p, spec)) continue;
+        const auto [x, y] = centre[i];
+        const int w = ui::text_width_px(p.label), h = ui::line_height_px();
+        const ui::Rect tries[] = {{x + 9, y - 8, w, h},      {x - 9 - w, y - 8, w, h},  {x - w / 2, y - 10 - h, w, h},
+                                  {x - w / 2, y + 10, w, h}, {x + 9, y - 8 - h, w, h},  {x + 9, y + 8, w, h},
+                                  {x - 9 - w, y - 8 - h, w, h}, {x - 9 - w, y + 8, w, h}, {x + 9, y - 8 - 2 * h, w, h},
+                                  {x + 9, y + 8 + h, w, h}};
+        bool placed = false;
+        for (const ui::Rect& r : tries)
+            if (free_at(r)) {
+                ui::draw_text(img, r.x, r.y, p.label, kInk);
+                taken.push_back(r);
+                placed = true;
+                break;
+            }
+        if (!placed) {
+            const std::string tag = std::to_string(footnotes.size() + 1);
+            const int tw = ui::text_width_px(tag);
+            const ui::Rect spots[] = {{x + 8, y - 8, tw, h}, {x - 8 - tw, y - 8, tw, h}, {x - tw / 2, y - 8 - h, tw, h},
+                                      {x - tw / 2, y + 8, tw, h}};
+            ui::Rect at = spots[0];  // crowded everywhere: overlap the first spot rather than hide it
+            for (const ui::Rect& r : spots)
+                if (free_at(r)) {
+                    at = r;
+                    break;
+                }
+            ui::draw_text(img, at.x, at.y, tag, kInk);
+            taken.push_back(at);
+            footnotes.push_back(tag + ": " + p.label);
+        }
     }
 
     // Legend.
@@ -144,6 +190,11 @@ void write_scatter_png(const std::string& path, const PlotSpec& spec) {
     ui::stroke_rect(img, ui::Rect{lx - 3, ly + 1, 15, 15}, kFront, 2);
     ui::draw_text(img, lx + 16, ly, "Pareto front", kInk);
     ly += 28;
+    for (const std::string& f : footnotes) {
+        ui::draw_text(img, lx, ly, f.size() > 38 ? f.substr(0, 37) + "~" : f, kInk);
+        ly += 18;
+    }
+    ly += footnotes.empty() ? 0 : 10;
     // Points that could not be drawn are named, not silently dropped.
     for (const PlotPoint& p : spec.points)
         if (!drawable(p, spec)) {

@@ -51,7 +51,7 @@ ImageF affine(const ImageF& img, float scale, float offset) {
 TEST(NccExtremes, NearFlatVarianceOneETwelveAtUnitLevel) {
     // Window variance ~1e-12 on a level of 1: a handful of float ulps of signal. Not flat by
     // the rule (std 1e-6 > 1e-7 x mean), so the CC must be the true one of the stored values.
-    const ImageF target = textured(48, 40, 1.0, 1.0e-6, 11);
+    const ImageF target = textured(48, 40, 1.0, 1.65e-6, 11);
     const ImageF templ = crop(target, 17, 9, 13, 15);
     double var = 0.0, mean = 0.0;
     for (float v : templ.px) mean += v;
@@ -65,6 +65,7 @@ TEST(NccExtremes, NearFlatVarianceOneETwelveAtUnitLevel) {
         ASSERT_FALSE(map.flat_template) << int(m);
         int wrong = 0;
         const double e = worst_vs_double(target, templ, map, &wrong);
+        std::printf("[ numerics ] near-flat (variance %.2g) method %d: worst |dCC| %.2g\n", var, int(m), e);
         if (!(e < 1e-9)) ADD_FAILURE() << "method " << int(m) << ": worst |dCC| " << e;
         EXPECT_EQ(wrong, 0);
         const NccPeak p = find_peak(map, 3.0);
@@ -85,6 +86,7 @@ TEST(NccExtremes, TinyZeroMeanSignalIsScaleInvariant) {
         double worst = 0.0;
         for (std::size_t i = 0; i < a.cc.size(); ++i) worst = std::max(worst, std::abs(a.cc[i] - b.cc[i]));
         // float rounding of 1e-6 x v is ~6e-8 relative: the CCs agree to that order.
+        std::printf("[ numerics ] 1e-6 x pattern, method %d: map differs from the unscaled one by %.2g\n", int(m), worst);
         if (!(worst < 1e-6)) ADD_FAILURE() << "method " << int(m) << ": scaled map differs by " << worst;
         EXPECT_EQ(b.flat_windows, 0) << "a tiny but real signal was called flat";
         if (!(worst_vs_double(tiny, templ_tiny, b) < 1e-9)) ADD_FAILURE() << "method " << int(m) << " vs double";
@@ -105,6 +107,7 @@ TEST(NccExtremes, SixteenBitCountsAt60000WithFlatPatches) {
         int wrong = 0;
         const double e = worst_vs_double(target, templ, map, &wrong);
         if (!(e < 1e-9)) ADD_FAILURE() << "method " << int(m) << ": worst |dCC| " << e;
+        std::printf("[ numerics ] 60000+counts method %d: worst |dCC| %.2g, %d flat windows\n", int(m), e, map.flat_windows);
         EXPECT_EQ(wrong, 0) << "flat windows not reported as CC 0 + flag";
         EXPECT_GT(map.flat_windows, 100);
         const NccPeak p = find_peak(map, 3.0);

@@ -224,8 +224,14 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         }
         return pos;
     };
-    const std::vector<int> xs = axis_positions(T.x, T.w, ww, view.cols, room_u),
-                           ys = axis_positions(T.y, T.h, wh, view.rows, room_v);
+    // With follow_tumor the window and the corridor are centred on where the tumour was last
+    // found (relative to the anatomy), so motion beyond the margin is followed frame to frame.
+    const glm::ivec2 follow = opts_.follow_tumor ? glm::ivec2(int(std::lround(predicted_tumor_px.x)),
+                                                             int(std::lround(predicted_tumor_px.y)))
+                                                 : glm::ivec2(0);
+    const RectI Tp{T.x + follow.x, T.y + follow.y, T.w, T.h};
+    const std::vector<int> xs = axis_positions(Tp.x, Tp.w, ww, view.cols, room_u),
+                           ys = axis_positions(Tp.y, Tp.h, wh, view.rows, room_v);
     std::vector<RectI> cands;
     RectI uni = RectI{xs[0], ys[0], ww, wh};
     for (int y : ys)
@@ -304,7 +310,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
                                   T.y - W.y + int(std::lround(predicted_tumor_px.y)), T.w, T.h},
                             opts_.box_margin_px);
     // The second search looks for T's top-left within the motion room (window pixels).
-    const RectI corridor{T.x - W.x - room_u - 1, T.y - W.y - room_v - 1, 2 * room_u + 3, 2 * room_v + 3};
+    const RectI corridor{Tp.x - W.x - room_u - 1, Tp.y - W.y - room_v - 1, 2 * room_u + 3, 2 * room_v + 3};
     glm::dvec2 s = s_first;
     NccPeak peak2;
     const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));

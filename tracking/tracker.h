@@ -37,6 +37,7 @@ struct TrackerOptions {
     bool refine_alignment = true;    // Gauss-Newton anatomy alignment outside the tumour box
     int passes = 2;                  // intensify + second search, re-excluding the found tumour
     bool local_fit = true;           // intensify only the second search's region (corridor + template)
+    bool follow_tumor = true;        // centre window and corridor on the last found tumour position
     bool keep_images = false;        // fill TrackResult's images (workstation, debugging)
 };
 

@@ -162,6 +162,26 @@ TEST(Tracker, MotionLargerThanTheSearchRadiusTriggersRecovery) {
     }
 }
 
+TEST(Tracker, TumourDriftBeyondTheMotionMarginIsFollowed) {
+    // Motion room ~10 px (5 mm at the isocentre); the tumour drifts 2 px per frame to 30 px.
+    Rig rig(test::small_geometry(16), glm::dvec3(0.0));
+    for (bool follow : {true, false}) {
+        TrackerOptions o;
+        o.motion_margin_mm = 5.0;
+        o.window_scale = 2.0;
+        o.follow_tumor = follow;
+        Tracker tracker(rig.backend, rig.scene, rig.g, o);
+        double last_error = 0.0;
+        for (int i = 0; i < 16; ++i) {
+            const Frame f{{0.4, -0.3}, {0.3 * i, 2.0 * i}};
+            const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+            last_error = error_px(r, rig.c0, f);
+            if (follow && !(last_error < 0.15)) ADD_FAILURE() << "frame " << i << " error " << last_error;
+        }
+        if (!follow) EXPECT_GT(last_error, 5.0) << "without following, the corridor cannot reach 30 px";
+    }
+}
+
 TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
     // One angle (0 deg: u along +x); tumour 57 mm to the right of the isocentre -> column ~18.
     const CbctGeometry g = test::small_geometry(5, 0.0, 0.0);

@@ -49,10 +49,10 @@ TEST(TrackCli, SmallPresetIsTrackedWithinTheMeasuredAccuracy) {
     EXPECT_EQ(s["projections"].get<int>(), 72);
     const auto& gt = s["groundtruth"];
     const double within2 = gt["within_2mm"].get<double>(), median = gt["median_mm"].get<double>();
-    // Measured 93.1% within 2 mm, median 0.73 mm (docs/benchmarks.md "## track"); the issue's
-    // target (99%, 0.5 mm) is not reached yet on this preset. This guards against regressions.
-    if (!(within2 >= 0.90)) ADD_FAILURE() << "within 2 mm: " << within2;
-    if (!(median <= 0.9)) ADD_FAILURE() << "median error " << median << " mm";
+    // Measured 95.8% within 2 mm, median 0.53 mm (docs/benchmarks.md "## track"); the issue's
+    // target (99%, 0.5 mm) is not reached yet on this coarse preset. This guards regressions.
+    if (!(within2 >= 0.92)) ADD_FAILURE() << "within 2 mm: " << within2;
+    if (!(median <= 0.8)) ADD_FAILURE() << "median error " << median << " mm";
     EXPECT_LE(gt["within_1mm"].get<double>(), within2);
     EXPECT_EQ(gt["misses"].size(), std::size_t(std::lround((1.0 - within2) * 72)));
 

@@ -21,6 +21,7 @@
 #include "io/groundtruth.h"
 #include "io/metaimage.h"
 #include "io/projection_io.h"
+#include "renderer/gl_context.h"
 #include "renderer/scene.h"
 #include "renderer/ui_gl_backend.h"
 
@@ -114,6 +115,9 @@ int cmd_view(const CommandArgs& argv) {
     wo.visible = !args.flag("hidden");
     wo.vsync = !script && screenshot_path.empty();
     Window win(wo);
+    // Checks the window's context is GL 4.5 core (GlError otherwise), so compute passes could share it.
+    const auto gl = GlContext::adopt_current("glfw");
+    std::printf("view: %s\n", gl->describe().c_str());
     ui::Context ui;
     UiGlBackend backend(ui::make_font_atlas());
 
@@ -168,6 +172,31 @@ int cmd_view(const CommandArgs& argv) {
         if (ui.commands().overflowed) std::fprintf(stderr, "view: UI command list full; frame %ld incomplete\n", frame_no);
 
         if (!act.screenshot.empty()) save_screenshot(act.screenshot, fbw, fbh);
+        if (auto idx = ws.take_export_request()) {
+            // The frame as shown, and the float images behind it (as the tracker computed them).
+            const std::string dir = results + "/export";
+            std::error_code ec;
+            std::filesystem::create_directories(dir, ec);
+            char stem[64];
+            std::snprintf(stem, sizeof stem, "%s/%04d", dir.c_str(), *idx);
+            try {
+                save_screenshot(std::string(stem) + "_view.png", fbw, fbh);
+                int n = 1;
+                if (!ws.current_projection().empty()) write_exr(std::string(stem) + "_projection.exr", ws.current_projection()), ++n;
+                if (const auto& t = ws.current_track_images()) {
+                    const std::pair<const char*, const ImageF*> parts[] = {{"_drr_window.exr", &t->drr_window},
+                                                                           {"_intensified.exr", &t->intensified},
+                                                                           {"_ncc_first.exr", &t->ncc_first},
+                                                                           {"_ncc_second.exr", &t->ncc_second}};
+                    for (const auto& [suffix, img] : parts)
+                        if (!img->empty()) write_exr(std::string(stem) + suffix, *img), ++n;
+                }
+                ws.set_export_note("exported " + std::to_string(n) + " files for #" + std::to_string(*idx));
+                std::printf("view: exported %d files to %s_*\n", n, stem);
+            } catch (const std::exception& e) {
+                ws.set_export_note(std::string("export failed: ") + e.what());
+            }
+        }
         const bool final_shot = !screenshot_path.empty() && (act.quit || (!script && frame_no == 2));
         if (final_shot) save_screenshot(screenshot_path, fbw, fbh);
         win.swap();

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "core/errors.h"
+#include "renderer/gl_context.h"
 
 namespace lt {
 
@@ -38,6 +39,7 @@ bool map_key(int glfw_key, ui::Key& out) {
     case GLFW_KEY_M: out = ui::Key::M; return true;
     case GLFW_KEY_N: out = ui::Key::N; return true;
     case GLFW_KEY_R: out = ui::Key::R; return true;
+    case GLFW_KEY_E: out = ui::Key::E; return true;
     default: return false;
     }
 }
@@ -45,10 +47,7 @@ bool map_key(int glfw_key, ui::Key& out) {
 
 Window::Window(const WindowOptions& opts) {
     if (!glfwInit()) throw GlError("cannot initialise GLFW (no display? run under xvfb-run): " + last_glfw_error());
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
-    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
-    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
-    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    set_glfw_hints_gl45(false);  // the GL engineer's hints: the same 4.5 core context as headless
     glfwWindowHint(GLFW_VISIBLE, opts.visible ? GLFW_TRUE : GLFW_FALSE);
     glfwWindowHint(GLFW_SCALE_TO_MONITOR, GLFW_TRUE);
     glfwWindowHint(GLFW_SAMPLES, 0);

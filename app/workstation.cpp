@@ -105,6 +105,12 @@ void Workstation::apply_rows(const std::vector<TrackRow>& rows) {
     rebuild_marker_series();
 }
 
+std::optional<int> Workstation::take_export_request() {
+    auto e = export_;
+    export_.reset();
+    return e;
+}
+
 std::optional<Workstation::RerunRequest> Workstation::take_rerun_request() {
     auto r = rerun_;
     rerun_.reset();
@@ -247,6 +253,7 @@ void Workstation::handle_keys(ui::Context& ui, double now_s) {
     if (ui.key_pressed(ui::Key::Home)) current_ = 0;
     if (ui.key_pressed(ui::Key::End)) current_ = last;
     if (ui.key_pressed(ui::Key::M)) toggle_miss();
+    if (ui.key_pressed(ui::Key::E)) export_ = data_.rows()[current_].index;
     if (ui.key_pressed(ui::Key::R) && tracking_.active)
         rerun_ = RerunRequest{std::size_t(data_.rows()[current_].index), double(rerun_window_scale_), rerun_radius_px_};
     if (ui.key_pressed(ui::Key::Space)) {
@@ -507,6 +514,9 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     if (ui.button("< Prev miss")) jump(-1);
     if (ui.button("Next miss >")) jump(+1);
     ui.layout_row({0});
+    if (ui.button("Export this projection (E)")) export_ = row.index;
+    ui.tooltip("Screenshot PNG and float images (.exr) of this projection into the results' export/ folder");
+    if (!export_note_.empty()) ui.label(export_note_, st.text_dim);
     if (!save_error_.empty()) ui.label("NOT SAVED: " + save_error_, palette::kMarkedMiss);
     else ui.label("Marks saved to annotations.json", st.text_dim);
 

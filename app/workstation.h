@@ -92,6 +92,11 @@ public:
         rerun_window_scale_ = float(window_scale), rerun_radius_px_ = search_radius_px;
     }
     std::optional<RerunRequest> take_rerun_request();
+    // "Export this projection" (E): the projection index to export after this frame is drawn.
+    std::optional<int> take_export_request();
+    void set_export_note(std::string s) { export_note_ = std::move(s); }  // shown under the button
+    const ImageF& current_projection() const { return image_; }
+    const std::shared_ptr<const TrackImages>& current_track_images() const { return track_images_; }
 
     struct Toggles {
         bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
@@ -145,6 +150,8 @@ private:
     float rerun_window_scale_ = 3.0f;
     int rerun_radius_px_ = 10;
     std::optional<RerunRequest> rerun_;
+    std::optional<int> export_;
+    std::string export_note_;
 
     double u_min_ = 0, u_max_ = 1, v_min_ = 0, v_max_ = 1, a_min_ = 0, a_max_ = 1;
 };

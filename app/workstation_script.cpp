@@ -18,7 +18,7 @@ const std::map<std::string, ui::Key>& key_names() {
         {"HOME", ui::Key::Home},   {"END", ui::Key::End},             {"SPACE", ui::Key::Space},
         {"ENTER", ui::Key::Enter}, {"ESCAPE", ui::Key::Escape},       {"BACKSPACE", ui::Key::Backspace},
         {"DELETE", ui::Key::Delete}, {"TAB", ui::Key::Tab},           {"M", ui::Key::M},
-        {"N", ui::Key::N},         {"R", ui::Key::R}};
+        {"N", ui::Key::N},         {"R", ui::Key::R},         {"E", ui::Key::E}};
     return names;
 }
 

@@ -28,7 +28,7 @@ inline std::uint32_t fnv1a(const void* data, std::size_t n, std::uint32_t seed =
 }
 
 enum class Key : std::uint8_t {
-    Left, Right, Up, Down, PageUp, PageDown, Home, End, Space, Enter, Escape, Backspace, Delete, Tab, M, N, R, Count
+    Left, Right, Up, Down, PageUp, PageDown, Home, End, Space, Enter, Escape, Backspace, Delete, Tab, M, N, R, E, Count
 };
 
 enum Result : int { kNone = 0, kChanged = 1, kSubmitted = 2 };

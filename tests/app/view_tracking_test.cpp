@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -56,10 +57,17 @@ protected:
 TEST_F(ViewTracking, BackgroundRunMatchesASequentialTracker) {
     const std::string out = test::scratch_dir("view_tracking_bg");
     const auto r = view(inputs() + " --out " + out + " --width 900 --height 700 --script " +
-                        script(out, "wait_tracking\nscreenshot " + out + "/done.png\n"));
+                        script(out, "wait_tracking\nkey HOME\nkey E\nwait_frames 1\n"));
     ASSERT_EQ(r.exit_status, 0) << r.output;
     EXPECT_NE(r.output.find("tracked 72 projections (from 0)"), std::string::npos) << r.output;
     const auto rows = read_track_csv(out + "/track.csv");
+    // The export of projection 0 holds the tracker's float images; the DRR window has the
+    // matching window's size.
+    const ImageF drr = read_image_file(out + "/export/0000_drr_window.exr");
+    EXPECT_EQ(drr.width, rows[0].first.w);
+    EXPECT_EQ(drr.height, rows[0].first.h);
+    for (const char* f : {"intensified", "ncc_first", "ncc_second"})
+        EXPECT_TRUE(std::filesystem::exists(out + "/export/0000_" + f + ".exr")) << f;
 
     // The reference: the same tracker with the same (default) options, run here in order.
     const CbctGeometry g = read_geometry_json(phantom_ + "/geometry.json");

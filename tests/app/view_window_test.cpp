@@ -220,3 +220,26 @@ TEST(ViewWindow, ScreenshotOptionSavesAFrameWithoutAScript) {
 
 }  // namespace
 }  // namespace lt
+
+#include "io/projection_io.h"
+
+namespace lt {
+namespace {
+
+TEST(ViewWindow, ExportKeyWritesTheFrameAndTheProjectionAsFloat) {
+    const Fixture f("view_window_export");
+    const auto r = f.view("--script " + f.script("key RIGHT\nkey E\nwait_frames 1\n"));
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    const Shot s = read_png(f.dir + "/export/0001_view.png");
+    EXPECT_EQ(s.w, kWinW);
+    EXPECT_EQ(s.h, kWinH);
+    // The float projection round-trips: the fixture's ramp 0.02 * x, exactly.
+    const ImageF p = read_image_file(f.dir + "/export/0001_projection.exr");
+    ASSERT_EQ(p.width, kCols);
+    ASSERT_EQ(p.height, kDetRows);
+    for (int x : {0, 17, 63})
+        if (!(std::fabs(p.at(x, 5) - 0.02f * float(x)) < 1e-6f)) ADD_FAILURE() << x << ": " << p.at(x, 5);
+}
+
+}  // namespace
+}  // namespace lt

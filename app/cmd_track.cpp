@@ -25,6 +25,7 @@
 #include "io/projection_io.h"
 #include "renderer/scene.h"
 #include "tracking/cpu_backend.h"
+#include "tracking/gl_backend.h"
 #include "tracking/metrics.h"
 #include "tracking/tracker.h"
 
@@ -120,9 +121,7 @@ int cmd_track(const CommandArgs& argv) {
     const std::string out = a.str("out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     const std::string backend_name = a.str_or("backend", "cpu");
-    if (backend_name == "gl")
-        throw UsageError("--backend gl is not available for track yet (the GL compute backend is not wired in); use --backend cpu");
-    if (backend_name != "cpu") throw UsageError("option --backend: '" + backend_name + "' is not cpu or gl");
+    if (backend_name != "cpu" && backend_name != "gl") throw UsageError("option --backend: '" + backend_name + "' is not cpu or gl");
 
     TrackerOptions topt;
     topt.window_scale = a.number_or("window-scale", topt.window_scale, 1.2, 6.0);
@@ -135,16 +134,25 @@ int cmd_track(const CommandArgs& argv) {
     // continuous body, not voxel boxes: 2x fewer misses on the 3.6 mm small preset), exact for
     // fine ones (same accuracy on the 0.9 mm clinical preset, ~3x faster).
     std::string method = a.str_or("drr-method", "auto");
-    if (method != "auto" && method != "exact" && method != "trilinear")
-        throw UsageError("option --drr-method: '" + method + "' is not auto, exact or trilinear");
+    if (method != "auto" && method != "exact" && method != "trilinear" && !(method == "slices" && backend_name == "gl"))
+        throw UsageError("option --drr-method: '" + method + "' is not auto, exact or trilinear" +
+                         (backend_name == "gl" ? " or slices" : " (slices needs --backend gl)"));
     bopt.drr.step_vox = a.number_or("step-vox", 1.0, 0.05, 4.0);
-    const std::string ncc = a.str_or("ncc", "ours");
-    if (ncc == "ours")
+    // NCC: ours (SAT + direct/Fourier numerator) or OpenCV on the CPU; direct or tiled on GL.
+    const std::string ncc = a.str_or("ncc", backend_name == "gl" ? "direct" : "ours");
+    GlBackendOptions gopt;
+    gopt.step_vox = bopt.drr.step_vox;
+    if (backend_name == "cpu" && ncc == "ours")
         bopt.ncc = NccMethod::Auto;
-    else if (ncc == "opencv")
+    else if (backend_name == "cpu" && ncc == "opencv")
         bopt.ncc = NccMethod::OpenCv;
+    else if (backend_name == "gl" && ncc == "direct")
+        gopt.ncc = GlNccStrategy::Direct;
+    else if (backend_name == "gl" && ncc == "tiled")
+        gopt.ncc = GlNccStrategy::Tiled;
     else
-        throw UsageError("option --ncc: '" + ncc + "' is not ours or opencv");
+        throw UsageError("option --ncc: '" + ncc + "' is not " +
+                         (backend_name == "gl" ? "direct or tiled (GL)" : "ours or opencv (CPU)"));
     const bool report = a.flag("report"), quiet = a.flag("quiet");
 
     // Inputs: everything is read and checked before anything is written.
@@ -168,6 +176,7 @@ int cmd_track(const CommandArgs& argv) {
         method = std::max({sp.x, sp.y, sp.z}) >= 2.0 ? "trilinear" : "exact";
     }
     bopt.drr.method = method == "exact" ? DrrMethod::Exact : DrrMethod::Trilinear;
+    gopt.drr_method = method == "exact" ? GlDrrMethod::Exact : method == "slices" ? GlDrrMethod::Slices : GlDrrMethod::Raymarch;
     const Scene scene = make_scene(ct, label);
     const double setup_s = seconds_since(t_setup);
 
@@ -175,7 +184,13 @@ int cmd_track(const CommandArgs& argv) {
     fs::create_directories(out, ec);
     if (ec || !fs::is_directory(out)) throw UsageError("cannot create output folder '" + out + "': " + ec.message());
 
-    CpuBackend backend(scene, bopt);
+    // One tracker, two compute backends: the CPU one is the reference the GL one is tested against.
+    std::unique_ptr<ComputeBackend> backend_ptr;
+    if (backend_name == "gl")
+        backend_ptr = make_gl_backend(scene, gopt);
+    else
+        backend_ptr = std::make_unique<CpuBackend>(scene, bopt);
+    ComputeBackend& backend = *backend_ptr;
     Tracker tracker(backend, scene, geometry, topt);
     std::vector<TrackResult> results;
     results.reserve(n);

@@ -2,6 +2,7 @@
 // refusal of mismatched or unreadable inputs (exit status 2, nothing written).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -72,6 +73,44 @@ TEST(TrackCli, SmallPresetIsTrackedWithinTheMeasuredAccuracy) {
     EXPECT_GT(fs::file_size(out + "/report/trajectory.png"), 1000u);
 }
 
+// u_px, v_px of every row of a track.csv.
+std::vector<std::pair<double, double>> tracked_positions(const std::string& csv_path) {
+    std::istringstream csv(read_text(csv_path));
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::pair<double, double>> out;
+    while (std::getline(csv, line)) {
+        std::stringstream ss(line);
+        std::string index, angle, u, v;
+        std::getline(ss, index, ',');
+        std::getline(ss, angle, ',');
+        std::getline(ss, u, ',');
+        std::getline(ss, v, ',');
+        out.emplace_back(std::stod(u), std::stod(v));
+    }
+    return out;
+}
+
+// The same tracker on the GL backend (llvmpipe here) lands where the CPU reference does.
+TEST(TrackCli, GlBackendAgreesWithCpuWithinQuarterPixel) {
+    const std::string& d = small_phantom();
+    const std::string out_cpu = test::scratch_dir("track_cli_cpu"), out_gl = test::scratch_dir("track_cli_gl");
+    const std::string common = "track " + inputs(d) + " --max-projections 16 --drr-method exact --quiet --out ";
+    const test::RunResult rc = test::run_lungtrack(common + out_cpu);
+    ASSERT_EQ(rc.exit_status, 0) << rc.output;
+    const test::RunResult rg = test::run_lungtrack(common + out_gl + " --backend gl");
+    ASSERT_EQ(rg.exit_status, 0) << rg.output;
+    const auto cpu = tracked_positions(out_cpu + "/track.csv"), gl = tracked_positions(out_gl + "/track.csv");
+    ASSERT_EQ(cpu.size(), 16u);
+    ASSERT_EQ(gl.size(), cpu.size());
+    for (std::size_t i = 0; i < cpu.size(); ++i) {
+        const double du = gl[i].first - cpu[i].first, dv = gl[i].second - cpu[i].second;
+        if (!(std::hypot(du, dv) < 0.25)) ADD_FAILURE() << "projection " << i << ": GL differs by " << du << ", " << dv;
+    }
+    const nlohmann::json s = nlohmann::json::parse(read_text(out_gl + "/summary.json"));
+    EXPECT_EQ(s["backend"].get<std::string>().rfind("gl", 0), 0u) << s["backend"];
+}
+
 TEST(TrackCli, MismatchedOrUnreadableInputsExitTwoAndWriteNothing) {
     const std::string& d = small_phantom();
     const std::string bad = test::scratch_dir("track_cli_bad");
@@ -94,7 +133,8 @@ TEST(TrackCli, MismatchedOrUnreadableInputsExitTwoAndWriteNothing) {
         {"--ct " + bad + "/garbage.mha --tumor " + d + "/tumor.mha" + g, "garbage.mha"},
         {"--ct " + d + "/ct.mha --tumor " + bad + "/other_label.mha" + g, "other_label.mha"},
         {inputs(d) + " --out " + out + " --groundtruth " + bad + "/short_gt.csv", "short_gt.csv"},
-        {inputs(d) + " --out " + out + " --backend gl", "gl"},
+        {inputs(d) + " --out " + out + " --backend gl --ncc opencv", "opencv"},
+        {inputs(d) + " --out " + out + " --drr-method slices", "slices"},
         {inputs(d) + " --out " + out + " --window-scale 0.5", "window-scale"},
         {inputs(d) + " --out " + out + " --intensification nope", "nope"},
         {inputs(d) + " --out " + out + " --frobnicate 1", "frobnicate"},

@@ -306,9 +306,10 @@ int cmd_track(const CommandArgs& argv) {
     for (const auto& [k, v] : status_counts) std::printf("  %s: %d\n", k.c_str(), v);
     if (s.contains("groundtruth")) {
         const auto& gt = s["groundtruth"];
-        std::printf("  within 1/2/3 mm: %.1f%% / %.1f%% / %.1f%%, median %s mm, p95 %s mm, misses %zu\n",
+        std::printf("  within 1/2/3 mm: %.1f%% / %.1f%% / %.1f%%, median %.2f mm, p95 %.2f mm, misses %zu\n",
                     100.0 * gt["within_1mm"].get<double>(), 100.0 * gt["within_2mm"].get<double>(),
-                    100.0 * gt["within_3mm"].get<double>(), gt["median_mm"].dump().c_str(), gt["p95_mm"].dump().c_str(),
+                    100.0 * gt["within_3mm"].get<double>(), gt["median_mm"].is_number() ? gt["median_mm"].get<double>() : NAN,
+                    gt["p95_mm"].is_number() ? gt["p95_mm"].get<double>() : NAN,
                     gt["misses"].size());
     }
     std::printf("  results: %s/track.csv, %s/summary.json\n", out.c_str(), out.c_str());

@@ -66,8 +66,11 @@ int cmd_view(const CommandArgs& argv) {
     const int forced_scale = args.int_or("ui-scale", 0, 1, 8);
     const bool with_tracker = args.has("ct");
     if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
-    if (args.str_or("backend", "cpu") != "cpu")
-        throw UsageError("view: the background tracker runs on the CPU backend (the GL context draws the view)");
+    // gl: the window's own context runs the tracker's compute passes between frames (one context
+    // for compute and UI); cpu: the tracker runs on a background thread.
+    const std::string backend_name = args.str_or("backend", "gl");
+    if (backend_name != "cpu" && backend_name != "gl")
+        throw UsageError("option --backend: '" + backend_name + "' is not cpu or gl");
     TrackerOptions topt;
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
@@ -100,13 +103,6 @@ int cmd_view(const CommandArgs& argv) {
                    [geometry](std::size_t index) { return load_projection(geometry, index); });
     ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
     ws.set_rerun_defaults(topt.window_scale, topt.search_radius_px);
-    std::unique_ptr<BackgroundTracker> tracker;
-    if (with_tracker) {
-        tracker = std::make_unique<BackgroundTracker>(*scene, geometry);
-        ws.set_images_lookup([t = tracker.get()](int index) { return t->images(index); });
-        if (!have_csv) tracker->start(0, topt);
-    }
-    bool was_running = tracker && tracker->running();
 
     WindowOptions wo;
     wo.width = width;
@@ -115,9 +111,16 @@ int cmd_view(const CommandArgs& argv) {
     wo.visible = !args.flag("hidden");
     wo.vsync = !script && screenshot_path.empty();
     Window win(wo);
-    // Checks the window's context is GL 4.5 core (GlError otherwise), so compute passes could share it.
+    // The window's context must be GL 4.5 core (GlError otherwise): the compute passes share it.
     const auto gl = GlContext::adopt_current("glfw");
     std::printf("view: %s\n", gl->describe().c_str());
+    std::unique_ptr<BackgroundTracker> tracker;
+    if (with_tracker) {
+        tracker = std::make_unique<BackgroundTracker>(*scene, geometry, backend_name == "gl" ? gl.get() : nullptr);
+        ws.set_images_lookup([t = tracker.get()](int index) { return t->images(index); });
+        if (!have_csv) tracker->start(0, topt);
+    }
+    bool was_running = tracker && tracker->running();
     ui::Context ui;
     UiGlBackend backend(ui::make_font_atlas());
 
@@ -127,6 +130,7 @@ int cmd_view(const CommandArgs& argv) {
     while (!win.should_close()) {
         win.poll(script ? nullptr : &ui);  // a script owns the input
         if (tracker) {
+            tracker->step(0.025);  // GL mode: compute passes in this context, then the UI below
             ws.apply_rows(tracker->take_new_rows());
             const bool running = tracker->running();
             if (was_running && !running) {

@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "io/projection_io.h"
 #include "tracking/cpu_backend.h"
+#include "tracking/gl_backend.h"
 
 namespace lt {
 
@@ -42,13 +43,15 @@ std::vector<TrackRow> pending_rows(const CbctGeometry& g) {
     return rows;
 }
 
-BackgroundTracker::BackgroundTracker(const Scene& scene, const CbctGeometry& geometry) : scene_(scene), geometry_(geometry) {}
+BackgroundTracker::BackgroundTracker(const Scene& scene, const CbctGeometry& geometry, GlContext* gl)
+    : scene_(scene), geometry_(geometry), gl_(gl) {}
 
 BackgroundTracker::~BackgroundTracker() { stop(); }
 
 void BackgroundTracker::stop() {
     stop_ = true;
     if (thread_.joinable()) thread_.join();
+    gl_run_.reset();
     running_ = false;
 }
 
@@ -62,57 +65,104 @@ void BackgroundTracker::start(std::size_t first, const TrackerOptions& opts) {
         error_.clear();
     }
     running_ = true;
-    thread_ = std::thread([this, opts] { run(first_, opts); });
+    if (gl_) {
+        try {
+            gl_run_ = make_run(first_, opts);
+        } catch (const std::exception& e) {
+            fail(e);
+        }
+        return;
+    }
+    thread_ = std::thread([this, opts] { run_thread(first_, opts); });
 }
 
-void BackgroundTracker::run(std::size_t first, TrackerOptions opts) {
+std::unique_ptr<BackgroundTracker::Run> BackgroundTracker::make_run(std::size_t first, TrackerOptions opts) const {
+    auto run = std::make_unique<Run>();
+    if (gl_)
+        run->backend = make_gl_backend(scene_, *gl_);
+    else
+        run->backend = std::make_unique<CpuBackend>(scene_);
+    opts.keep_images = true;  // the view shows the DRR window and the intensified region
+    run->opts = opts;
+    run->tracker = std::make_unique<Tracker>(*run->backend, scene_, geometry_, opts);
+    run->next = first;
+    run->t0 = std::chrono::steady_clock::now();
+    return run;
+}
+
+void BackgroundTracker::fail(const std::exception& e) {
+    // Reported in the view; the rows finished so far stay.
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = e.what();
+    running_ = false;
+}
+
+void BackgroundTracker::run_thread(std::size_t first, TrackerOptions opts) {
     try {
-        CpuBackend backend(scene_);
-        opts.keep_images = true;  // the view shows the DRR window and the intensified region
-        Tracker tracker(backend, scene_, geometry_, opts);
-        const auto t0 = std::chrono::steady_clock::now();
-        for (std::size_t i = first; i < geometry_.projections.size() && !stop_; ++i) {
-            const ImageF proj = load_projection(geometry_, i);
-            TrackResult res = tracker.track(i, proj);
-            auto imgs = std::make_shared<TrackImages>();
-            // The NCC maps for the view: both searches again around what was found (the tracker
-            // keeps only the peaks). Each track() sets its own target, so this cannot disturb it.
-            const ImageF& W = res.window_image;
-            if (!W.empty() && !res.first.empty()) {
-                const int R = std::max(8, opts.search_radius_px);
-                const RectI valid{0, 0, proj.width - W.width + 1, proj.height - W.height + 1};
-                const RectI cand = RectI{res.first.x - R, res.first.y - R, 2 * R + 1, 2 * R + 1}.intersect(valid);
-                if (!cand.empty()) {
-                    backend.set_target(proj);
-                    backend.search(W, cand, 0.0, &imgs->ncc_first);
-                    imgs->ncc_first_at = RectI{cand.x + W.width / 2, cand.y + W.height / 2, cand.w, cand.h};
-                }
-            }
-            const ImageF& T = res.tumor_template;
-            if (!T.empty() && !res.intensified.empty() && T.width <= res.intensified.width &&
-                T.height <= res.intensified.height) {
-                backend.set_target(res.intensified);
-                backend.search(T, RectI{0, 0, res.intensified.width - T.width + 1, res.intensified.height - T.height + 1},
-                               0.0, &imgs->ncc_second);
-            }
-            imgs->drr_window = std::move(res.window_image);
-            imgs->intensified = std::move(res.intensified);
-            TrackRow row = to_track_row(res);
-            {
-                std::lock_guard<std::mutex> lock(mutex_);
-                pending_.push_back(std::move(row));
-                images_[int(i)] = std::move(imgs);
-            }
-            ++done_;
-            seconds_per_projection_ =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / double(done_.load());
-        }
+        const auto run = make_run(first, opts);
+        while (run->next < geometry_.projections.size() && !stop_) track_one(*run);
     } catch (const std::exception& e) {
-        // Reported in the view; the rows finished so far stay.
-        std::lock_guard<std::mutex> lock(mutex_);
-        error_ = e.what();
+        fail(e);
     }
     running_ = false;
+}
+
+void BackgroundTracker::step(double budget_s) {
+    if (!gl_run_ || !running_) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        do {
+            if (gl_run_->next >= geometry_.projections.size()) {
+                gl_run_.reset();
+                running_ = false;
+                return;
+            }
+            track_one(*gl_run_);
+        } while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < budget_s);
+    } catch (const std::exception& e) {
+        gl_run_.reset();
+        fail(e);
+    }
+}
+
+void BackgroundTracker::track_one(Run& run) {
+    const std::size_t i = run.next++;
+    ComputeBackend& backend = *run.backend;
+    const TrackerOptions& opts = run.opts;
+    const ImageF proj = load_projection(geometry_, i);
+    TrackResult res = run.tracker->track(i, proj);
+    auto imgs = std::make_shared<TrackImages>();
+    // The NCC maps for the view: both searches again around what was found (the tracker
+    // keeps only the peaks). Each track() sets its own target, so this cannot disturb it.
+    const ImageF& W = res.window_image;
+    if (!W.empty() && !res.first.empty()) {
+        const int R = std::max(8, opts.search_radius_px);
+        const RectI valid{0, 0, proj.width - W.width + 1, proj.height - W.height + 1};
+        const RectI cand = RectI{res.first.x - R, res.first.y - R, 2 * R + 1, 2 * R + 1}.intersect(valid);
+        if (!cand.empty()) {
+            backend.set_target(proj);
+            backend.search(W, cand, 0.0, &imgs->ncc_first);
+            imgs->ncc_first_at = RectI{cand.x + W.width / 2, cand.y + W.height / 2, cand.w, cand.h};
+        }
+    }
+    const ImageF& T = res.tumor_template;
+    if (!T.empty() && !res.intensified.empty() && T.width <= res.intensified.width &&
+        T.height <= res.intensified.height) {
+        backend.set_target(res.intensified);
+        backend.search(T, RectI{0, 0, res.intensified.width - T.width + 1, res.intensified.height - T.height + 1}, 0.0,
+                       &imgs->ncc_second);
+    }
+    imgs->drr_window = std::move(res.window_image);
+    imgs->intensified = std::move(res.intensified);
+    TrackRow row = to_track_row(res);
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        pending_.push_back(std::move(row));
+        images_[int(i)] = std::move(imgs);
+    }
+    ++done_;
+    seconds_per_projection_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count() / double(done_.load());
 }
 
 std::vector<TrackRow> BackgroundTracker::take_new_rows() {

@@ -1,8 +1,11 @@
-// `lungtrack view` with the same inputs as `track`: the tracker runs on a background thread
-// (CPU backend: the window's GL context belongs to the UI thread) and the view fills in as
-// projections finish. It can be restarted from any projection with new options (re-run).
+// `lungtrack view` with the same inputs as `track`: the view fills in as projections finish.
+// Two ways to run: on a background thread with the CPU backend, or (given the window's GL
+// context) on the UI thread with the GL backend, a time slice per frame between the compute
+// passes and the UI draw — one context for both, as the GL context is current on one thread
+// only. Either can be restarted from any projection with new options (re-run).
 #pragma once
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <map>
 #include <memory>
@@ -13,7 +16,9 @@
 
 #include "app/workstation_data.h"
 #include "core/geometry.h"
+#include "renderer/gl_context.h"
 #include "renderer/scene.h"
+#include "tracking/backend.h"
 #include "tracking/tracker.h"
 
 namespace lt {
@@ -24,8 +29,9 @@ TrackRow to_track_row(const TrackResult& r);
 
 class BackgroundTracker {
 public:
-    // scene and geometry must outlive this object. Nothing runs until start().
-    BackgroundTracker(const Scene& scene, const CbctGeometry& geometry);
+    // scene, geometry (and gl) must outlive this object. Nothing runs until start(). With `gl`
+    // the work happens in step() on the thread where gl is current; else on a thread of its own.
+    BackgroundTracker(const Scene& scene, const CbctGeometry& geometry, GlContext* gl = nullptr);
     ~BackgroundTracker();  // stops and joins
     BackgroundTracker(const BackgroundTracker&) = delete;
     BackgroundTracker& operator=(const BackgroundTracker&) = delete;
@@ -33,6 +39,10 @@ public:
     // (Re)starts at projection `first` (a fresh tracker: full search first) and runs to the end.
     void start(std::size_t first, const TrackerOptions& opts);
     void stop();
+    // GL mode: tracks projections until `budget_s` has passed (at least one per call while
+    // running). A no-op in thread mode.
+    void step(double budget_s);
+    bool on_gl() const { return gl_ != nullptr; }
 
     // Rows finished since the last call (thread-safe).
     std::vector<TrackRow> take_new_rows();
@@ -47,10 +57,23 @@ public:
     std::shared_ptr<const TrackImages> images(int index) const;
 
 private:
-    void run(std::size_t first, TrackerOptions opts);
+    // One run's state: the backend, the tracker and where it has got to.
+    struct Run {
+        std::unique_ptr<ComputeBackend> backend;
+        std::unique_ptr<Tracker> tracker;
+        TrackerOptions opts;
+        std::size_t next = 0;
+        std::chrono::steady_clock::time_point t0;
+    };
+    std::unique_ptr<Run> make_run(std::size_t first, TrackerOptions opts) const;
+    void track_one(Run& run);  // tracks run.next and publishes its row
+    void fail(const std::exception& e);
+    void run_thread(std::size_t first, TrackerOptions opts);
 
     const Scene& scene_;
     const CbctGeometry& geometry_;
+    GlContext* gl_ = nullptr;
+    std::unique_ptr<Run> gl_run_;  // GL mode's current run
     std::thread thread_;
     std::atomic<bool> stop_{false}, running_{false};
     std::atomic<std::size_t> done_{0};

@@ -195,6 +195,9 @@ void UiGlBackend::flush(int fb_w, int fb_h) {
 
 void UiGlBackend::draw(const ui::CommandList& list, int fb_w, int fb_h, ui::Color clear) {
     stats_ = {};
+    // The compute passes share this context (slice DRRs draw into their own framebuffer):
+    // draw into the window's framebuffer whatever they left bound.
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, fb_w, fb_h);
     glDisable(GL_SCISSOR_TEST);
     glDisable(GL_DEPTH_TEST);

@@ -22,7 +22,7 @@ namespace lt {
 namespace {
 
 class ViewTracking : public ::testing::Test {
-protected:
+public:
     // A phantom per test (not per suite): ctest runs each test in its own process, in parallel.
     void SetUp() override {
         phantom_ = test::scratch_dir(std::string("view_tracking_phantom_") +
@@ -54,10 +54,12 @@ protected:
     std::string phantom_;
 };
 
-TEST_F(ViewTracking, BackgroundRunMatchesASequentialTracker) {
-    const std::string out = test::scratch_dir("view_tracking_bg");
-    const auto r = view(inputs() + " --out " + out + " --width 900 --height 700 --script " +
-                        script(out, "wait_tracking\nkey HOME\nkey E\nwait_frames 1\n"));
+// Runs the view with the tracker on `backend` and compares its track.csv with the CPU tracker
+// run here in order: exactly (CPU) or within `tol_px` (GL: the window's context computes).
+void expect_view_tracks_like_cpu(ViewTracking& t, const std::string& backend, double tol_px) {
+    const std::string out = test::scratch_dir("view_tracking_bg_" + backend);
+    const auto r = t.view(t.inputs() + " --backend " + backend + " --out " + out + " --width 900 --height 700 --script " +
+                          ViewTracking::script(out, "wait_tracking\nkey HOME\nkey E\nwait_frames 1\n"));
     ASSERT_EQ(r.exit_status, 0) << r.output;
     EXPECT_NE(r.output.find("tracked 72 projections (from 0)"), std::string::npos) << r.output;
     const auto rows = read_track_csv(out + "/track.csv");
@@ -70,22 +72,32 @@ TEST_F(ViewTracking, BackgroundRunMatchesASequentialTracker) {
         EXPECT_TRUE(std::filesystem::exists(out + "/export/0000_" + f + ".exr")) << f;
 
     // The reference: the same tracker with the same (default) options, run here in order.
-    const CbctGeometry g = read_geometry_json(phantom_ + "/geometry.json");
-    const VolumeF ct = read_ct_hu(phantom_ + "/ct.mha");
-    const Scene scene = make_scene(ct, read_label(phantom_ + "/tumor.mha", ct.grid));
-    CpuBackend backend(scene);
-    Tracker tracker(backend, scene, g);
+    const CbctGeometry g = read_geometry_json(t.phantom_ + "/geometry.json");
+    const VolumeF ct = read_ct_hu(t.phantom_ + "/ct.mha");
+    const Scene scene = make_scene(ct, read_label(t.phantom_ + "/tumor.mha", ct.grid));
+    CpuBackend cpu(scene);
+    Tracker tracker(cpu, scene, g);
     ASSERT_EQ(rows.size(), g.projections.size());
     for (std::size_t i = 0; i < rows.size(); ++i) {
-        const TrackResult t = tracker.track(i, load_projection(g, i));
+        const TrackResult ref = tracker.track(i, load_projection(g, i));
         EXPECT_EQ(rows[i].index, int(i));
-        EXPECT_EQ(rows[i].status, t.status) << i;
-        EXPECT_EQ(rows[i].first, t.first) << i;
-        EXPECT_EQ(rows[i].second, t.second) << i;
+        EXPECT_EQ(rows[i].status, ref.status) << i;
+        if (tol_px == 0.0) {
+            EXPECT_EQ(rows[i].first, ref.first) << i;
+            EXPECT_EQ(rows[i].second, ref.second) << i;
+        }
         // track.csv holds 4 decimals.
-        if (!(std::fabs(rows[i].u_px - t.u_px) <= 5.1e-5 && std::fabs(rows[i].v_px - t.v_px) <= 5.1e-5))
-            ADD_FAILURE() << "row " << i << ": " << rows[i].u_px << "," << rows[i].v_px << " vs " << t.u_px << "," << t.v_px;
+        const double tol = std::max(tol_px, 5.1e-5);
+        if (!(std::fabs(rows[i].u_px - ref.u_px) <= tol && std::fabs(rows[i].v_px - ref.v_px) <= tol))
+            ADD_FAILURE() << "row " << i << ": " << rows[i].u_px << "," << rows[i].v_px << " vs " << ref.u_px << ","
+                          << ref.v_px;
     }
+}
+
+TEST_F(ViewTracking, BackgroundCpuRunMatchesASequentialTracker) { expect_view_tracks_like_cpu(*this, "cpu", 0.0); }
+
+TEST_F(ViewTracking, GlRunInTheWindowContextAgreesWithTheCpuTracker) {
+    expect_view_tracks_like_cpu(*this, "gl", 0.25);
 }
 
 TEST_F(ViewTracking, RetrackFromAProjectionRestartsThere) {

@@ -104,6 +104,8 @@ int cmd_drr(const CommandArgs& argv) {
         return gl_drr->render(*gl_vol, view, opts);
     };
 
+    for (std::size_t i = 0; i < g.projections.size(); ++i) check_source_outside(vol.mu.grid, ViewGeometry::make(g, i));
+
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec || !std::filesystem::is_directory(out_dir)) throw InputError(out_dir, "cannot create the output folder");

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -257,7 +258,19 @@ MuVolume make_mu_volume(VolumeF mu) {
     return out;
 }
 
+void check_source_outside(const GridGeometry& grid, const ViewGeometry& view) {
+    const glm::dvec3 s = grid.world_to_index(view.source_mm);
+    for (int a = 0; a < 3; ++a)
+        if (!(s[a] > -0.5 && s[a] < grid.size[a] - 0.5)) return;
+    char msg[200];
+    std::snprintf(msg, sizeof msg,
+                  "the X-ray source (%.1f, %.1f, %.1f) mm is inside the CT volume: check sad_mm and the isocentre",
+                  view.source_mm.x, view.source_mm.y, view.source_mm.z);
+    throw UsageError(msg);
+}
+
 ImageF render_drr_cpu(const MuVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
+    check_source_outside(vol.mu.grid, view);
     const RectI detector{0, 0, view.cols, view.rows};
     const RectI roi = opts.roi.empty() ? detector : opts.roi;
     if (!detector.contains(roi))

@@ -58,6 +58,10 @@ struct DrrOptions {
 // UsageError when the ROI is not inside the detector or step_vox is out of range.
 ImageF render_drr_cpu(const MuVolume& vol, const ViewGeometry& view, const DrrOptions& opts = {});
 
+// A DRR projects the patient from outside: throws UsageError when the source of `view` lies
+// inside the voxel grid's box (every projector, CPU and GL, calls this first).
+void check_source_outside(const GridGeometry& grid, const ViewGeometry& view);
+
 // One ray's integral, for tests and tools: the segment from_mm -> to_mm.
 double integrate_ray_exact(const MuVolume& vol, const glm::dvec3& from_mm, const glm::dvec3& to_mm);
 double integrate_ray_trilinear(const MuVolume& vol, const glm::dvec3& from_mm, const glm::dvec3& to_mm, double step_vox);

@@ -136,6 +136,7 @@ void GlDrr::ensure_out(std::size_t floats) {
 }
 
 const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts) {
+    check_source_outside(vol.grid(), view);
     const RectI roi = checked_roi(view, opts.roi);
     if (!(opts.step_vox >= 1e-3 && opts.step_vox <= 8.0))
         throw UsageError("trilinear DRR step " + std::to_string(opts.step_vox) + " voxels: must be in [0.001, 8]");
@@ -195,6 +196,7 @@ ImageF GlDrr::render(const GlVolume& vol, const ViewGeometry& view, const DrrOpt
 }
 
 ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
+    check_source_outside(vol.grid(), view);
     const RectI roi = checked_roi(view, roi_in);
     ImageF out(roi.w, roi.h, 0.0f);
     if (vol.empty() || out.px.empty()) return out;
@@ -224,6 +226,7 @@ ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& 
 }
 
 ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in, SliceSplit split) {
+    check_source_outside(vol.grid(), view);
     const RectI roi = checked_roi(view, roi_in);
     ImageF out(roi.w, roi.h, 0.0f);
     const GridGeometry& g = vol.grid();

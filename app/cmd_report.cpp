@@ -15,6 +15,7 @@
 #include "app/annotations.h"
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/workstation_tracking.h"
 #include "app/report.h"
 #include "app/ui/font.h"
 #include "app/ui/rgba_image.h"
@@ -56,20 +57,6 @@ std::string csv_quote(const std::string& s) {
     std::string q = "\"";
     for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
     return q + "\"";
-}
-
-TrackResult to_result(const TrackRow& r) {
-    TrackResult t;
-    t.index = std::size_t(r.index);
-    t.angle_deg = r.angle_deg;
-    t.u_px = r.u_px;
-    t.v_px = r.v_px;
-    t.cc_first = r.cc_first;
-    t.cc_second = r.cc_second;
-    t.status = r.status;
-    t.first = r.first;
-    t.second = r.second;
-    return t;
 }
 
 // A tile of the contact sheet: the projection around the matching window, both windows drawn.
@@ -162,7 +149,7 @@ int cmd_report(const CommandArgs& argv) {
         if (marked && !marks.note(r.index).empty()) caption += "  note: " + marks.note(r.index);
         char name[64];
         std::snprintf(name, sizeof name, "projection_%04d.png", r.index);
-        write_projection_report_png((fs::path(out) / name).string(), proj, to_result(r), truth[i], caption);
+        write_projection_report_png((fs::path(out) / name).string(), proj, to_track_result(r), truth[i], caption);
         tiles.push_back(miss_tile(proj, r, 192, "#" + std::to_string(r.index) + (marked ? " M" : "") + (automatic ? " A" : ""),
                                   marked ? ui::Color{255, 90, 90, 255} : ui::Color{255, 170, 40, 255}));
         ++written;
@@ -183,7 +170,7 @@ int cmd_report(const CommandArgs& argv) {
     }
 
     std::vector<TrackResult> results_list;
-    for (const TrackRow& r : data.rows()) results_list.push_back(to_result(r));
+    for (const TrackRow& r : data.rows()) results_list.push_back(to_track_result(r));
     write_trajectory_png((fs::path(out) / "trajectory.png").string(), results_list, data.have_truth() ? truth : std::vector<TruthPoint>{});
 
     // Summary page.

@@ -17,7 +17,7 @@ const char* kUsage =
     "  track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
     "         [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report]\n"
     "  view   [same inputs as track] [--results DIR]\n"
-    "  report --results DIR --out DIR\n"
+    "  report --results DIR --geometry G --out DIR [--groundtruth GT.csv]\n"
     "  bench  [--out DIR]\n"
     "  demo\n";
 

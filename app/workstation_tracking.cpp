@@ -29,6 +29,20 @@ TrackRow to_track_row(const TrackResult& r) {
     return t;
 }
 
+TrackResult to_track_result(const TrackRow& r) {
+    TrackResult t;
+    t.index = std::size_t(r.index);
+    t.angle_deg = r.angle_deg;
+    t.u_px = r.u_px;
+    t.v_px = r.v_px;
+    t.cc_first = r.cc_first;
+    t.cc_second = r.cc_second;
+    t.status = r.status;
+    t.first = r.first;
+    t.second = r.second;
+    return t;
+}
+
 std::vector<TrackRow> pending_rows(const CbctGeometry& g) {
     std::vector<TrackRow> rows;
     const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -23,8 +23,9 @@
 
 namespace lt {
 
-// A tracker result in the view's terms.
+// A tracker result in the view's terms, and back (the fields track.csv holds).
 TrackRow to_track_row(const TrackResult& r);
+TrackResult to_track_result(const TrackRow& r);
 
 
 class BackgroundTracker {

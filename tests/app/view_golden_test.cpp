@@ -79,16 +79,9 @@ TEST(ViewGolden, FixtureFrameMatchesTheGolden) {
     std::ofstream(dir + "/annotations.json") << R"({"misses": [{"index": 0, "note": "golden"}]})";
     std::ofstream(dir + "/script.txt") << "screenshot " << dir << "/frame.png\n";
 
-    const char* display = std::getenv("DISPLAY");
     const std::string args = "view --geometry " + dir + "/geometry.json --results " + dir + " --groundtruth " + dir +
                              "/groundtruth.csv --width 800 --height 600 --script " + dir + "/script.txt";
-    int rc = -1;
-    if (display && *display) {
-        rc = test::run_lungtrack(args).exit_status;
-    } else {
-        rc = std::system(("xvfb-run -a -s '-screen 0 1280x1024x24' " + std::string(LT_BINARY) + " " + args + " > /dev/null 2>&1").c_str());
-        rc = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    }
+    const int rc = test::run_lungtrack_windowed(args).exit_status;
     ASSERT_EQ(rc, 0);
 
     const std::string golden = std::string(LT_SOURCE_DIR) + "/assets/goldens/view_fixture_800x600.png";

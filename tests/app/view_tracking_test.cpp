@@ -33,20 +33,7 @@ public:
     std::string inputs() const {
         return "--ct " + phantom_ + "/ct.mha --tumor " + phantom_ + "/tumor.mha --geometry " + phantom_ + "/geometry.json";
     }
-    static test::RunResult view(const std::string& args) {
-        const char* display = std::getenv("DISPLAY");
-        const bool have_display = display && *display;
-        if (have_display) return test::run_lungtrack("view " + args);
-        test::RunResult r;
-        const std::string cmd = "xvfb-run -a -s '-screen 0 1280x1024x24' " + std::string(LT_BINARY) + " view " + args + " 2>&1";
-        FILE* pipe = popen(cmd.c_str(), "r");
-        char buf[4096];
-        std::size_t n;
-        while (pipe && (n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-        const int st = pipe ? pclose(pipe) : -1;
-        r.exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-        return r;
-    }
+    static test::RunResult view(const std::string& args) { return test::run_lungtrack_windowed("view " + args); }
     static std::string script(const std::string& dir, const std::string& text) {
         std::ofstream(dir + "/script.txt") << text;
         return dir + "/script.txt";

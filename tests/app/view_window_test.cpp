@@ -70,23 +70,9 @@ struct Fixture {
         return p;
     }
     test::RunResult view(const std::string& extra) const {
-        // The suite runs under xvfb-run; started by hand without a display it brings its own.
-        const char* display = std::getenv("DISPLAY");
-        const std::string prefix = (display && *display) ? "" : "xvfb-run -a -s '-screen 0 1280x1024x24' ";
-        const std::string cmd = "view --geometry " + dir + "/geometry.json --results " + dir + " --groundtruth " + dir +
-                                "/groundtruth.csv --width " + std::to_string(kWinW) + " --height " +
-                                std::to_string(kWinH) + " " + extra;
-        if (prefix.empty()) return test::run_lungtrack(cmd);
-        // xvfb-run needs the binary as its argument.
-        test::RunResult r;
-        const std::string full = prefix + LT_BINARY + " " + cmd + " 2>&1";
-        FILE* pipe = popen(full.c_str(), "r");
-        char buf[4096];
-        std::size_t n;
-        while (pipe && (n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-        const int st = pipe ? pclose(pipe) : -1;
-        r.exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-        return r;
+        return test::run_lungtrack_windowed("view --geometry " + dir + "/geometry.json --results " + dir +
+                                            " --groundtruth " + dir + "/groundtruth.csv --width " + std::to_string(kWinW) +
+                                            " --height " + std::to_string(kWinH) + " " + extra);
     }
     nlohmann::json annotations() const {
         std::ifstream in(dir + "/annotations.json");

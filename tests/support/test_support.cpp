@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 namespace lt::test {
@@ -15,9 +16,18 @@ std::string scratch_dir(const std::string& name) {
     return p.string();
 }
 
-RunResult run_lungtrack(const std::string& args) {
+static RunResult run_shell(const std::string& cmd);
+
+RunResult run_lungtrack(const std::string& args) { return run_shell(std::string(LT_BINARY) + " " + args + " 2>&1"); }
+
+RunResult run_lungtrack_windowed(const std::string& args) {
+    const char* display = std::getenv("DISPLAY");
+    if (display && *display) return run_lungtrack(args);
+    return run_shell("xvfb-run -a -s '-screen 0 1280x1024x24' " + std::string(LT_BINARY) + " " + args + " 2>&1");
+}
+
+static RunResult run_shell(const std::string& cmd) {
     RunResult r;
-    const std::string cmd = std::string(LT_BINARY) + " " + args + " 2>&1";
     FILE* pipe = popen(cmd.c_str(), "r");
     if (!pipe) return r;
     std::array<char, 4096> buf;

@@ -13,5 +13,8 @@ struct RunResult {
 };
 // Runs `lungtrack <args>` (args are passed to /bin/sh: quote what needs it).
 RunResult run_lungtrack(const std::string& args);
+// The same for commands that open a window: under the suite's X server (DISPLAY, set by
+// scripts/run-tests' xvfb-run), or under a private Xvfb when started by hand without one.
+RunResult run_lungtrack_windowed(const std::string& args);
 
 }  // namespace lt::test

@@ -142,17 +142,18 @@ void recommend(BenchReport& rep) {
     }
     auto desc = [](const BenchRow* r) {
         return r->variant + " (" + fmt("%.3g", r->time.median_s) + " s/projection, " +
-               fmt("%.1f", 100.0 * r->within_2mm) + " % within 2 mm, median " + fmt("%.2f", r->median_mm) + " mm)";
+               fmt("%.1f", 100.0 * r->within_2mm) + " % within 2 mm, median " + fmt("%.2f", r->median_mm) + " mm, p95 " +
+               fmt("%.2f", r->p95_mm) + " mm)";
     };
     if (fast) rep.recommendations.push_back("tracking, real time: " + desc(fast) +
                                             ": the fastest setting within 2 points of the best success rate");
-    if (acc) rep.recommendations.push_back("tracking, accuracy: " + desc(acc) + ": the best success rate");
+    if (acc) rep.recommendations.push_back("tracking, accuracy: " + desc(acc) + ": the best success rate, then the lowest median error");
 }
 
 }  // namespace
 
 int cmd_bench(const CommandArgs& argv) {
-    const Args a(argv, {"out", "repeats", "max-projections", "sweep-projections", "preset"}, {"quick", "no-gl", "no-peers"});
+    const Args a(argv, {"out", "repeats", "max-projections", "sweep-projections", "preset", "variant"}, {"quick", "no-gl", "no-peers"});
     const std::string out = a.str_or("out", "bench-out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     BenchConfig cfg;
@@ -171,7 +172,9 @@ int cmd_bench(const CommandArgs& argv) {
     rep.preset = preset;
     rep.repeats = cfg.repeats;
     rep.warmup = cfg.warmup;
-    const BenchInputs in = prepare_inputs((fs::path(out) / "cache").string(), preset, cfg.log);
+    const std::string variant = a.str_or("variant", "none");
+    const BenchInputs in = prepare_inputs((fs::path(out) / "cache").string(), preset, variant, cfg.log);
+    if (variant != "none") rep.preset += ", variant `" + variant + "`";
     if (!in.from_cache) rep.notes.push_back("inputs simulated in " + fmt("%.1f", in.synth_s) + " s (then cached)");
 
     const std::size_t total = in.geometry.projections.size();
@@ -221,7 +224,7 @@ int cmd_bench(const CommandArgs& argv) {
 
     PlotSpec search_plot = make_spec("Cross search: time vs max |CC error| against our double reference", "median time per search [s]",
                          "max |delta CC|");
-    search_plot.group_names = {"cpu (ours)", cfg.gl ? cfg.gl_engine + " (ours)" : "gl (ours)", "-", "opencv matchTemplate"};
+    search_plot.group_names = {"cpu (ours)", cfg.gl ? cfg.gl_engine + " (ours)" : "gl (ours)", "", "opencv matchTemplate"};
     f = plot_rows(out, "bench_search.png", search_plot, rep, [](const BenchRow& r) { return r.section == "search"; },
                   [](const BenchRow& r) { return r.err_max; }, engine_group, [](const BenchRow& r) { return r.variant; });
     if (!f.empty()) rep.plots.push_back(f);

@@ -29,12 +29,16 @@ std::string read_small(const fs::path& p) {
 }
 }  // namespace
 
-BenchInputs prepare_inputs(const std::string& cache_root, const std::string& preset, std::FILE* log) {
+BenchInputs prepare_inputs(const std::string& cache_root, const std::string& preset, const std::string& variant,
+                           std::FILE* log) {
     BenchInputs in;
-    const fs::path dir = fs::path(cache_root) / preset;
+    sim::SynthConfig config = sim::preset_config(preset);
+    sim::apply_variant(config, variant);  // validates the name before anything is written
+    const fs::path dir = fs::path(cache_root) / (variant == "none" ? preset : preset + "-" + variant);
     in.dir = dir.string();
     const fs::path marker = dir / "complete.txt";
-    const std::string tag = std::string(kCacheTag) + " preset=" + preset + " seed=1\n";
+    const std::string tag = std::string(kCacheTag) + " preset=" + preset +
+                            (variant == "none" ? std::string() : " variant=" + variant) + " seed=1\n";
     in.from_cache = fs::exists(marker) && read_small(marker) == tag;
     if (!in.from_cache) {
         std::error_code ec;
@@ -45,7 +49,7 @@ BenchInputs prepare_inputs(const std::string& cache_root, const std::string& pre
                      dir.string().c_str());
         std::fflush(log);
         const auto t0 = std::chrono::steady_clock::now();
-        sim::run_synth(sim::preset_config(preset), dir.string());
+        sim::run_synth(config, dir.string());
         in.synth_s = seconds_since(t0);
     }
     in.ct_path = (dir / "ct.mha").string();

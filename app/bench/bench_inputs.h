@@ -27,7 +27,10 @@ struct BenchInputs {
 
 // Synthesises `preset` into cache_root/<preset> unless a complete copy is there (a marker file
 // written last says so), then reads it back through the same readers `track` uses.
-BenchInputs prepare_inputs(const std::string& cache_root, const std::string& preset, std::FILE* log);
+// `variant` is a synth variant ("none", "fast-breathing", ...); each preset/variant pair has its
+// own cache folder.
+BenchInputs prepare_inputs(const std::string& cache_root, const std::string& preset, const std::string& variant,
+                           std::FILE* log);
 
 // Runs of the tracker over projections [0, n) of the inputs.
 struct SeriesResult {

@@ -183,6 +183,7 @@ void write_scatter_png(const std::string& path, const PlotSpec& spec) {
     int ly = kTop + 4;
     const int lx = kW - kRight + 14;
     for (std::size_t g = 0; g < spec.group_names.size(); ++g) {
+        if (spec.group_names[g].empty()) continue;  // a colour no row of this plot uses
         ui::fill_rect(img, ui::Rect{lx, ly + 4, 9, 9}, kGroup[g % std::size(kGroup)]);
         ui::draw_text(img, lx + 14, ly, spec.group_names[g], kInk);
         ly += 20;

@@ -62,12 +62,12 @@ void link_peers(std::vector<BenchRow>& rows) {
 std::string to_csv(const BenchReport& rep) {
     std::ostringstream o;
     o << "section,variant,engine,runs,median_s,q1_s,q3_s,min_s,max_s,err_rms,err_max,rel_rms_pct,peak_offset_px,"
-         "within_2mm,median_err_mm,knob_name,knob,peer,ratio_to_peer,note\n";
+         "within_2mm,median_err_mm,p95_err_mm,knob_name,knob,peer,ratio_to_peer,note\n";
     for (const BenchRow& r : rep.rows) {
         o << field(r.section) << ',' << field(r.variant) << ',' << field(r.engine) << ',' << r.time.runs << ','
           << num(r.time.median_s) << ',' << num(r.time.q1_s) << ',' << num(r.time.q3_s) << ',' << num(r.time.min_s)
           << ',' << num(r.time.max_s) << ',' << num(r.err_rms) << ',' << num(r.err_max) << ',' << num(r.rel_rms_pct)
-          << ',' << num(r.peak_offset_px) << ',' << num(r.within_2mm) << ',' << num(r.median_mm) << ','
+          << ',' << num(r.peak_offset_px) << ',' << num(r.within_2mm) << ',' << num(r.median_mm) << ',' << num(r.p95_mm) << ','
           << field(r.knob_name) << ',' << num(r.knob) << ',' << field(r.peer) << ',' << num(r.ratio, "%.4g") << ','
           << field(r.note) << '\n';
     }

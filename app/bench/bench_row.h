@@ -20,7 +20,7 @@ struct BenchRow {
     // peak position (px). Series: against the ground truth at the isocentre.
     double err_rms = NAN, err_max = NAN, rel_rms_pct = NAN;
     double peak_offset_px = NAN;
-    double within_2mm = NAN, median_mm = NAN;
+    double within_2mm = NAN, median_mm = NAN, p95_mm = NAN;
     double knob = NAN;       // sweep value (step, binning, radius, scale)
     std::string knob_name;
     std::string peer;        // variant label of the peer row this one is compared with

@@ -34,6 +34,7 @@ BenchRow series_row(const std::string& section, const std::string& variant, cons
     r.time_unit = "s/projection";
     r.within_2mm = s.within_2mm;
     r.median_mm = s.median_mm;
+    r.p95_mm = s.p95_mm;
     r.note = std::to_string(n) + " projections, " + fmt("%.1f", s.total_s) + " s in all, " +
              std::to_string(s.full_searches) + " full searches, p95 " + fmt("%.2f", s.p95_mm) + " mm";
     return r;

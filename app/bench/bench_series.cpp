@@ -16,7 +16,8 @@ std::string fmt(const char* f, double v) {
     return b;
 }
 
-// The defaults of `lungtrack track` (trilinear DRR at step 1: its measured choice).
+// The bench's baseline: the tracker's default options with trilinear DRRs at step 1 (track's
+// "auto" picks exact for fine CTs; the "DRR exact" sweep row measures that choice).
 CpuBackendOptions track_defaults() {
     CpuBackendOptions o;
     o.drr.method = DrrMethod::Trilinear;
@@ -54,6 +55,8 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
         CpuBackend b(in.scene, track_defaults());
         BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu", run_series(b, in, {}, n, cfg.log), n);
         r.peer = "cpu+opencv: two-stage tracker, defaults";
+        r.note += "; window scale " + fmt("%g", TrackerOptions{}.window_scale) + ", radius " +
+                  std::to_string(TrackerOptions{}.search_radius_px) + " px, trilinear DRR step 1";
         rep.rows.push_back(r);
     }
     say("cpu with OpenCV NCC", n);
@@ -97,7 +100,8 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
         sweep("search radius " + std::to_string(radius) + " px" + (radius == def.search_radius_px ? " (default)" : ""),
               "search_radius_px", radius, t, track_defaults());
     }
-    for (double scale : cfg.quick ? std::vector<double>{2.0, 4.0} : std::vector<double>{2.0, 2.5, 3.5, 4.0}) {
+    for (double scale : cfg.quick ? std::vector<double>{2.0, 4.0} : std::vector<double>{2.0, 2.5, 3.0, 3.5, 4.0}) {
+        if (scale == def.window_scale) continue;  // the default is the radius row marked "(default)"
         TrackerOptions t = def;
         t.window_scale = scale;
         sweep("window scale " + fmt("%g", scale), "window_scale", scale, t, track_defaults());

@@ -18,7 +18,7 @@ const char* kUsage =
     "         [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report]\n"
     "  view   [same inputs as track] [--results DIR]\n"
     "  report --results DIR --geometry G --out DIR [--groundtruth GT.csv]\n"
-    "  bench  [--out DIR]\n"
+    "  bench  [--out DIR] [--quick] [--repeats N] [--preset small|clinical] [--variant V] [--no-gl] [--no-peers]\n"
     "  demo\n";
 
 }  // namespace

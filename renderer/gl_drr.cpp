@@ -114,6 +114,18 @@ glm::dmat4 index_to_clip(const GridGeometry& grid, const ViewGeometry& view, con
     return world_to_clip * idx_to_world;
 }
 
+// The per-pixel ray set of the exact and ray-march passes (the same uniforms in both shaders).
+void set_view_uniforms(const GlProgram& p, const ViewInIndex& v, const RectI& roi) {
+    glProgramUniform2i(p.id(), p.uniform("roi_size"), roi.w, roi.h);
+    set3(p, "src_i", v.src_i);
+    set3(p, "p00_i", v.p00_i);
+    set3(p, "du_i", v.du_i);
+    set3(p, "dv_i", v.dv_i);
+    set3(p, "rel00_w", v.rel00_w);
+    set3(p, "du_w", v.du_w);
+    set3(p, "dv_w", v.dv_w);
+}
+
 }  // namespace
 
 GlDrr::GlDrr(GlContext& ctx) : ctx_(ctx) {
@@ -150,14 +162,7 @@ const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& 
     const GridGeometry& g = vol.grid();
     const ViewInIndex v = view_in_index(g, view, roi.x, roi.y);
     const GlProgram& p = raymarch_prog_;
-    glProgramUniform2i(p.id(), p.uniform("roi_size"), roi.w, roi.h);
-    set3(p, "src_i", v.src_i);
-    set3(p, "p00_i", v.p00_i);
-    set3(p, "du_i", v.du_i);
-    set3(p, "dv_i", v.dv_i);
-    set3(p, "rel00_w", v.rel00_w);
-    set3(p, "du_w", v.du_w);
-    set3(p, "dv_w", v.dv_w);
+    set_view_uniforms(p, v, roi);
     glm::dvec3 lo, hi;
     for (int a = 0; a < 3; ++a) {
         lo[a] = std::max(-0.5, vol.nz_min[a] - 1.0);
@@ -203,14 +208,7 @@ ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& 
     ensure_out(out.px.size());
     const ViewInIndex v = view_in_index(vol.grid(), view, roi.x, roi.y);
     const GlProgram& p = exact_prog_;
-    glProgramUniform2i(p.id(), p.uniform("roi_size"), roi.w, roi.h);
-    set3(p, "src_i", v.src_i);
-    set3(p, "p00_i", v.p00_i);
-    set3(p, "du_i", v.du_i);
-    set3(p, "dv_i", v.dv_i);
-    set3(p, "rel00_w", v.rel00_w);
-    set3(p, "du_w", v.du_w);
-    set3(p, "dv_w", v.dv_w);
+    set_view_uniforms(p, v, roi);
     set3i(p, "nz_min", vol.nz_min);
     set3i(p, "nz_max", vol.nz_max);
     set3i(p, "tex_origin", vol.tex_origin);

@@ -282,11 +282,17 @@ Phantom build_phantom(const PhantomParams& p, const GridGeometry& grid) {
             throw UsageError("the tumour (centre " + std::to_string(centre.x) + ", " + std::to_string(centre.y) + ", " +
                              std::to_string(centre.z) + " mm) does not lie inside a lung");
 
-    ph.ct_hu = ph.static_hu;
-    ph.label = VolumeU8(grid, 0);
     std::vector<SolidPtr> spheres;
     for (const auto& s : ph.tumor.spheres) spheres.push_back(sphere(s.centre_mm, s.radius_mm));
     const SolidPtr tumor_solid = unite(spheres);
+    // What the tumour displaced in the lung (vessels, airway walls) moves with it: the lung it
+    // uncovers is parenchyma, as around it. Left in the static anatomy, vessels inside the
+    // tumour would be hidden in the planning CT yet appear behind the moving tumour: a
+    // tumour-shaped residual no tracker can predict (+91 HU over the label at the default rll
+    // tumour, which pulled the tracked position back towards the planning position).
+    paint(ph.static_hu, *intersect(tumor_solid, lungs), lung_material(seed));
+    ph.ct_hu = ph.static_hu;
+    ph.label = VolumeU8(grid, 0);
     paint(ph.ct_hu, *tumor_solid, constant_hu(p.tumor_hu));
 
     // Label, and the lung the tumour displaces; then CT noise (shared by both volumes so the

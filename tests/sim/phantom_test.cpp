@@ -156,3 +156,42 @@ TEST(SimPhantom, TumourOutsideTheLungsIsRefused) {
     EXPECT_THROW(build_phantom(p, small_ct_grid(0.0)), UsageError);
     EXPECT_THROW(lobe_centre_mm("liver"), UsageError);
 }
+
+// What the tumour displaced moves with it: inside its volume the tumour-free anatomy is lung
+// parenchyma, like the lung around it. A vessel left there would be hidden in the planning
+// CT yet appear behind the moving tumour (a residual no tracker can predict). The default
+// clinical tumour (rll, seed 1) has hilar vessels running through its volume.
+TEST(SimPhantom, TumourFreeAnatomyInsideTheTumourIsLungParenchyma) {
+    PhantomParams p;
+    p.seed = 1;
+    GridGeometry g;  // clinical spacing, cropped around the tumour
+    g.size = {64, 64, 40};
+    g.spacing_mm = {0.9, 0.9, 1.6};
+    g.origin_mm = glm::round(lobe_centre_mm(p.tumor_lobe)) - 0.5 * glm::dvec3(63, 63, 39) * g.spacing_mm;
+    const Phantom ph = build_phantom(p, g);
+    // Lung: -845 HU, +-60 texture, +-45 gravity gradient, 8 HU CT noise; vessels are 40 HU.
+    // Whole voxels only: boundary voxels keep their partial-volume share of what is outside.
+    auto whole_voxel_inside = [&](int i, int j, int k) {
+        for (int c = 0; c < 8; ++c) {
+            const glm::dvec3 off((c & 1) ? 0.5 : -0.5, (c & 2) ? 0.5 : -0.5, (c & 4) ? 0.5 : -0.5);
+            if (!ph.tumor.inside(g.index_to_world(glm::dvec3(i, j, k) + off))) return false;
+        }
+        return true;
+    };
+    int inside = 0, dense = 0;
+    double sum = 0.0;
+    for (int k = 0; k < g.size[2]; ++k)
+        for (int j = 0; j < g.size[1]; ++j)
+            for (int i = 0; i < g.size[0]; ++i)
+                if (whole_voxel_inside(i, j, k)) {
+                    const float v = ph.static_hu.at(i, j, k);
+                    ++inside;
+                    sum += v;
+                    dense += v > -650.0f;
+                }
+    ASSERT_GT(inside, 1000);  // 2793 whole voxels in the 25 mm tumour
+    if (!(dense * 100 < inside)) ADD_FAILURE() << dense << " of " << inside << " voxels inside the tumour are denser than lung";
+    const double mean = sum / inside;
+    if (!(mean < -780.0 && mean > -920.0)) ADD_FAILURE() << "mean tumour-free HU inside the tumour " << mean;
+    if (!(ph.lung_hu_at_tumor < -780.0)) ADD_FAILURE() << "lung_hu_at_tumor " << ph.lung_hu_at_tumor;
+}

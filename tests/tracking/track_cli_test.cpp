@@ -50,8 +50,10 @@ TEST(TrackCli, SmallPresetIsTrackedWithinTheMeasuredAccuracy) {
     EXPECT_EQ(s["projections"].get<int>(), 72);
     const auto& gt = s["groundtruth"];
     const double within2 = gt["within_2mm"].get<double>(), median = gt["median_mm"].get<double>();
-    // Measured 95.8% within 2 mm, median 0.53 mm (docs/benchmarks.md "## track"); the issue's
-    // target (99%, 0.5 mm) is not reached yet on this coarse preset. This guards regressions.
+    // Measured 94.4% within 2 mm, median 0.65 mm since the phantom's tumour no longer hides
+    // vessels (95.8%, 0.53 mm before; other seeds move either way: docs/benchmarks.md
+    // "## track"); the target (99%, 0.5 mm) is not reached on this coarse preset.
+    // This guards regressions.
     if (!(within2 >= 0.92)) ADD_FAILURE() << "within 2 mm: " << within2;
     if (!(median <= 0.8)) ADD_FAILURE() << "median error " << median << " mm";
     EXPECT_LE(gt["within_1mm"].get<double>(), within2);

@@ -8,91 +8,13 @@
 #include <string>
 
 #include "core/errors.h"
+#include "renderer/gl_program.h"
 
 namespace lt {
 
-namespace {
-
-// The UI shaders are tiny and private to this backend, so they live here rather than in shaders/.
-const char* kUiVs = R"(#version 450 core
-layout(location = 0) in vec2 pos_px;
-layout(location = 1) in vec2 uv;
-layout(location = 2) in vec4 color;
-uniform vec2 fb_size;
-out vec2 v_uv;
-out vec4 v_color;
-void main() {
-    v_uv = uv;
-    v_color = color;
-    gl_Position = vec4(pos_px.x / fb_size.x * 2.0 - 1.0, 1.0 - pos_px.y / fb_size.y * 2.0, 0.0, 1.0);
-}
-)";
-
-const char* kUiFs = R"(#version 450 core
-in vec2 v_uv;
-in vec4 v_color;
-layout(binding = 0) uniform sampler2D font;
-out vec4 frag;
-void main() { frag = vec4(v_color.rgb, v_color.a * texture(font, v_uv).r); }
-)";
-
-// Window/level: value `level` is mid-grey, `window` the full range; heat: black-red-yellow-white.
-const char* kImageFs = R"(#version 450 core
-in vec2 v_uv;
-in vec4 v_color;
-layout(binding = 0) uniform sampler2D image;
-uniform float level;
-uniform float window;
-uniform int colormap;
-out vec4 frag;
-void main() {
-    float v = texture(image, v_uv).r;
-    float t = clamp((v - (level - 0.5 * window)) / max(window, 1e-30), 0.0, 1.0);
-    vec3 c = vec3(t);
-    if (colormap == 1) c = clamp(vec3(3.0 * t, 3.0 * t - 1.0, 3.0 * t - 2.0), 0.0, 1.0);
-    frag = vec4(c * v_color.rgb, v_color.a);
-}
-)";
-
-unsigned compile(GLenum type, const char* src, const char* name) {
-    const GLuint s = glCreateShader(type);
-    glShaderSource(s, 1, &src, nullptr);
-    glCompileShader(s);
-    GLint ok = 0;
-    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048] = {0};
-        glGetShaderInfoLog(s, sizeof log, nullptr, log);
-        glDeleteShader(s);
-        throw GlError(std::string("UI shader ") + name + ": " + log);
-    }
-    return s;
-}
-
-unsigned link(const char* vs, const char* fs, const char* name) {
-    const GLuint v = compile(GL_VERTEX_SHADER, vs, name), f = compile(GL_FRAGMENT_SHADER, fs, name);
-    const GLuint p = glCreateProgram();
-    glAttachShader(p, v);
-    glAttachShader(p, f);
-    glLinkProgram(p);
-    glDeleteShader(v);
-    glDeleteShader(f);
-    GLint ok = 0;
-    glGetProgramiv(p, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[2048] = {0};
-        glGetProgramInfoLog(p, sizeof log, nullptr, log);
-        glDeleteProgram(p);
-        throw GlError(std::string("UI program ") + name + ": " + log);
-    }
-    return p;
-}
-
-}  // namespace
-
 UiGlBackend::UiGlBackend(const ui::FontAtlas& atlas) {
-    ui_program_ = link(kUiVs, kUiFs, "ui");
-    image_program_ = link(kUiVs, kImageFs, "ui-image");
+    ui_program_ = make_graphics_program("ui.vert.glsl", "ui_text.frag.glsl");
+    image_program_ = make_graphics_program("ui.vert.glsl", "ui_image.frag.glsl");
 
     atlas_w_ = atlas.width;
     atlas_h_ = atlas.height;
@@ -132,8 +54,6 @@ UiGlBackend::~UiGlBackend() {
     glDeleteTextures(1, &font_tex_);
     glDeleteBuffers(1, &vbo_);
     glDeleteVertexArrays(1, &vao_);
-    glDeleteProgram(ui_program_);
-    glDeleteProgram(image_program_);
 }
 
 void UiGlBackend::upload_image(int id, const ImageF& img) {
@@ -184,8 +104,8 @@ void UiGlBackend::push_quad(float x0, float y0, float x1, float y1, float u0, fl
 void UiGlBackend::flush(int fb_w, int fb_h) {
     if (verts_.empty()) return;
     glNamedBufferData(vbo_, GLsizeiptr(verts_.size() * sizeof(Vertex)), verts_.data(), GL_STREAM_DRAW);
-    glUseProgram(ui_program_);
-    glUniform2f(glGetUniformLocation(ui_program_, "fb_size"), float(fb_w), float(fb_h));
+    ui_program_.use();
+    glUniform2f(glGetUniformLocation(ui_program_.id(), "fb_size"), float(fb_w), float(fb_h));
     glBindTextureUnit(0, font_tex_);
     glBindVertexArray(vao_);
     glDrawArrays(GL_TRIANGLES, 0, GLsizei(verts_.size()));
@@ -273,11 +193,11 @@ void UiGlBackend::draw(const ui::CommandList& list, int fb_w, int fb_h, ui::Colo
             push_quad(float(c.rect.x), float(c.rect.y), float(c.rect.x + c.rect.w), float(c.rect.y + c.rect.h), c.u0, c.v0,
                       c.u1, c.v1, c.color);
             glNamedBufferData(vbo_, GLsizeiptr(verts_.size() * sizeof(Vertex)), verts_.data(), GL_STREAM_DRAW);
-            glUseProgram(image_program_);
-            glUniform2f(glGetUniformLocation(image_program_, "fb_size"), float(fb_w), float(fb_h));
-            glUniform1f(glGetUniformLocation(image_program_, "level"), c.level);
-            glUniform1f(glGetUniformLocation(image_program_, "window"), c.window);
-            glUniform1i(glGetUniformLocation(image_program_, "colormap"), c.colormap == ui::Colormap::Heat ? 1 : 0);
+            image_program_.use();
+            glUniform2f(glGetUniformLocation(image_program_.id(), "fb_size"), float(fb_w), float(fb_h));
+            glUniform1f(glGetUniformLocation(image_program_.id(), "level"), c.level);
+            glUniform1f(glGetUniformLocation(image_program_.id(), "window"), c.window);
+            glUniform1i(glGetUniformLocation(image_program_.id(), "colormap"), c.colormap == ui::Colormap::Heat ? 1 : 0);
             glBindTextureUnit(0, it->second.texture);
             glBindVertexArray(vao_);
             glDrawArrays(GL_TRIANGLES, 0, GLsizei(verts_.size()));

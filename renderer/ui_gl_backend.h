@@ -4,6 +4,7 @@
 // window/level (grey) or a heat map. Called after the compute passes, into the default
 // framebuffer (or whatever framebuffer is bound).
 #pragma once
+#include "renderer/gl_program.h"
 #include <cstdint>
 #include <map>
 #include <vector>
@@ -50,7 +51,7 @@ private:
     void flush(int fb_width, int fb_height);
     void push_quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, ui::Color c);
 
-    unsigned ui_program_ = 0, image_program_ = 0;
+    GlProgram ui_program_, image_program_;
     unsigned vao_ = 0, vbo_ = 0, font_tex_ = 0;
     int atlas_w_ = 0, atlas_h_ = 0, atlas_columns_ = 16;
     float solid_u_ = 0, solid_v_ = 0;

@@ -114,7 +114,7 @@ glm::dmat4 index_to_clip(const GridGeometry& grid, const ViewGeometry& view, con
     return world_to_clip * idx_to_world;
 }
 
-// The per-pixel ray set of the exact and ray-march passes (the same uniforms in both shaders).
+// The per-pixel ray set of the exact, ray-march and slice-adjustment passes (the same uniforms in each).
 void set_view_uniforms(const GlProgram& p, const ViewInIndex& v, const RectI& roi) {
     glProgramUniform2i(p.id(), p.uniform("roi_size"), roi.w, roi.h);
     set3(p, "src_i", v.src_i);
@@ -289,14 +289,7 @@ ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI&
     ensure_out(n);
     const GlProgram& a = adjust_prog_;
     const ViewInIndex v = view_in_index(g, view, roi.x, roi.y);
-    glProgramUniform2i(a.id(), a.uniform("roi_size"), roi.w, roi.h);
-    set3(a, "src_i", v.src_i);
-    set3(a, "p00_i", v.p00_i);
-    set3(a, "du_i", v.du_i);
-    set3(a, "dv_i", v.dv_i);
-    set3(a, "rel00_w", v.rel00_w);
-    set3(a, "du_w", v.du_w);
-    set3(a, "dv_w", v.dv_w);
+    set_view_uniforms(a, v, roi);
     a.use();
     glBindTextureUnit(0, slice_accum_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());

@@ -120,7 +120,9 @@ int cmd_view(const CommandArgs& argv) {
         ws.set_images_lookup([t = tracker.get()](int index) { return t->images(index); });
         if (!have_csv) tracker->start(0, topt);
     }
-    bool was_running = tracker && tracker->running();
+    // True from the start, not read from running(): a fast tracker may finish before the
+    // first frame, and the frame that sees it stopped writes track.csv.
+    bool was_running = tracker && !have_csv;
     ui::Context ui;
     UiGlBackend backend(ui::make_font_atlas());
 
@@ -181,22 +183,23 @@ int cmd_view(const CommandArgs& argv) {
             const std::string dir = results + "/export";
             std::error_code ec;
             std::filesystem::create_directories(dir, ec);
-            char stem[64];
-            std::snprintf(stem, sizeof stem, "%s/%04d", dir.c_str(), *idx);
+            char number[16];  // only the number goes through a fixed buffer: paths have no length limit
+            std::snprintf(number, sizeof number, "%04d", *idx);
+            const std::string stem = dir + "/" + number;
             try {
-                save_screenshot(std::string(stem) + "_view.png", fbw, fbh);
+                save_screenshot(stem + "_view.png", fbw, fbh);
                 int n = 1;
-                if (!ws.current_projection().empty()) write_exr(std::string(stem) + "_projection.exr", ws.current_projection()), ++n;
+                if (!ws.current_projection().empty()) write_exr(stem + "_projection.exr", ws.current_projection()), ++n;
                 if (const auto& t = ws.current_track_images()) {
                     const std::pair<const char*, const ImageF*> parts[] = {{"_drr_window.exr", &t->drr_window},
                                                                            {"_intensified.exr", &t->intensified},
                                                                            {"_ncc_first.exr", &t->ncc_first},
                                                                            {"_ncc_second.exr", &t->ncc_second}};
                     for (const auto& [suffix, img] : parts)
-                        if (!img->empty()) write_exr(std::string(stem) + suffix, *img), ++n;
+                        if (!img->empty()) write_exr(stem + suffix, *img), ++n;
                 }
                 ws.set_export_note("exported " + std::to_string(n) + " files for #" + std::to_string(*idx));
-                std::printf("view: exported %d files to %s_*\n", n, stem);
+                std::printf("view: exported %d files to %s_*\n", n, stem.c_str());
             } catch (const std::exception& e) {
                 ws.set_export_note(std::string("export failed: ") + e.what());
             }

@@ -52,6 +52,7 @@ void expect_view_tracks_like_cpu(ViewTracking& t, const std::string& backend, do
     const auto rows = read_track_csv(out + "/track.csv");
     // The export of projection 0 holds the tracker's float images; the DRR window has the
     // matching window's size.
+    ASSERT_TRUE(std::filesystem::exists(out + "/export/0000_drr_window.exr")) << r.output;
     const ImageF drr = read_image_file(out + "/export/0000_drr_window.exr");
     EXPECT_EQ(drr.width, rows[0].first.w);
     EXPECT_EQ(drr.height, rows[0].first.h);

@@ -213,7 +213,10 @@ namespace lt {
 namespace {
 
 TEST(ViewWindow, ExportKeyWritesTheFrameAndTheProjectionAsFloat) {
-    const Fixture f("view_window_export");
+    // A results path longer than any small fixed buffer (an export once truncated "0001" to "000"
+    // when the path reached 64 characters).
+    const Fixture f("view_window_export_to_a_results_folder_with_a_long_name_" + std::string(150, 'x'));
+    ASSERT_GT(f.dir.size(), 200u);
     const auto r = f.view("--script " + f.script("key RIGHT\nkey E\nwait_frames 1\n"));
     ASSERT_EQ(r.exit_status, 0) << r.output;
     const Shot s = read_png(f.dir + "/export/0001_view.png");

@@ -147,24 +147,23 @@ void BackgroundTracker::track_one(Run& run) {
     TrackResult res = run.tracker->track(i, proj);
     auto imgs = std::make_shared<TrackImages>();
     // The NCC maps for the view: both searches again around what was found (the tracker
-    // keeps only the peaks). Each track() sets its own target, so this cannot disturb it.
+    // keeps only the peaks); their images are released by the next track().
     const ImageF& W = res.window_image;
     if (!W.empty() && !res.first.empty()) {
         const int R = std::max(8, opts.search_radius_px);
         const RectI valid{0, 0, proj.width - W.width + 1, proj.height - W.height + 1};
         const RectI cand = RectI{res.first.x - R, res.first.y - R, 2 * R + 1, 2 * R + 1}.intersect(valid);
         if (!cand.empty()) {
-            backend.set_target(proj);
-            backend.search(W, cand, 0.0, &imgs->ncc_first);
+            backend.search_images(W, proj, cand, 0.0, &imgs->ncc_first);
             imgs->ncc_first_at = RectI{cand.x + W.width / 2, cand.y + W.height / 2, cand.w, cand.h};
         }
     }
     const ImageF& T = res.tumor_template;
     if (!T.empty() && !res.intensified.empty() && T.width <= res.intensified.width &&
         T.height <= res.intensified.height) {
-        backend.set_target(res.intensified);
-        backend.search(T, RectI{0, 0, res.intensified.width - T.width + 1, res.intensified.height - T.height + 1}, 0.0,
-                       &imgs->ncc_second);
+        backend.search_images(T, res.intensified,
+                              RectI{0, 0, res.intensified.width - T.width + 1, res.intensified.height - T.height + 1}, 0.0,
+                              &imgs->ncc_second);
     }
     imgs->drr_window = std::move(res.window_image);
     imgs->intensified = std::move(res.intensified);

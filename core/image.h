@@ -25,6 +25,7 @@ struct RectI {
     bool contains(const RectI& o) const {
         return o.x >= x && o.y >= y && o.x + o.w <= x + w && o.y + o.h <= y + h;
     }
+    bool contains_point(int px, int py) const { return px >= x && py >= y && px < x + w && py < y + h; }
     RectI intersect(const RectI& o) const;
     bool operator==(const RectI&) const = default;
 };

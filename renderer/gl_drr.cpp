@@ -200,12 +200,16 @@ ImageF GlDrr::render(const GlVolume& vol, const ViewGeometry& view, const DrrOpt
     return raymarch(vol, view, o);
 }
 
-ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
+const GlBuffer& GlDrr::exact_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
     check_source_outside(vol.grid(), view);
     const RectI roi = checked_roi(view, roi_in);
-    ImageF out(roi.w, roi.h, 0.0f);
-    if (vol.empty() || out.px.empty()) return out;
-    ensure_out(out.px.size());
+    const std::size_t n = std::size_t(roi.w) * std::size_t(roi.h);
+    ensure_out(n);
+    if (vol.empty() || n == 0) {
+        const float zero = 0.0f;
+        glClearNamedBufferData(out_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
+        return out_;
+    }
     const ViewInIndex v = view_in_index(vol.grid(), view, roi.x, roi.y);
     const GlProgram& p = exact_prog_;
     set_view_uniforms(p, v, roi);
@@ -217,22 +221,35 @@ ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& 
     glBindTextureUnit(0, vol.texture.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
     glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     ctx_.check("DRR exact path");
-    read_buffer(out_, 0, out.px.size() * sizeof(float), out.px.data());
+    return out_;
+}
+
+ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
+    const RectI roi = checked_roi(view, roi_in);
+    const GlBuffer& buf = exact_to_gpu(vol, view, roi_in);
+    ImageF out(roi.w, roi.h, 0.0f);
+    if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
     return out;
 }
 
-ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in, SliceSplit split) {
+const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in,
+                                      SliceSplit split) {
     check_source_outside(vol.grid(), view);
     const RectI roi = checked_roi(view, roi_in);
-    ImageF out(roi.w, roi.h, 0.0f);
+    const std::size_t n = std::size_t(roi.w) * std::size_t(roi.h);
     const GridGeometry& g = vol.grid();
     // The two quad sets are the i- and j-planes: rays never run along both only when the
     // orbit (about z) is perpendicular to them.
     if (!(std::abs(g.direction[2].z) > 0.999))
         throw UsageError("slice DRR: the volume's k axis must be along the orbit axis (z) for two-directional rendering");
-    if (vol.empty() || out.px.empty()) return out;
+    ensure_out(n);
+    if (vol.empty() || n == 0) {
+        const float zero = 0.0f;
+        glClearNamedBufferData(out_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
+        return out_;
+    }
 
     if (!slice_fbo_ || accum_w_ < roi.w || accum_h_ < roi.h) {
         accum_w_ = std::max(accum_w_, roi.w);
@@ -285,8 +302,6 @@ ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI&
     ctx_.check("slice DRR: quad sets");
 
     // 2. Integral-length adjustment into a float buffer.
-    const std::size_t n = out.px.size();
-    ensure_out(n);
     const GlProgram& a = adjust_prog_;
     const ViewInIndex v = view_in_index(g, view, roi.x, roi.y);
     set_view_uniforms(a, v, roi);
@@ -294,9 +309,16 @@ ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI&
     glBindTextureUnit(0, slice_accum_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
     glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     ctx_.check("slice DRR: integral adjustment");
-    read_buffer(out_, 0, n * sizeof(float), out.px.data());
+    return out_;
+}
+
+ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in, SliceSplit split) {
+    const RectI roi = checked_roi(view, roi_in);
+    const GlBuffer& buf = slices_to_gpu(vol, view, roi_in, split);
+    ImageF out(roi.w, roi.h, 0.0f);
+    if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
     return out;
 }
 

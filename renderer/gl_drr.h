@@ -67,6 +67,9 @@ public:
     // the NCC passes can read without a round trip. The buffer belongs to this GlDrr and is
     // overwritten by its next pass.
     const GlBuffer& raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts);
+    const GlBuffer& exact_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
+    const GlBuffer& slices_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {},
+                                  SliceSplit split = SliceSplit::Balanced);
 
 private:
     void ensure_out(std::size_t floats);

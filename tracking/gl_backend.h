@@ -1,6 +1,7 @@
-// ComputeBackend on the GPU: DRRs by a GL pass (exact path, ray march or two-directional slices) over the
-// requested ROI, NCC searches by GlNcc (target uploaded once per set_target, map and peak on
-// the GPU, a few numbers read back).
+// ComputeBackend on the GPU: images live in GPU buffers. DRRs by a GL pass (exact path, ray march
+// or two-directional slices) over the requested ROI; resampling, intensification and the fits'
+// sums by GlImageOps; NCC searches by GlNcc (SATs built once per target image, map and peak on
+// the GPU). The projection goes up once per track(); sums and peaks come back.
 #pragma once
 #include <memory>
 

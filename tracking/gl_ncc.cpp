@@ -28,6 +28,9 @@ GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
     direct_prog_ = make_compute_program("ncc_map.comp.glsl");
     tiled_prog_ = make_compute_program("ncc_map.comp.glsl", "#define TILED\n");
     peak_prog_ = make_compute_program("ncc_peak.comp.glsl");
+    templ_prog_ = make_compute_program("ncc_template.comp.glsl");
+    templ_mean_prog_ = make_compute_program("ncc_template.comp.glsl", "#define MEAN\n");
+    stats_ = make_buffer(4 * sizeof(double));
     result_ = make_buffer(8 * sizeof(double));
     ctx_.check("GlNcc setup");
 }
@@ -76,36 +79,53 @@ void GlNcc::set_target(const ImageF& target) {
 
 NccPeak GlNcc::search(const ImageF& templ, const RectI& candidates, double exclusion_px, GlNccStrategy strategy,
                       NccMap* map_out) {
+    if (templ.empty()) {
+        if (map_out) *map_out = NccMap{};
+        NccPeak none;
+        none.second_cc = -1.0;
+        return none;
+    }
+    const GlBuffer t = make_buffer(templ.px.size() * sizeof(float), templ.px.data());
+    return search_gpu(t, templ.width, templ.height, candidates, exclusion_px, strategy, map_out);
+}
+
+NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const RectI& candidates, double exclusion_px,
+                          GlNccStrategy strategy, NccMap* map_out) {
     NccPeak peak;
     peak.second_cc = -1.0;
     if (map_out) *map_out = NccMap{};
-    if (tw_ <= 0 || templ.empty() || templ.width > tw_ || templ.height > th_) return peak;
-    const RectI all{0, 0, tw_ - templ.width + 1, th_ - templ.height + 1};
+    if (tw_ <= 0 || templ_w <= 0 || templ_h <= 0 || templ_w > tw_ || templ_h > th_) return peak;
+    const RectI all{0, 0, tw_ - templ_w + 1, th_ - templ_h + 1};
     const RectI cand = candidates.empty() ? all : candidates.intersect(all);
     if (cand.empty()) return peak;
 
-    // Zero-mean template in double, sent as float; its sum and norm from the float values.
-    const double n = double(templ.width) * double(templ.height);
-    double fmean = 0.0;
-    for (float v : templ.px) fmean += v;
-    fmean /= n;
-    std::vector<float> fz(templ.px.size());
-    double a2_exact = 0.0, fsum = 0.0, a2 = 0.0;
-    for (std::size_t i = 0; i < fz.size(); ++i) {
-        const double d = double(templ.px[i]) - fmean;
-        a2_exact += d * d;
-        fz[i] = float(d);
-        fsum += double(fz[i]);
-        a2 += double(fz[i]) * double(fz[i]);
+    // Zero-mean template in double, stored as float, on the GPU; its sum and norm from the floats.
+    const std::size_t templ_px = std::size_t(templ_w) * std::size_t(templ_h);
+    const double n = double(templ_px);
+    if (templ_px > templ_capacity_) {
+        templ_capacity_ = templ_px;
+        templ_ = make_buffer(templ_capacity_ * sizeof(float));
     }
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, templ.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, templ_.id());
+    glProgramUniform1i(templ_mean_prog_.id(), templ_mean_prog_.uniform("n"), int(templ_px));
+    templ_mean_prog_.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, stats_.id());
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glProgramUniform1i(templ_prog_.id(), templ_prog_.uniform("n"), int(templ_px));
+    templ_prog_.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, result_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, stats_.id());
+    glDispatchCompute(1, 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+    ctx_.check("NCC template");
+    double ts[4] = {0, 0, 0, 0};
+    read_buffer(result_, 0, sizeof ts, ts);
+    const double fmean = ts[0], a2_exact = ts[1], fsum = ts[2], a2 = ts[3];
     const bool flat_template = is_flat(a2_exact, n, fmean);
     peak.flat_template = flat_template;
 
-    if (fz.size() > templ_capacity_) {
-        templ_capacity_ = fz.size();
-        templ_ = make_buffer(templ_capacity_ * sizeof(float));
-    }
-    glNamedBufferSubData(templ_.id(), 0, GLsizeiptr(fz.size() * sizeof(float)), fz.data());
     const std::size_t cells = std::size_t(cand.w) * std::size_t(cand.h);
     if (cells > map_capacity_) {
         map_capacity_ = cells;
@@ -115,7 +135,7 @@ NccPeak GlNcc::search(const ImageF& templ, const RectI& candidates, double exclu
 
     const GlProgram& p = strategy == GlNccStrategy::Tiled ? tiled_prog_ : direct_prog_;
     glProgramUniform2i(p.id(), p.uniform("tsize"), tw_, th_);
-    glProgramUniform2i(p.id(), p.uniform("psize"), templ.width, templ.height);
+    glProgramUniform2i(p.id(), p.uniform("psize"), templ_w, templ_h);
     glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
     glProgramUniform2i(p.id(), p.uniform("cand_size"), cand.w, cand.h);
     glProgramUniform1d(p.id(), p.uniform("shift"), shift_);

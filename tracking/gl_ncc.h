@@ -40,6 +40,9 @@ public:
     // Fills *map_out (cc in double from the GPU's float map, flat flags) when given.
     NccPeak search(const ImageF& templ, const RectI& candidates, double exclusion_px,
                    GlNccStrategy strategy = GlNccStrategy::Direct, NccMap* map_out = nullptr);
+    // Same, for a template already on the GPU (templ_w x templ_h floats, row-major).
+    NccPeak search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const RectI& candidates, double exclusion_px,
+                       GlNccStrategy strategy = GlNccStrategy::Direct, NccMap* map_out = nullptr);
 
     // Diagnostic for tests: std. deviation of every win_w x win_h window of `img`, from SATs
     // built on the GPU with the given precision (row-major over the (W-w+1) x (H-h+1) positions).
@@ -49,8 +52,8 @@ private:
     void build_sat(const GlBuffer& target, int width, int height, double shift, SatPrecision precision,
                    GlBuffer& s1, GlBuffer& s2);
     GlContext& ctx_;
-    GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_;
-    GlBuffer target_, sat1_, sat2_, templ_, map_, flat_, result_;
+    GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_, templ_prog_, templ_mean_prog_;
+    GlBuffer target_, sat1_, sat2_, templ_, map_, flat_, result_, stats_;
     std::size_t map_capacity_ = 0, templ_capacity_ = 0;
     unsigned target_id_ = 0;  // target_ or the caller's buffer (set_target_gpu)
     int tw_ = 0, th_ = 0;

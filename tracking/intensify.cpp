@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/errors.h"
+#include "tracking/cpu_backend.h"
 
 namespace lt {
 
@@ -28,37 +29,7 @@ ImageF histogram_equalize(const ImageF& img) {
 }
 
 IntensityFit fit_intensity(const ImageF& drr, const ImageF& proj, const RectI& exclude) {
-    if (drr.width != proj.width || drr.height != proj.height)
-        throw std::invalid_argument("fit_intensity: image sizes differ");
-    auto used = [&](int x, int y) {
-        return exclude.empty() || x < exclude.x || y < exclude.y || x >= exclude.x + exclude.w || y >= exclude.y + exclude.h;
-    };
-    double n = 0.0, md = 0.0, mp = 0.0;
-    for (int y = 0; y < drr.height; ++y)
-        for (int x = 0; x < drr.width; ++x)
-            if (used(x, y)) {
-                n += 1.0;
-                md += drr.at(x, y);
-                mp += proj.at(x, y);
-            }
-    IntensityFit f;
-    if (n < 3.0) return f;
-    md /= n;
-    mp /= n;
-    double sdd = 0.0, sdp = 0.0;
-    for (int y = 0; y < drr.height; ++y)
-        for (int x = 0; x < drr.width; ++x)
-            if (used(x, y)) {
-                const double d = drr.at(x, y) - md;
-                sdd += d * d;
-                sdp += d * (proj.at(x, y) - mp);
-            }
-    f.b = mp;
-    if (!(sdd > 1e-14 * n * std::max(1.0, md * md))) return f;  // flat DRR: only the offset is known
-    f.a = sdp / sdd;
-    f.b = mp - f.a * md;
-    f.ok = true;
-    return f;
+    return solve_intensity_fit(intensity_sums(drr, proj, exclude));
 }
 
 Intensification parse_intensification(const std::string& name) {
@@ -77,51 +48,66 @@ std::string to_string(Intensification v) {
     return "?";
 }
 
-IntensityModel fit_intensity_model(const ImageF& drr, const ImageF& proj, const RectI& exclude) {
+IntensitySums intensity_sums(const ImageF& drr, const ImageF& proj, const RectI& exclude) {
     if (drr.width != proj.width || drr.height != proj.height)
-        throw std::invalid_argument("fit_intensity_model: image sizes differ");
-    IntensityModel m;
-    m.cx = 0.5 * (drr.width - 1);
-    m.cy = 0.5 * (drr.height - 1);
-    // The DRR is standardised first so the normal equations stay well conditioned.
-    double n = 0.0, mean = 0.0, sq = 0.0;
-    auto used = [&](int x, int y) {
-        return exclude.empty() || x < exclude.x || y < exclude.y || x >= exclude.x + exclude.w || y >= exclude.y + exclude.h;
-    };
+        throw std::invalid_argument("intensity_sums: image sizes differ");
+    IntensitySums s;
+    s.width = drr.width;
+    s.height = drr.height;
+    auto used = [&](int x, int y) { return !exclude.contains_point(x, y); };
+    double mean = 0.0;
     for (int y = 0; y < drr.height; ++y)
         for (int x = 0; x < drr.width; ++x)
             if (used(x, y)) {
-                n += 1.0;
+                s.n += 1.0;
                 mean += drr.at(x, y);
+                s.B[0] += proj.at(x, y);
             }
-    if (n < 8.0) return m;
-    mean /= n;
+    if (!(s.n > 0.0)) return s;
+    s.mean = mean / s.n;
+    double sq = 0.0;
     for (int y = 0; y < drr.height; ++y)
         for (int x = 0; x < drr.width; ++x)
-            if (used(x, y)) sq += (drr.at(x, y) - mean) * (drr.at(x, y) - mean);
-    const double sd = std::sqrt(sq / n);
-    if (!(sd > 1e-12 * std::max(1.0, std::abs(mean)))) return m;
-    double A[5][5] = {}, B[5] = {};
+            if (used(x, y)) sq += (drr.at(x, y) - s.mean) * (drr.at(x, y) - s.mean);
+    s.sd = std::sqrt(sq / s.n);
+    // The DRR is standardised so the normal equations stay well conditioned.
+    s.flat = !(s.sd > 1e-12 * std::max(1.0, std::abs(s.mean)));
+    if (s.flat) return s;
+    s.B[0] = 0.0;
+    const double cx = 0.5 * (drr.width - 1), cy = 0.5 * (drr.height - 1);
     for (int y = 0; y < drr.height; ++y)
         for (int x = 0; x < drr.width; ++x) {
             if (!used(x, y)) continue;
-            const double t = (drr.at(x, y) - mean) / sd;
-            const double f[5] = {1.0, t, t * t, (x - m.cx) / drr.width, (y - m.cy) / drr.height};
+            const double t = (drr.at(x, y) - s.mean) / s.sd;
+            const double f[5] = {1.0, t, t * t, (x - cx) / drr.width, (y - cy) / drr.height};
             for (int i = 0; i < 5; ++i) {
-                B[i] += f[i] * proj.at(x, y);
-                for (int j = 0; j < 5; ++j) A[i][j] += f[i] * f[j];
+                s.B[i] += f[i] * proj.at(x, y);
+                for (int j = i; j < 5; ++j) s.A[i][j] += f[i] * f[j];
             }
         }
+    for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < i; ++j) s.A[i][j] = s.A[j][i];
+    return s;
+}
+
+IntensityModel solve_intensity_model(const IntensitySums& s) {
+    IntensityModel m;
+    m.cx = 0.5 * (s.width - 1);
+    m.cy = 0.5 * (s.height - 1);
+    if (s.n < 8.0 || s.flat) return m;
+    double A[5][5], B[5];
+    for (int i = 0; i < 5; ++i) {
+        B[i] = s.B[i];
+        for (int j = 0; j < 5; ++j) A[i][j] = s.A[i][j];
+    }
     // Gaussian elimination with partial pivoting.
-    int piv[5] = {0, 1, 2, 3, 4};
     for (int col = 0; col < 5; ++col) {
         int best = col;
         for (int r = col + 1; r < 5; ++r)
             if (std::abs(A[r][col]) > std::abs(A[best][col])) best = r;
-        if (!(std::abs(A[best][col]) > 1e-12 * n)) return m;
+        if (!(std::abs(A[best][col]) > 1e-12 * s.n)) return m;
         std::swap(A[col], A[best]);
         std::swap(B[col], B[best]);
-        std::swap(piv[col], piv[best]);
         for (int r = col + 1; r < 5; ++r) {
             const double f = A[r][col] / A[col][col];
             for (int j = col; j < 5; ++j) A[r][j] -= f * A[col][j];
@@ -135,44 +121,84 @@ IntensityModel fit_intensity_model(const ImageF& drr, const ImageF& proj, const 
         k[i] = v / A[i][i];
     }
     // Back to the DRR's own units: t = (d - mean) / sd.
+    const double mean = s.mean, sd = s.sd;
     m.c[2] = k[2] / (sd * sd);
     m.c[1] = k[1] / sd - 2.0 * k[2] * mean / (sd * sd);
     m.c[0] = k[0] - k[1] * mean / sd + k[2] * mean * mean / (sd * sd);
-    m.c[3] = k[3] / drr.width;
-    m.c[4] = k[4] / drr.height;
+    m.c[3] = k[3] / s.width;
+    m.c[4] = k[4] / s.height;
     m.ok = true;
     return m;
 }
 
-namespace {
-ImageF subtract_fitted(const ImageF& proj, const ImageF& drr, const RectI& exclude) {
+IntensityFit solve_intensity_fit(const IntensitySums& s) {
+    IntensityFit f;
+    if (s.n < 3.0) return f;
+    f.b = s.B[0] / s.n;
+    if (s.flat) return f;  // only the offset is known
+    // proj ≈ k0 + k1·t on the (1, t) block; t = (d - mean) / sd.
+    const double det = s.n * s.A[1][1] - s.A[0][1] * s.A[0][1];
+    if (!(det > 1e-12 * s.n * s.n)) return f;
+    const double k1 = (s.n * s.B[1] - s.A[0][1] * s.B[0]) / det;
+    const double k0 = (s.B[0] - k1 * s.A[0][1]) / s.n;
+    f.a = k1 / s.sd;
+    f.b = k0 - k1 * s.mean / s.sd;
+    f.ok = true;
+    return f;
+}
+
+IntensityModel fit_intensity_model(const ImageF& drr, const ImageF& proj, const RectI& exclude) {
+    return solve_intensity_model(intensity_sums(drr, proj, exclude));
+}
+
+IntensityModel linear_model(double a, double b) {
+    IntensityModel m;
+    m.c[0] = b;
+    m.c[1] = a;
+    m.ok = true;
+    return m;
+}
+
+ImageF subtract_model(const ImageF& proj, const ImageF& drr, const IntensityModel& m) {
+    if (drr.width != proj.width || drr.height != proj.height)
+        throw std::invalid_argument("subtract_model: image sizes differ");
     ImageF out(proj.width, proj.height);
-    const IntensityModel m = fit_intensity_model(drr, proj, exclude);
-    if (m.ok) {
-        for (int y = 0; y < proj.height; ++y)
-            for (int x = 0; x < proj.width; ++x) out.at(x, y) = float(proj.at(x, y) - m(drr.at(x, y), x, y));
-        return out;
-    }
-    const IntensityFit f = fit_intensity(drr, proj, exclude);
-    for (std::size_t i = 0; i < out.px.size(); ++i) out.px[i] = float(proj.px[i] - (f.a * drr.px[i] + f.b));
+    for (int y = 0; y < proj.height; ++y)
+        for (int x = 0; x < proj.width; ++x) out.at(x, y) = float(proj.at(x, y) - m(drr.at(x, y), x, y));
     return out;
+}
+
+namespace {
+// The fitted model, or the linear fit where the quadratic is singular.
+IntensityModel model_or_linear(const IntensitySums& s) {
+    const IntensityModel m = solve_intensity_model(s);
+    if (m.ok) return m;
+    const IntensityFit f = solve_intensity_fit(s);
+    return linear_model(f.a, f.b);
 }
 }  // namespace
 
-ImageF intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude) {
+BackendImage intensify(ComputeBackend& backend, const BackendImage& proj, const BackendImage& drr,
+                       Intensification variant, const RectI& exclude) {
     if (drr.width != proj.width || drr.height != proj.height)
         throw std::invalid_argument("intensify: image sizes differ");
     switch (variant) {
-        case Intensification::HisteqSubtract: {
-            const ImageF hp = histogram_equalize(proj), hd = histogram_equalize(drr);
-            ImageF out(proj.width, proj.height);
-            for (std::size_t i = 0; i < out.px.size(); ++i) out.px[i] = hp.px[i] - hd.px[i];
-            return out;
+        case Intensification::HisteqSubtract:
+            return backend.subtract_model(backend.histogram_equalize(proj), backend.histogram_equalize(drr),
+                                          linear_model(1.0, 0.0));
+        case Intensification::FitSubtract:
+            return backend.subtract_model(proj, drr, model_or_linear(backend.intensity_sums(drr, proj, exclude)));
+        case Intensification::FitHisteq: {
+            const BackendImage hp = backend.histogram_equalize(proj), hd = backend.histogram_equalize(drr);
+            return backend.subtract_model(hp, hd, model_or_linear(backend.intensity_sums(hd, hp, exclude)));
         }
-        case Intensification::FitSubtract: return subtract_fitted(proj, drr, exclude);
-        case Intensification::FitHisteq: return subtract_fitted(histogram_equalize(proj), histogram_equalize(drr), exclude);
     }
     return {};
+}
+
+ImageF intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude) {
+    CpuBackend cpu;
+    return cpu.download(intensify(cpu, cpu.upload(proj), cpu.upload(drr), variant, exclude));
 }
 
 }  // namespace lt

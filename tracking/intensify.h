@@ -33,6 +33,26 @@ struct IntensityModel {
 };
 IntensityModel fit_intensity_model(const ImageF& drr, const ImageF& proj, const RectI& exclude = {});
 
+// What both fits need, in one pass set (a backend computes it where the images are): the count,
+// mean and standard deviation of the DRR outside `exclude`, then the normal equations of
+// proj ≈ Σ k_i f_i with f = (1, t, t², (x - cx)/w, (y - cy)/h), t = (drr - mean) / sd.
+// flat: the DRR has no variance there (A is then not filled; B[0] still sums proj).
+struct IntensitySums {
+    int width = 0, height = 0;
+    double n = 0.0, mean = 0.0, sd = 0.0;
+    bool flat = true;
+    double A[5][5] = {}, B[5] = {};
+};
+IntensitySums intensity_sums(const ImageF& drr, const ImageF& proj, const RectI& exclude = {});
+// The quadratic + plane model from the sums (ok false when too few pixels, flat or singular).
+IntensityModel solve_intensity_model(const IntensitySums& s);
+// The linear fit a·drr + b from the same sums (its 2x2 block); a flat DRR gives a = 0, b = mean proj.
+IntensityFit solve_intensity_fit(const IntensitySums& s);
+// proj - m(drr, x, y) per pixel (in double, stored as float).
+ImageF subtract_model(const ImageF& proj, const ImageF& drr, const IntensityModel& m);
+// The model a·d + b (what the linear fit subtracts).
+IntensityModel linear_model(double a, double b);
+
 enum class Intensification {
     HisteqSubtract,  // the paper: histeq(proj) - histeq(drr)
     FitSubtract,     // proj - model(drr), the model of fit_intensity_model (linear when singular)
@@ -42,7 +62,12 @@ Intensification parse_intensification(const std::string& name);  // UsageError w
 std::string to_string(Intensification v);
 
 // proj and drr have the same size (the matching window); the result too. `exclude` is
-// left out of the fits.
+// left out of the fits. The steps run on `backend` where the images are (the one composition of
+// the variants); the ImageF form runs them on the CPU.
+struct BackendImage;
+class ComputeBackend;
+BackendImage intensify(ComputeBackend& backend, const BackendImage& proj, const BackendImage& drr,
+                       Intensification variant, const RectI& exclude = {});
 ImageF intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude = {});
 
 }  // namespace lt

@@ -13,36 +13,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Bilinear samples at (x0 + i, y0 + j): aligns the projection to the DRR window at the
-// first search's sub-pixel shift, so the subtraction leaves no half-pixel anatomy edges.
-ImageF crop_bilinear(const ImageF& img, double x0, double y0, int w, int h) {
-    ImageF out(w, h);
-    const int fx = int(std::floor(x0)), fy = int(std::floor(y0));
-    const double ax = x0 - fx, ay = y0 - fy;
-    auto px = [&](int x, int y) {
-        x = std::clamp(x, 0, img.width - 1);
-        y = std::clamp(y, 0, img.height - 1);
-        return double(img.at(x, y));
-    };
-    for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i) {
-            const int x = fx + i, y = fy + j;
-            const double top = (1 - ax) * px(x, y) + ax * px(x + 1, y);
-            const double bot = (1 - ax) * px(x, y + 1) + ax * px(x + 1, y + 1);
-            out.at(i, j) = float((1 - ay) * top + ay * bot);
-        }
-    return out;
-}
-
-ImageF downsample2(const ImageF& img) {
-    ImageF out(img.width / 2, img.height / 2);
-    for (int y = 0; y < out.height; ++y)
-        for (int x = 0; x < out.width; ++x)
-            out.at(x, y) = 0.25f * (img.at(2 * x, 2 * y) + img.at(2 * x + 1, 2 * y) + img.at(2 * x, 2 * y + 1) +
-                                    img.at(2 * x + 1, 2 * y + 1));
-    return out;
-}
-
 // Coarse-pixel rectangle covering a fine rectangle.
 RectI coarse_rect(const RectI& r, int b) {
     const int x0 = r.x / b, y0 = r.y / b;
@@ -51,26 +21,11 @@ RectI coarse_rect(const RectI& r, int b) {
 }
 
 // Placement score: the smaller eigenvalue of the mean structure tensor (Shi-Tomasi) of the
-// coarse tumour-free DRR inside `r`, so the window is pinned in both directions; ribs alone
-// (strong, but all horizontal) would leave the match free to slide along them.
-double structure_score(const ImageF& img, const RectI& img_rect, const RectI& r) {
-    const RectI q = r.intersect(img_rect);
-    double sxx = 0.0, sxy = 0.0, syy = 0.0;
-    int n = 0;
-    for (int y = q.y; y + 1 < q.y + q.h; ++y)
-        for (int x = q.x; x + 1 < q.x + q.w; ++x) {
-            const double v = img.at(x - img_rect.x, y - img_rect.y);
-            const double gx = img.at(x + 1 - img_rect.x, y - img_rect.y) - v;
-            const double gy = img.at(x - img_rect.x, y + 1 - img_rect.y) - v;
-            sxx += gx * gx;
-            sxy += gx * gy;
-            syy += gy * gy;
-            ++n;
-        }
-    if (!n) return 0.0;
-    sxx /= n;
-    sxy /= n;
-    syy /= n;
+// coarse tumour-free DRR inside a placement, so the window is pinned in both directions; ribs
+// alone (strong, but all horizontal) would leave the match free to slide along them.
+double structure_score(const StructureSums& t) {
+    if (!(t.n > 0.0)) return 0.0;
+    const double sxx = t.sxx / t.n, sxy = t.sxy / t.n, syy = t.syy / t.n;
     const double half_trace = 0.5 * (sxx + syy), d = 0.5 * (sxx - syy);
     return half_trace - std::sqrt(d * d + sxy * sxy);
 }
@@ -78,49 +33,25 @@ double structure_score(const ImageF& img, const RectI& img_rect, const RectI& r)
 // Gauss-Newton refinement of the anatomy shift s (W's top-left + s on the projection) that
 // minimises the intensity-model residual outside `exclude` (window pixels): the tumour is
 // in the projection but not in the tumour-free DRR, so left in it would pull the match.
-glm::dvec2 refine_alignment(const ImageF& proj, const RectI& W, const ImageF& drr, glm::dvec2 s, const RectI& exclude,
-                            int iterations) {
+glm::dvec2 refine_alignment(ComputeBackend& be, const BackendImage& proj, const RectI& W, const BackendImage& drr,
+                            glm::dvec2 s, const RectI& exclude, int iterations) {
     const glm::dvec2 start = s;
-    auto used = [&](int x, int y) {
-        return exclude.empty() || x < exclude.x || y < exclude.y || x >= exclude.x + exclude.w || y >= exclude.y + exclude.h;
-    };
     for (int it = 0; it < iterations; ++it) {
         // one pixel of border for the central-difference gradients
-        const ImageF big = crop_bilinear(proj, W.x + s.x - 1, W.y + s.y - 1, W.w + 2, W.h + 2);
-        ImageF sub(W.w, W.h);
-        for (int y = 0; y < W.h; ++y)
-            for (int x = 0; x < W.w; ++x) sub.at(x, y) = big.at(x + 1, y + 1);
-        const IntensityModel m = fit_intensity_model(drr, sub, exclude);
+        const BackendImage big = be.crop_bilinear(proj, W.x + s.x - 1, W.y + s.y - 1, W.w + 2, W.h + 2);
+        const BackendImage sub = be.crop_bilinear(big, 1.0, 1.0, W.w, W.h);
+        const IntensityModel m = solve_intensity_model(be.intensity_sums(drr, sub, exclude));
         if (!m.ok) break;
-        double hxx = 0, hxy = 0, hyy = 0, bx = 0, by = 0;
-        for (int y = 0; y < W.h; ++y)
-            for (int x = 0; x < W.w; ++x) {
-                if (!used(x, y)) continue;
-                const double r = sub.at(x, y) - m(drr.at(x, y), x, y);
-                const double gx = 0.5 * (big.at(x + 2, y + 1) - big.at(x, y + 1));
-                const double gy = 0.5 * (big.at(x + 1, y + 2) - big.at(x + 1, y));
-                hxx += gx * gx;
-                hxy += gx * gy;
-                hyy += gy * gy;
-                bx += gx * r;
-                by += gy * r;
-            }
-        const double det = hxx * hyy - hxy * hxy;
-        if (!(det > 1e-12 * (hxx + hyy) * (hxx + hyy)) || !(det > 0.0)) break;
-        glm::dvec2 step(-(hyy * bx - hxy * by) / det, -(hxx * by - hxy * bx) / det);
+        const AlignmentSums a = be.alignment_sums(big, drr, m, exclude);
+        const double det = a.hxx * a.hyy - a.hxy * a.hxy;
+        if (!(det > 1e-12 * (a.hxx + a.hyy) * (a.hxx + a.hyy)) || !(det > 0.0)) break;
+        glm::dvec2 step(-(a.hyy * a.bx - a.hxy * a.by) / det, -(a.hxx * a.by - a.hxy * a.bx) / det);
         const double len = glm::length(step);
         if (len > 1.0) step /= len;  // trust region: at most a pixel per step
         s += step;
         if (len < 0.01) break;
     }
     return glm::length(s - start) <= 3.0 ? s : start;  // a diverging refinement is not trusted
-}
-
-ImageF crop(const ImageF& img, const RectI& r) {
-    ImageF out(r.w, r.h);
-    for (int y = 0; y < r.h; ++y)
-        for (int x = 0; x < r.w; ++x) out.at(x, y) = img.at(r.x + x, r.y + y);
-    return out;
 }
 
 RectI expand(const RectI& r, int m) { return RectI{r.x - m, r.y - m, r.w + 2 * m, r.h + 2 * m}; }
@@ -184,24 +115,18 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();
     r.status = "no_tumor";
 
+    backend_.release_images();  // the previous projection's images
     auto t0 = Clock::now();
     const RectI T = projected_tumor_box(scene_, view, opts_.box_margin_px);
     r.tumor_box = T;
     if (T.w < 2 || T.h < 2) return r;
-    const ImageF tumor = backend_.render_drr(DrrMode::TumorOnly, view, T);
-    double sum = 0.0, sx = 0.0, sy = 0.0;
-    for (int y = 0; y < tumor.height; ++y)
-        for (int x = 0; x < tumor.width; ++x) {
-            const double v = tumor.at(x, y);
-            sum += v;
-            sx += v * x;
-            sy += v * y;
-        }
-    if (!(sum > 0.0)) {
+    const BackendImage tumor = backend_.render_drr(DrrMode::TumorOnly, view, T);
+    const CentroidSums cs = backend_.centroid_sums(tumor);
+    if (!(cs.sum > 0.0)) {
         r.times.drr_s = seconds_since(t0);
         return r;
     }
-    r.centroid_drr_px = glm::dvec2(T.x + sx / sum, T.y + sy / sum);
+    r.centroid_drr_px = glm::dvec2(T.x + cs.sx / cs.sum, T.y + cs.sy / cs.sum);
 
     // Matching window: window_scale x T, T plus motion room inside, placed on structure.
     // The window holds T plus the motion room on each side, and is at least window_scale x T.
@@ -247,11 +172,13 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         const ViewGeometry cv = binned_view(view, b);
         const RectI cu = coarse_rect(uni, b).intersect(RectI{0, 0, cv.cols, cv.rows});
         if (!cu.empty()) {
-            const ImageF coarse = backend_.render_drr(DrrMode::TumorFree, cv, cu);
+            const BackendImage coarse = backend_.render_drr(DrrMode::TumorFree, cv, cu);
             double best = -1.0;
             const glm::dvec2 centre(cands[choice].x, cands[choice].y);
             for (std::size_t i = 0; i < cands.size(); ++i) {
-                const double e = structure_score(coarse, cu, coarse_rect(cands[i], b));
+                const RectI q = coarse_rect(cands[i], b).intersect(cu);
+                const double e = structure_score(
+                    backend_.structure_sums(coarse, RectI{q.x - cu.x, q.y - cu.y, q.w, q.h}));
                 const double dist = glm::length(glm::dvec2(cands[i].x, cands[i].y) - centre);
                 const double best_dist = glm::length(glm::dvec2(cands[choice].x, cands[choice].y) - centre);
                 if (e > best * (1.0 + 1e-9) || (std::abs(e - best) <= 1e-9 * best && dist < best_dist)) {
@@ -265,12 +192,12 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     const RectI W = cands[choice];
     r.window_choice = int(choice);
     r.window_drr = W;
-    const ImageF window = backend_.render_drr(DrrMode::TumorFree, view, W);
+    const BackendImage window = backend_.render_drr(DrrMode::TumorFree, view, W);
     r.times.drr_s = seconds_since(t0);
 
     // First search: constrained around the prediction; full search at the start or as recovery.
     t0 = Clock::now();
-    backend_.set_target(projection);
+    const BackendImage proj = backend_.upload(projection);  // the only image that goes up
     const double excl1 = std::max(3.0, 0.2 * std::min(ww, wh));
     const RectI all{0, 0, view.cols - ww + 1, view.rows - wh + 1};
     bool full = lost_;
@@ -279,7 +206,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         const int R = opts_.search_radius_px;
         const int px = int(std::lround(predicted_anatomy_px.x)), py = int(std::lround(predicted_anatomy_px.y));
         const RectI cand = RectI{W.x + px - R, W.y + py - R, 2 * R + 1, 2 * R + 1}.intersect(all);
-        if (!cand.empty()) peak = backend_.search(window, cand, excl1);
+        if (!cand.empty()) peak = backend_.search(window, proj, cand, excl1);
         const bool at_border = peak.valid && ((peak.x == cand.x && cand.x > 0) ||
                                               (peak.x == cand.x + cand.w - 1 && cand.x + cand.w < all.w) ||
                                               (peak.y == cand.y && cand.y > 0) ||
@@ -288,7 +215,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
                peak.second_cc > peak.cc - opts_.ambiguity_margin || at_border;
     }
     if (full) {
-        peak = backend_.search(window, RectI{}, excl1);
+        peak = backend_.search(window, proj, RectI{}, excl1);
         r.full_search = true;
     }
     r.times.first_search_s = seconds_since(t0);
@@ -314,6 +241,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     glm::dvec2 s = s_first;
     NccPeak peak2;
     const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
+    BackendImage coarse_tumor;  // the template at half resolution, made once
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
         t0 = Clock::now();
         if (opts_.refine_alignment) {
@@ -321,7 +249,8 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
             // passes only the box where it was found.
             const RectI reach{corridor.x, corridor.y, corridor.w + T.w - 1, corridor.h + T.h - 1};
             const bool enough = double(ww) * wh - double(reach.w) * reach.h >= 0.3 * double(ww) * wh;
-            if (pass > 0 || enough) s = refine_alignment(projection, W, window, s, pass > 0 ? excluded : reach, 4);
+            if (pass > 0 || enough)
+                s = refine_alignment(backend_, proj, W, window, s, pass > 0 ? excluded : reach, 4);
         }
         // Intensify only the region the second search reads (the corridor plus the template):
         // the intensity model is then local, which a global model of scatter and beam
@@ -329,11 +258,13 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         const RectI region = opts_.local_fit ? RectI{corridor.x, corridor.y, corridor.w + T.w - 1, corridor.h + T.h - 1}
                                                    .intersect(RectI{0, 0, ww, wh})
                                              : RectI{0, 0, ww, wh};
-        const ImageF sub = crop_bilinear(projection, W.x + s.x + region.x, W.y + s.y + region.y, region.w, region.h);
-        const ImageF intens = intensify(sub, crop(window, region), opts_.intensification,
-                                        RectI{excluded.x - region.x, excluded.y - region.y, excluded.w, excluded.h});
+        const BackendImage sub =
+            backend_.crop_bilinear(proj, W.x + s.x + region.x, W.y + s.y + region.y, region.w, region.h);
+        const BackendImage intens =
+            intensify(backend_, sub, backend_.crop_bilinear(window, region.x, region.y, region.w, region.h),
+                      opts_.intensification, RectI{excluded.x - region.x, excluded.y - region.y, excluded.w, excluded.h});
         r.times.intensify_s += seconds_since(t0);
-        if (opts_.keep_images) r.intensified = intens;
+        if (opts_.keep_images) r.intensified = backend_.download(intens);
 
         // Second search: tumour template inside the motion corridor, coarse then fine.
         t0 = Clock::now();
@@ -341,13 +272,12 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         NccPeak coarse_peak;
         RectI fine_cand = cor;
         if (T.w >= 8 && T.h >= 8) {
-            backend_.set_target(downsample2(intens));
             const RectI cc{cor.x / 2, cor.y / 2, cor.w / 2 + 2, cor.h / 2 + 2};
-            coarse_peak = backend_.search(downsample2(tumor), cc, 0.5 * excl2);
+            if (coarse_tumor.empty()) coarse_tumor = backend_.downsample2(tumor);
+            coarse_peak = backend_.search(coarse_tumor, backend_.downsample2(intens), cc, 0.5 * excl2);
             if (coarse_peak.valid) fine_cand = RectI{2 * coarse_peak.x - 2, 2 * coarse_peak.y - 2, 6, 6}.intersect(cor);
         }
-        backend_.set_target(intens);
-        peak2 = backend_.search(tumor, fine_cand, excl2);
+        peak2 = backend_.search(tumor, intens, fine_cand, excl2);
         r.times.second_search_s += seconds_since(t0);
         if (!peak2.valid) break;
         peak2.x += region.x;  // back to window pixels
@@ -362,8 +292,8 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         return r;
     }
     if (opts_.keep_images) {
-        r.window_image = window;
-        r.tumor_template = tumor;
+        r.window_image = backend_.download(window);
+        r.tumor_template = backend_.download(tumor);
     }
     r.cc_second = peak2.cc;
     const glm::dvec2 found = glm::dvec2(W.x, W.y) + s + peak2.subpixel;  // T's top-left on the projection

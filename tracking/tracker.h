@@ -1,5 +1,5 @@
 // The two-stage tracker of the paper (IV.B-E), backend-agnostic: the logic lives here once,
-// the ComputeBackend only renders DRRs over ROIs and runs NCC searches.
+// the ComputeBackend only computes (DRRs over ROIs, resampling, fits, NCC searches) where its images are.
 //
 // Per projection: project the label box -> tumour box T; tumour-only DRR over T (second
 // template, its intensity-weighted centroid is the tumour position); matching window W of

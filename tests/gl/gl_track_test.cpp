@@ -55,7 +55,7 @@ TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
     const ViewGeometry view = ViewGeometry::make(c.geometry, std::size_t(7));
     const RectI roi{20, 30, 70, 50};
     for (DrrMode m : {DrrMode::Full, DrrMode::TumorFree, DrrMode::TumorOnly}) {
-        const ImageF a = gl->render_drr(m, view, roi), b = cpu.render_drr(m, view, roi);
+        const ImageF a = gl->render_drr_image(m, view, roi), b = cpu.render_drr_image(m, view, roi);
         ASSERT_EQ(a.width, b.width);
         double d2 = 0.0, b2 = 0.0;
         for (std::size_t i = 0; i < b.px.size(); ++i) {
@@ -64,7 +64,7 @@ TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
         }
         if (!(b2 > 0.0 && std::sqrt(d2 / b2) <= 1e-3)) ADD_FAILURE() << "mode " << int(m) << ": rel RMS " << std::sqrt(d2 / b2);
         CpuBackend cpu_exact(c.scene, CpuBackendOptions{});
-        const ImageF ge = gl_exact->render_drr(m, view, roi), ce = cpu_exact.render_drr(m, view, roi);
+        const ImageF ge = gl_exact->render_drr_image(m, view, roi), ce = cpu_exact.render_drr_image(m, view, roi);
         double e2 = 0.0, c2 = 0.0;
         for (std::size_t i = 0; i < ce.px.size(); ++i) {
             e2 += (double(ge.px[i]) - ce.px[i]) * (double(ge.px[i]) - ce.px[i]);
@@ -73,11 +73,9 @@ TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
         if (!(c2 > 0.0 && std::sqrt(e2 / c2) <= 1e-3)) ADD_FAILURE() << "exact, mode " << int(m) << ": rel RMS " << std::sqrt(e2 / c2);
     }
     const ImageF proj = load_projection(c.geometry, 7);
-    const ImageF templ = cpu.render_drr(DrrMode::TumorFree, view, roi);
-    cpu.set_target(proj);
-    gl->set_target(proj);
+    const ImageF templ = cpu.render_drr_image(DrrMode::TumorFree, view, roi);
     ImageF mc, mg;
-    const NccPeak pc = cpu.search(templ, RectI{}, 4.0, &mc), pg = gl->search(templ, RectI{}, 4.0, &mg);
+    const NccPeak pc = cpu.search_images(templ, proj, RectI{}, 4.0, &mc), pg = gl->search_images(templ, proj, RectI{}, 4.0, &mg);
     ASSERT_EQ(mg.width, mc.width);
     ASSERT_EQ(mg.height, mc.height);
     double worst = 0.0;

@@ -214,12 +214,10 @@ TEST(NccExtremes, GlSearchWithWholeImageAndOnePixelTemplates) {
 
 TEST(NccExtremes, CpuBackendSearchWholeImageTemplate) {
     // The tracker's entry point with a template as large as the target.
-    Scene scene;  // the searches do not touch the scene
-    CpuBackend b(scene);
+    CpuBackend b;  // searches need no scene
     const ImageF target = textured(25, 21, 10.0, 1.0, 18);
-    b.set_target(target);
     ImageF map;
-    const NccPeak p = b.search(affine(target, 0.5f, 1.0f), {}, 2.0, &map);
+    const NccPeak p = b.search_images(affine(target, 0.5f, 1.0f), target, {}, 2.0, &map);
     ASSERT_TRUE(p.valid);
     EXPECT_EQ(p.x, 0);
     EXPECT_EQ(p.y, 0);

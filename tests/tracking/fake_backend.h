@@ -6,7 +6,7 @@
 #include <random>
 
 #include "renderer/scene.h"
-#include "tracking/backend.h"
+#include "tracking/cpu_backend.h"
 #include "tracking/ncc.h"
 
 namespace lt::test {
@@ -26,12 +26,21 @@ inline double bump(double c, double r, double c0, double r0, double radius_px, d
     return q < 1.0 ? amplitude * (1.0 - q) * (1.0 - q) : 0.0;
 }
 
-class FakeBackend : public ComputeBackend {
+// The CPU backend's operations, with analytic "DRRs".
+class FakeBackend : public CpuBackend {
 public:
     FakeBackend(const CbctGeometry& g, Field tumor_free, Field tumor_only)
         : g_(g), free_(std::move(tumor_free)), only_(std::move(tumor_only)) {}
     std::string name() const override { return "fake"; }
-    ImageF render_drr(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
+    NccPeak search(const BackendImage& templ, const BackendImage& target, const RectI& cand, double excl,
+                   ImageF* map_out = nullptr) override {
+        ++searches;
+        return CpuBackend::search(templ, target, cand, excl, map_out);
+    }
+    int renders = 0, searches = 0;
+
+protected:
+    ImageF render(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
         const double angle_deg = std::atan2(view.u_axis.y, view.u_axis.x) * 180.0 / M_PI;
         const ViewGeometry fine = ViewGeometry::make(g_, angle_deg);
         ImageF out(roi.w, roi.h);
@@ -47,17 +56,10 @@ public:
         ++renders;
         return out;
     }
-    void set_target(const ImageF& t) override { target_ = t; }
-    NccPeak search(const ImageF& templ, const RectI& cand, double excl, ImageF* = nullptr) override {
-        ++searches;
-        return find_peak(ncc_map(target_, templ, cand), excl);
-    }
-    int renders = 0, searches = 0;
 
 private:
     CbctGeometry g_;
     Field free_, only_;
-    ImageF target_;
 };
 
 // 256 x 256 detector of 0.8 mm, SAD 1000, SID 1536, `n` projections 0.5 degree apart from `start_deg`.

@@ -38,16 +38,23 @@ SynthConfig preset_config(const std::string& preset) {
     c.preset = preset;
     if (preset == "clinical") return c;
     if (preset == "small") {
-        // Same physical field of view and detector area as the clinical preset, coarser.
-        c.ct_size = {128, 128, 64};
-        c.ct_spacing_mm = {3.6, 3.6, 5.0};
-        c.detector = DetectorSpec{128, 128, 3.2, 3.2};
+        // A small-field CBCT (issue #4): 128^2 detector pixels of 1.6 mm (the clinical 0.8 mm
+        // binned 2x2), 1.04 mm at the isocentre, which sits at the planned tumour centre (the
+        // default), so the 133 mm field holds the tumour through the breathing at every angle
+        // (the body is truncated laterally, as on a clinical CBCT). The CT keeps the clinical
+        // preset's 461 mm axial field at 2.4 mm and covers 200 mm along z at 2.5 mm: every ray
+        // that reaches the detector crosses the grid's x and y faces >= 6.8 mm inside its z faces
+        // (tests/sim/synth_cli_test.cpp). The 3.2 mm pixel (2.1 mm at the isocentre) and
+        // 3.6x3.6x5 mm CT this replaces made a 2 mm tolerance one pixel wide.
+        c.ct_size = {192, 192, 80};
+        c.ct_spacing_mm = {2.4, 2.4, 2.5};
+        c.detector = DetectorSpec{128, 128, 1.6, 1.6};
         c.projections = 72;
         c.project_downsample_xy = 1;
         c.project_downsample_z = 1;
         c.detector_binning = 1;
-        c.physics.photons_per_pixel = 3.0e4 * 16.0;  // same dose: 16× the pixel area
-        c.physics.blur_px = 0.4;
+        c.physics.photons_per_pixel = 3.0e4 * 4.0;  // the clinical dose per area: 4x its pixel area
+        c.physics.blur_px = 0.3;                    // the clinical scintillator's 0.48 mm sigma
         return c;
     }
     throw UsageError("unknown preset '" + preset + "' (expected small or clinical)");

@@ -3,7 +3,9 @@
 // and clear errors for bad options.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -55,12 +57,12 @@ TEST(SynthCli, WritesAConsistentSeries) {
     const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
     ASSERT_EQ(g.projections.size(), 24u);
     EXPECT_EQ(g.detector.cols, 128);
-    EXPECT_DOUBLE_EQ(g.detector.pixel_u_mm, 3.2);
+    EXPECT_DOUBLE_EQ(g.detector.pixel_u_mm, 1.6);
     EXPECT_NEAR(g.projections[12].angle_deg, 180.0, 1e-9);
     EXPECT_NEAR(g.projections[12].time_s, 60.0, 1e-9);
     const VolumeF ct = read_ct_hu(dir + "/ct.mha");
-    EXPECT_EQ(ct.grid.size[0], 128);
-    EXPECT_EQ(ct.grid.size[2], 64);
+    EXPECT_EQ(ct.grid.size[0], 192);
+    EXPECT_EQ(ct.grid.size[2], 80);
     const VolumeU8 label = read_label(dir + "/tumor.mha", ct.grid);
     int n = 0;
     for (auto v : label.voxels) n += v != 0;
@@ -79,6 +81,73 @@ TEST(SynthCli, WritesAConsistentSeries) {
     double zmin = 0, zmax = -1e9;
     for (const auto& r : gt) zmin = std::min(zmin, r.displacement_mm.z), zmax = std::max(zmax, r.displacement_mm.z);
     EXPECT_GT(zmax - zmin, 4.0);
+}
+
+// The small preset is a small-field CBCT (issue #4): ~1 mm pixels at the isocentre, the
+// isocentre at the tumour, the tumour's whole shadow well inside the field at every angle
+// through the breathing, and a CT that covers every ray reaching the detector (a ray that
+// left the grid through its z faces inside the body would miss anatomy).
+TEST(SynthCli, SmallPresetHoldsTheTumourInItsFieldAndItsCtCoversEveryRay) {
+    const std::string dir = synth("synth_small_field", "");
+    const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
+    ASSERT_EQ(g.projections.size(), 72u);
+    const double iso_px_mm = g.detector.pixel_u_mm * g.iso_scale();
+    if (!(iso_px_mm > 0.5 && iso_px_mm < 1.1)) ADD_FAILURE() << "pixel at the isocentre " << iso_px_mm << " mm";
+    const VolumeF ct = read_ct_hu(dir + "/ct.mha");
+    const VolumeU8 label = read_label(dir + "/tumor.mha", ct.grid);
+    glm::dvec3 lo(1e30), hi(-1e30), sum(0.0);
+    double n = 0;
+    for (int k = 0; k < ct.grid.size[2]; ++k)
+        for (int j = 0; j < ct.grid.size[1]; ++j)
+            for (int i = 0; i < ct.grid.size[0]; ++i)
+                if (label.at(i, j, k)) {
+                    const glm::dvec3 w = ct.grid.index_to_world(glm::dvec3(i, j, k));
+                    lo = glm::min(lo, w - 0.5 * ct.grid.spacing_mm);
+                    hi = glm::max(hi, w + 0.5 * ct.grid.spacing_mm);
+                    sum += w, n += 1;
+                }
+    ASSERT_GT(n, 0);
+    if (!(glm::length(sum / n - g.isocenter_mm) < 3.0))
+        ADD_FAILURE() << "isocentre " << glm::length(sum / n - g.isocenter_mm) << " mm from the tumour";
+    const auto gt = read_groundtruth_csv(dir + "/groundtruth.csv");
+    ASSERT_EQ(gt.size(), g.projections.size());
+    // The grid's box (voxel faces) in x and y, and its z range.
+    const glm::dvec3 g0 = ct.grid.index_to_world(glm::dvec3(-0.5)),
+                     g1 = ct.grid.index_to_world(glm::dvec3(ct.grid.size[0], ct.grid.size[1], ct.grid.size[2]) - 0.5);
+    double worst_margin_px = 1e30, worst_z_room_mm = 1e30;
+    for (std::size_t p = 0; p < gt.size(); ++p) {
+        const ViewGeometry view = ViewGeometry::make(g, p);
+        // The displaced label box's shadow, at least 8 px inside every detector edge.
+        for (int c = 0; c < 8; ++c) {
+            const glm::dvec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+            glm::dvec2 cr;
+            ASSERT_TRUE(view.project(corner + gt[p].displacement_mm, cr)) << p;
+            worst_margin_px = std::min({worst_margin_px, cr.x + 0.5, cr.y + 0.5, view.cols - 0.5 - cr.x,
+                                        view.rows - 0.5 - cr.y});
+        }
+        // Every border pixel's ray: where it crosses the grid's x and y faces, z is inside.
+        for (int k = 0; k < 4 * 128; ++k) {
+            const int e = k / 128, t = k % 128;
+            const double col = e == 0 ? -0.5 : e == 1 ? view.cols - 0.5 : t * (view.cols - 1) / 127.0;
+            const double row = e == 2 ? -0.5 : e == 3 ? view.rows - 0.5 : t * (view.rows - 1) / 127.0;
+            const glm::dvec3 a = view.source_mm, d = view.pixel_to_world(col, row) - a;
+            double t0 = 0.0, t1 = 1.0;
+            for (int ax = 0; ax < 2; ++ax) {
+                const double ta = (g0[ax] - a[ax]) / d[ax], tb = (g1[ax] - a[ax]) / d[ax];
+                t0 = std::max(t0, std::min(ta, tb));
+                t1 = std::min(t1, std::max(ta, tb));
+            }
+            if (t1 <= t0) continue;  // misses the grid
+            for (double tt : {t0, t1}) {
+                const double z = a.z + tt * d.z;
+                worst_z_room_mm = std::min({worst_z_room_mm, z - g0.z, g1.z - z});
+            }
+        }
+    }
+    if (!(worst_margin_px >= 8.0)) ADD_FAILURE() << "tumour shadow " << worst_margin_px << " px from a detector edge";
+    if (!(worst_z_room_mm > 0.0)) ADD_FAILURE() << "a ray leaves the CT through a z face " << -worst_z_room_mm << " mm inside the xy box";
+    std::printf("[ small ] pixel at isocentre %.2f mm, tumour shadow >= %.1f px inside the detector, CT z room >= %.1f mm\n",
+                iso_px_mm, worst_margin_px, worst_z_room_mm);
 }
 
 TEST(SynthCli, SameSeedSameBytesOtherSeedOtherPhantom) {
@@ -162,23 +231,34 @@ TEST(SynthCli, ProjectionLinesUpWithTheReferenceDrr) {
     const std::string dir = synth("synth_align", "--projections 4 --no-motion");
     const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
     const MuVolume mu = make_mu_volume(hu_volume_to_mu(read_ct_hu(dir + "/ct.mha")));
+    // Scales in detector mm, as this test was first set on 3.2 mm pixels: a 9.6 mm high-pass,
+    // shifts in steps of 3.2 mm up to 6.4 mm; and on a finer detector the one-pixel shifts too.
+    const double pixel_mm = g.detector.pixel_u_mm;
+    const int step = std::max(1, int(std::lround(3.2 / pixel_mm)));
     for (std::size_t i : {std::size_t(0), std::size_t(1)}) {
         // Compare edges (image minus its blur): scatter and gain residuals are smooth and
         // would otherwise dominate a whole-image correlation.
-        auto high_pass = [](ImageF a) {
-            const ImageF b = sim::gaussian_blur(a, 3.0);
+        auto high_pass = [&](ImageF a) {
+            const ImageF b = sim::gaussian_blur(a, 9.6 / pixel_mm);
             for (std::size_t k = 0; k < a.px.size(); ++k) a.px[k] -= b.px[k];
             return a;
         };
         const ImageF proj = high_pass(load_projection(g, i));
         const ImageF drr = high_pass(render_drr_cpu(mu, ViewGeometry::make(g, i)));
         // Similar but not equal (physics), and best aligned at zero shift.
-        const double c0 = ncc(proj, drr, 0, 0, 4);
+        const int margin = 2 * step + 2;
+        const double c0 = ncc(proj, drr, 0, 0, margin);
         EXPECT_GT(c0, 0.85);
         EXPECT_LT(c0, 0.99);
-        for (int dy = -2; dy <= 2; ++dy)
-            for (int dx = -2; dx <= 2; ++dx) {
-                if (dx || dy) EXPECT_LT(ncc(proj, drr, dx, dy, 4), c0 - 0.02) << dx << "," << dy;
+        for (int dy = -2 * step; dy <= 2 * step; ++dy)
+            for (int dx = -2 * step; dx <= 2 * step; ++dx) {
+                if (!dx && !dy) continue;
+                const double c = ncc(proj, drr, dx, dy, margin);
+                if (dx % step == 0 && dy % step == 0) {
+                    EXPECT_LT(c, c0 - 0.02) << dx << "," << dy;
+                } else if (std::abs(dx) <= 1 && std::abs(dy) <= 1) {
+                    EXPECT_LT(c, c0) << dx << "," << dy;
+                }
             }
     }
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "io/metaimage.h"
 #include "support/test_support.h"
@@ -17,10 +18,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One small phantom per test binary (synth takes a few seconds).
+// One small phantom per test process (synth takes a few seconds), in a folder of its own:
+// ctest runs the tests of this file as parallel processes, and a shared folder can be emptied
+// by one while another reads it (GlBackendAgreesWithCpuWithinQuarterPixel failed once so under -j2).
 const std::string& small_phantom() {
     static const std::string dir = [] {
-        const std::string d = test::scratch_dir("track_cli_small");
+        const std::string d = test::scratch_dir("track_cli_small_" + std::to_string(getpid()));
         const test::RunResult r = test::run_lungtrack("synth --preset small --out " + d);
         if (r.exit_status != 0) ADD_FAILURE() << "synth failed: " << r.output;
         return d;
@@ -39,7 +42,7 @@ std::string read_text(const std::string& path) {
     return ss.str();
 }
 
-TEST(TrackCli, SmallPresetIsTrackedWithinTheMeasuredAccuracy) {
+TEST(TrackCli, SmallPresetIsTrackedToTheSuccessTarget) {
     const std::string& d = small_phantom();
     const std::string out = test::scratch_dir("track_cli_small_out");
     const test::RunResult r =
@@ -50,12 +53,12 @@ TEST(TrackCli, SmallPresetIsTrackedWithinTheMeasuredAccuracy) {
     EXPECT_EQ(s["projections"].get<int>(), 72);
     const auto& gt = s["groundtruth"];
     const double within2 = gt["within_2mm"].get<double>(), median = gt["median_mm"].get<double>();
-    // Measured 94.4% within 2 mm, median 0.65 mm since the phantom's tumour no longer hides
-    // vessels (95.8%, 0.53 mm before; other seeds move either way: docs/benchmarks.md
-    // "## track"); the issue's target (99%, 0.5 mm) is not reached on this coarse preset.
-    // This guards regressions.
-    if (!(within2 >= 0.92)) ADD_FAILURE() << "within 2 mm: " << within2;
-    if (!(median <= 0.8)) ADD_FAILURE() << "median error " << median << " mm";
+    // Issue #4's success target: >= 99% within 2 mm at the isocentre, median <= 0.5 mm. The
+    // small preset (1.04 mm pixels at the isocentre, 2.4x2.4x2.5 mm CT) measured 100% within
+    // 2 mm, median 0.33 mm, max 0.92 mm on this seed, and 100%, median 0.29-0.37 mm on seeds 2-4
+    // (docs/benchmarks.md "### small preset").
+    if (!(within2 >= 0.99)) ADD_FAILURE() << "within 2 mm: " << within2;
+    if (!(median <= 0.5)) ADD_FAILURE() << "median error " << median << " mm";
     EXPECT_LE(gt["within_1mm"].get<double>(), within2);
     EXPECT_EQ(gt["misses"].size(), std::size_t(std::lround((1.0 - within2) * 72)));
 

@@ -25,7 +25,7 @@ public:
     std::string name() const override { return "gl (" + ctx_.info().renderer + ")"; }
 
     void release_images() override {
-        for (auto& [id, slot] : images_) free_.push_back(std::move(slot.buffer));
+        for (auto& [id, slot] : images_) free_.push_back(std::move(slot));
         images_.clear();
         target_id_ = -1;
     }
@@ -133,31 +133,28 @@ public:
 private:
     struct Slot {
         GlBuffer buffer;
+        std::size_t capacity_bytes = 0;
         int width = 0, height = 0;
     };
-    static std::size_t capacity_of(const GlBuffer& b) {
-        GLint64 size = 0;
-        glGetNamedBufferParameteri64v(b.id(), GL_BUFFER_SIZE, &size);
-        return std::size_t(size);
-    }
     // A w x h image in a recycled buffer when one is large enough (per-projection images repeat).
     BackendImage make(int w, int h) {
         if (w < 0 || h < 0) throw std::invalid_argument("GL backend: negative image size");
         const std::size_t bytes = std::max<std::size_t>(std::size_t(w) * std::size_t(h) * sizeof(float), sizeof(float));
-        Slot s;
-        s.width = w;
-        s.height = h;
         std::size_t best = free_.size();
-        for (std::size_t i = 0; i < free_.size(); ++i) {
-            const std::size_t c = capacity_of(free_[i]);
-            if (c >= bytes && (best == free_.size() || c < capacity_of(free_[best]))) best = i;
-        }
+        for (std::size_t i = 0; i < free_.size(); ++i)
+            if (free_[i].capacity_bytes >= bytes &&
+                (best == free_.size() || free_[i].capacity_bytes < free_[best].capacity_bytes))
+                best = i;
+        Slot s;
         if (best < free_.size()) {
-            s.buffer = std::move(free_[best]);
+            s = std::move(free_[best]);
             free_.erase(free_.begin() + long(best));
         } else {
             s.buffer = make_buffer(bytes);
+            s.capacity_bytes = bytes;
         }
+        s.width = w;
+        s.height = h;
         const BackendImage img{next_id_++, w, h};
         images_.emplace(img.id, std::move(s));
         return img;
@@ -179,7 +176,7 @@ private:
     GlImageOps ops_;
     GlVolume full_, tumor_free_, tumor_only_;
     std::map<long, Slot> images_;
-    std::vector<GlBuffer> free_;
+    std::vector<Slot> free_;  // released images' buffers, reused by size
     long next_id_ = 0;
     long target_id_ = -1;  // the image GlNcc holds SATs of
 };

@@ -147,6 +147,12 @@ void GlDrr::ensure_out(std::size_t floats) {
     out_ = make_buffer(out_floats_ * sizeof(float));
 }
 
+const GlBuffer& GlDrr::zero_out() {
+    const float zero = 0.0f;
+    glClearNamedBufferData(out_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
+    return out_;
+}
+
 const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts) {
     check_source_outside(vol.grid(), view);
     const RectI roi = checked_roi(view, opts.roi);
@@ -154,11 +160,7 @@ const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& 
         throw UsageError("trilinear DRR step " + std::to_string(opts.step_vox) + " voxels: must be in [0.001, 8]");
     const std::size_t n = std::size_t(roi.w) * std::size_t(roi.h);
     ensure_out(n);
-    if (vol.empty() || n == 0) {
-        const float zero = 0.0f;
-        glClearNamedBufferData(out_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
-        return out_;
-    }
+    if (vol.empty() || n == 0) return zero_out();
     const GridGeometry& g = vol.grid();
     const ViewInIndex v = view_in_index(g, view, roi.x, roi.y);
     const GlProgram& p = raymarch_prog_;
@@ -205,11 +207,7 @@ const GlBuffer& GlDrr::exact_to_gpu(const GlVolume& vol, const ViewGeometry& vie
     const RectI roi = checked_roi(view, roi_in);
     const std::size_t n = std::size_t(roi.w) * std::size_t(roi.h);
     ensure_out(n);
-    if (vol.empty() || n == 0) {
-        const float zero = 0.0f;
-        glClearNamedBufferData(out_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
-        return out_;
-    }
+    if (vol.empty() || n == 0) return zero_out();
     const ViewInIndex v = view_in_index(vol.grid(), view, roi.x, roi.y);
     const GlProgram& p = exact_prog_;
     set_view_uniforms(p, v, roi);
@@ -245,11 +243,7 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
     if (!(std::abs(g.direction[2].z) > 0.999))
         throw UsageError("slice DRR: the volume's k axis must be along the orbit axis (z) for two-directional rendering");
     ensure_out(n);
-    if (vol.empty() || n == 0) {
-        const float zero = 0.0f;
-        glClearNamedBufferData(out_.id(), GL_R32F, GL_RED, GL_FLOAT, &zero);
-        return out_;
-    }
+    if (vol.empty() || n == 0) return zero_out();
 
     if (!slice_fbo_ || accum_w_ < roi.w || accum_h_ < roi.h) {
         accum_w_ = std::max(accum_w_, roi.w);

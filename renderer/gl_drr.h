@@ -73,6 +73,7 @@ public:
 
 private:
     void ensure_out(std::size_t floats);
+    const GlBuffer& zero_out();  // the output buffer, cleared (an empty volume or ROI)
     GlContext& ctx_;
     GlProgram raymarch_prog_, exact_prog_, slices_prog_, adjust_prog_;
     GlBuffer out_;

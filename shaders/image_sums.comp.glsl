@@ -10,9 +10,13 @@
 //             other SIMD groups read a stale value after barrier()), so totals that every
 //             invocation needs go through a buffer between dispatches.
 //  ALIGNMENT: alignment_sums(big = a, drr = b, model, exclude): hxx, hxy, hyy, bx, by.
+//  ZERO_MEAN: the NCC template f' = float(a - mean) into out_px, mean = stats[0] / n (a CENTROID
+//             sum); back come the mean, sum (a - mean)² (exact, for the flat test), and the sum
+//             and squared norm of the float values f' the map will use.
 layout(local_size_x = 128) in;
 layout(std430, binding = 0) readonly buffer SrcA { float a_px[]; };
 layout(std430, binding = 1) readonly buffer SrcB { float b_px[]; };
+layout(std430, binding = 2) writeonly buffer Dst { float out_px[]; };
 layout(std430, binding = 3) writeonly buffer Result { double result[]; };
 layout(std430, binding = 4) readonly buffer Stats { double stats[]; };
 uniform ivec2 a_size;
@@ -180,7 +184,28 @@ void main() {
         result[3] = bx;
         result[4] = by;
     }
+#elif defined(ZERO_MEAN)
+    int N = a_size.x * a_size.y;
+    double mean = stats[0] / double(N);
+    double a2_exact = 0.0, fsum = 0.0, a2 = 0.0;
+    for (int i = lid; i < N; i += 128) {
+        double d = double(a_px[i]) - mean;
+        float z = float(d);
+        out_px[i] = z;
+        a2_exact += d * d;
+        fsum += double(z);
+        a2 += double(z) * double(z);
+    }
+    a2_exact = reduce_sum(a2_exact);
+    fsum = reduce_sum(fsum);
+    a2 = reduce_sum(a2);
+    if (lid == 0) {
+        result[0] = mean;
+        result[1] = a2_exact;
+        result[2] = fsum;
+        result[3] = a2;
+    }
 #else
-#error "define CENTROID, STRUCTURE, INTENSITY or ALIGNMENT"
+#error "define CENTROID, STRUCTURE, INTENSITY_STATS, INTENSITY, ALIGNMENT or ZERO_MEAN"
 #endif
 }

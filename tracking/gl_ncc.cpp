@@ -28,8 +28,8 @@ GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
     direct_prog_ = make_compute_program("ncc_map.comp.glsl");
     tiled_prog_ = make_compute_program("ncc_map.comp.glsl", "#define TILED\n");
     peak_prog_ = make_compute_program("ncc_peak.comp.glsl");
-    templ_prog_ = make_compute_program("ncc_template.comp.glsl");
-    templ_mean_prog_ = make_compute_program("ncc_template.comp.glsl", "#define MEAN\n");
+    templ_sum_prog_ = make_compute_program("image_sums.comp.glsl", "#define CENTROID\n");
+    templ_prog_ = make_compute_program("image_sums.comp.glsl", "#define ZERO_MEAN\n");
     stats_ = make_buffer(4 * sizeof(double));
     result_ = make_buffer(8 * sizeof(double));
     ctx_.check("GlNcc setup");
@@ -106,14 +106,15 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
         templ_capacity_ = templ_px;
         templ_ = make_buffer(templ_capacity_ * sizeof(float));
     }
+    // The template's sum (into stats_), then f' and its statistics (shaders/image_sums.comp.glsl).
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, templ.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, templ_.id());
-    glProgramUniform1i(templ_mean_prog_.id(), templ_mean_prog_.uniform("n"), int(templ_px));
-    templ_mean_prog_.use();
+    for (const GlProgram* p : {&templ_sum_prog_, &templ_prog_})
+        glProgramUniform2i(p->id(), p->uniform("a_size"), templ_w, templ_h);
+    templ_sum_prog_.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, stats_.id());
     glDispatchCompute(1, 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    glProgramUniform1i(templ_prog_.id(), templ_prog_.uniform("n"), int(templ_px));
     templ_prog_.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, result_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, stats_.id());

@@ -52,7 +52,7 @@ private:
     void build_sat(const GlBuffer& target, int width, int height, double shift, SatPrecision precision,
                    GlBuffer& s1, GlBuffer& s2);
     GlContext& ctx_;
-    GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_, templ_prog_, templ_mean_prog_;
+    GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_, templ_sum_prog_, templ_prog_;
     GlBuffer target_, sat1_, sat2_, templ_, map_, flat_, result_, stats_;
     std::size_t map_capacity_ = 0, templ_capacity_ = 0;
     unsigned target_id_ = 0;  // target_ or the caller's buffer (set_target_gpu)

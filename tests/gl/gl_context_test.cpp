@@ -64,14 +64,14 @@ TEST(GlProgram, LogFormatsOfMesaAndNvidia) {
 TEST(GlProgram, EveryEmbeddedShaderBuilds) {
     test::gl();
     for (const char* name : {"drr_raymarch.comp.glsl", "drr_exact.comp.glsl", "drr_adjust.comp.glsl", "sat_build.comp.glsl",
-                             "sat_window_std.comp.glsl", "ncc_map.comp.glsl", "ncc_peak.comp.glsl", "ncc_template.comp.glsl",
+                             "sat_window_std.comp.glsl", "ncc_map.comp.glsl", "ncc_peak.comp.glsl",
                              "histeq.comp.glsl"})
         EXPECT_NO_THROW(make_compute_program(name)) << name;
     // Files with variants build in each (and only with one chosen).
     for (const char* d : {"#define CROP_BILINEAR\n", "#define DOWNSAMPLE2\n", "#define SUBTRACT_MODEL\n"})
         EXPECT_NO_THROW(make_compute_program("image_ops.comp.glsl", d)) << d;
     for (const char* d : {"#define CENTROID\n", "#define STRUCTURE\n", "#define INTENSITY_STATS\n", "#define INTENSITY\n",
-                          "#define ALIGNMENT\n"})
+                          "#define ALIGNMENT\n", "#define ZERO_MEAN\n"})
         EXPECT_NO_THROW(make_compute_program("image_sums.comp.glsl", d)) << d;
     EXPECT_THROW(make_compute_program("image_sums.comp.glsl"), GlError);
     EXPECT_NO_THROW(make_graphics_program("drr_slices.vert.glsl", "drr_slices.frag.glsl"));

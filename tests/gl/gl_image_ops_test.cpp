@@ -8,6 +8,7 @@
 
 #include "gl/gl_test_env.h"
 #include "renderer/gl_context.h"
+#include "support/test_support.h"
 #include "tracking/gl_image_ops.h"
 #include "tracking/image_ops.h"
 #include "tracking/intensify.h"
@@ -16,15 +17,7 @@ using namespace lt;
 
 namespace {
 
-ImageF textured(int w, int h, double offset, double scale, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::normal_distribution<double> g(0.0, 1.0);
-    ImageF img(w, h);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            img.at(x, y) = float(offset + scale * (std::sin(0.3 * x) + std::cos(0.21 * y) + 0.4 * g(rng)));
-    return img;
-}
+using test::textured;
 
 GlBuffer up(const ImageF& img) { return make_buffer(img.px.size() * sizeof(float), img.px.data()); }
 

@@ -7,6 +7,7 @@
 #include "gl/gl_test_env.h"
 #include "renderer/drr_cpu.h"
 #include "renderer/gl_drr.h"
+#include "support/test_support.h"
 #include "tracking/gl_ncc.h"
 #include "tracking/ncc.h"
 
@@ -14,19 +15,7 @@ using namespace lt;
 
 namespace {
 
-// Smooth structure plus noise; offset and amplitude chosen by the test.
-ImageF textured(int w, int h, double offset, double amplitude, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::normal_distribution<double> noise(0.0, 1.0);
-    ImageF img(w, h);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const double s = std::sin(0.21 * x) * std::cos(0.17 * y) + 0.6 * std::sin(0.05 * (x + 2 * y)) +
-                             0.3 * noise(rng);
-            img.at(x, y) = float(offset + amplitude * s);
-        }
-    return img;
-}
+using test::textured;
 
 ImageF crop(const ImageF& img, int x0, int y0, int w, int h) {
     ImageF c(w, h);

@@ -3,9 +3,11 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
 
 namespace lt::test {
 
@@ -17,6 +19,19 @@ std::string scratch_dir(const std::string& name) {
 }
 
 static RunResult run_shell(const std::string& cmd);
+
+ImageF textured(int w, int h, double offset, double amplitude, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    ImageF img(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double s = std::sin(0.21 * x) * std::cos(0.17 * y) + 0.6 * std::sin(0.05 * (x + 2 * y)) +
+                             0.3 * noise(rng);
+            img.at(x, y) = float(offset + amplitude * s);
+        }
+    return img;
+}
 
 RunResult run_lungtrack(const std::string& args) { return run_shell(std::string(LT_BINARY) + " " + args + " 2>&1"); }
 

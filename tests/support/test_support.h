@@ -2,6 +2,8 @@
 #pragma once
 #include <string>
 
+#include "core/image.h"
+
 namespace lt::test {
 
 // A fresh, empty folder under the build tree for this test (removed and re-created).
@@ -16,5 +18,8 @@ RunResult run_lungtrack(const std::string& args);
 // The same for commands that open a window: under the suite's X server (DISPLAY, set by
 // scripts/run-tests' xvfb-run), or under a private Xvfb when started by hand without one.
 RunResult run_lungtrack_windowed(const std::string& args);
+
+// A w x h test image: smooth structure plus seeded Gaussian noise, offset + amplitude · s.
+ImageF textured(int w, int h, double offset, double amplitude, unsigned seed);
 
 }  // namespace lt::test

@@ -130,9 +130,7 @@ int cmd_track(const CommandArgs& argv) {
     topt.motion_margin_mm = a.number_or("motion-margin-mm", topt.motion_margin_mm, 0.0, 100.0);
     if (a.has("intensification")) topt.intensification = parse_intensification(a.str("intensification"));
     CpuBackendOptions bopt;
-    // "auto" by measurement (docs/benchmarks.md "## track"): trilinear for coarse CTs (a sampled
-    // continuous body, not voxel boxes: 2x fewer misses on the 3.6 mm small preset), exact for
-    // fine ones (same accuracy on the 0.9 mm clinical preset, ~3x faster).
+    // "auto": default_tracking_drr_method (tracking/tracker.h), as the view's tracker.
     std::string method = a.str_or("drr-method", "auto");
     if (method != "auto" && method != "exact" && method != "trilinear" && !(method == "slices" && backend_name == "gl"))
         throw UsageError("option --drr-method: '" + method + "' is not auto, exact or trilinear" +
@@ -171,10 +169,7 @@ int cmd_track(const CommandArgs& argv) {
     if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
     std::size_t n = geometry.projections.size();
     if (a.has("max-projections")) n = std::min(n, std::size_t(a.int_or("max-projections", int(n), 1, 1 << 20)));
-    if (method == "auto") {
-        const glm::dvec3& sp = ct.grid.spacing_mm;
-        method = std::max({sp.x, sp.y, sp.z}) >= 2.0 ? "trilinear" : "exact";
-    }
+    if (method == "auto") method = default_tracking_drr_method(ct.grid) == DrrMethod::Exact ? "exact" : "trilinear";
     bopt.drr.method = method == "exact" ? DrrMethod::Exact : DrrMethod::Trilinear;
     gopt.drr_method = method == "exact" ? GlDrrMethod::Exact : method == "slices" ? GlDrrMethod::Slices : GlDrrMethod::Raymarch;
     const Scene scene = make_scene(ct, label);

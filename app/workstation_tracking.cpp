@@ -92,10 +92,17 @@ void BackgroundTracker::start(std::size_t first, const TrackerOptions& opts) {
 
 std::unique_ptr<BackgroundTracker::Run> BackgroundTracker::make_run(std::size_t first, TrackerOptions opts) const {
     auto run = std::make_unique<Run>();
-    if (gl_)
-        run->backend = make_gl_backend(scene_, *gl_);
-    else
-        run->backend = std::make_unique<CpuBackend>(scene_);
+    // The same DRR method as `lungtrack track` chooses by default.
+    const DrrMethod method = default_tracking_drr_method(scene_.full.mu.grid);
+    if (gl_) {
+        GlBackendOptions o;
+        o.drr_method = method == DrrMethod::Exact ? GlDrrMethod::Exact : GlDrrMethod::Raymarch;
+        run->backend = make_gl_backend(scene_, *gl_, o);
+    } else {
+        CpuBackendOptions o;
+        o.drr.method = method;
+        run->backend = std::make_unique<CpuBackend>(scene_, o);
+    }
     opts.keep_images = true;  // the view shows the DRR window and the intensified region
     run->opts = opts;
     run->tracker = std::make_unique<Tracker>(*run->backend, scene_, geometry_, opts);

@@ -70,6 +70,11 @@ ViewGeometry binned_view(const ViewGeometry& view, int binning) {
     return v;
 }
 
+DrrMethod default_tracking_drr_method(const GridGeometry& ct) {
+    const glm::dvec3& sp = ct.spacing_mm;
+    return std::max({sp.x, sp.y, sp.z}) >= 2.0 ? DrrMethod::Trilinear : DrrMethod::Exact;
+}
+
 RectI projected_tumor_box(const Scene& scene, const ViewGeometry& view, int margin_px) {
     if (scene.tumor_max[0] < scene.tumor_min[0]) return {};
     const GridGeometry& g = scene.full.mu.grid;
@@ -240,6 +245,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     const RectI corridor{Tp.x - W.x - room_u - 1, Tp.y - W.y - room_v - 1, 2 * room_u + 3, 2 * room_v + 3};
     glm::dvec2 s = s_first;
     NccPeak peak2;
+    bool second_ambiguous = false;  // another tumour-like peak about as good: the place is not sure
     const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
     BackendImage coarse_tumor;  // the template at half resolution, made once
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
@@ -278,6 +284,10 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
             if (coarse_peak.valid) fine_cand = RectI{2 * coarse_peak.x - 2, 2 * coarse_peak.y - 2, 6, 6}.intersect(cor);
         }
         peak2 = backend_.search(tumor, intens, fine_cand, excl2);
+        // The fine search sees only the box around the coarse peak: the coarse map says whether
+        // another place in the corridor matched about as well.
+        const NccPeak& whole = coarse_peak.valid ? coarse_peak : peak2;
+        second_ambiguous = whole.valid && whole.second_cc > whole.cc - opts_.ambiguity_margin;
         r.times.second_search_s += seconds_since(t0);
         if (!peak2.valid) break;
         peak2.x += region.x;  // back to window pixels
@@ -303,7 +313,8 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.tumor_shift_px = d;
     r.second = RectI{r.first.x + peak2.x, r.first.y + peak2.y, T.w, T.h}.intersect(detector);
 
-    if (first_weak || peak2.cc < opts_.weak_second_cc)
+    r.second_ambiguous = second_ambiguous;
+    if (first_weak || second_ambiguous || peak2.cc < opts_.weak_second_cc)
         r.status = "weak";
     else
         r.status = r.full_search && started_ ? "recovered" : "ok";  // the very first search is full by design
@@ -323,7 +334,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
         std::nth_element(xs_h.begin(), xs_h.begin() + xs_h.size() / 2, xs_h.end());
         std::nth_element(ys_h.begin(), ys_h.begin() + ys_h.size() / 2, ys_h.end());
         predicted_anatomy_px = glm::dvec2(xs_h[xs_h.size() / 2], ys_h[ys_h.size() / 2]);
-        if (peak2.cc >= opts_.weak_second_cc) predicted_tumor_px = d - s;
+        if (peak2.cc >= opts_.weak_second_cc && !second_ambiguous) predicted_tumor_px = d - s;
     }
     return r;
 }

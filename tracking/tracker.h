@@ -14,6 +14,7 @@
 
 #include "core/geometry.h"
 #include "core/image.h"
+#include "renderer/drr_cpu.h"
 #include "renderer/scene.h"
 #include "tracking/backend.h"
 #include "tracking/intensify.h"
@@ -30,7 +31,7 @@ struct TrackerOptions {
     int placement_steps = 3;         // candidate offsets per axis
     int placement_binning = 4;       // coarse DRR used to score placements
     double recover_below_cc = 0.5;   // first-search peak weaker than this -> full search
-    double ambiguity_margin = 0.02;  // second peak within this of the best -> full search
+    double ambiguity_margin = 0.02;  // second peak within this of the best -> full search (1st search), weak (2nd)
     double weak_second_cc = 0.3;     // second-search peak below this -> status "weak"
     int prediction_history = 15;     // anatomy prediction: median of this many recent shifts
     Intensification intensification = Intensification::FitSubtract;
@@ -52,6 +53,7 @@ struct TrackResult {
     double u_px = 0.0, v_px = 0.0;   // tracked tumour centroid (detector pixels); NaN when nothing was found
     double cc_first = 0.0, cc_second = 0.0;
     double second_peak_first = -1.0; // ambiguity of the first search
+    bool second_ambiguous = false;   // the second search had a rival peak within ambiguity_margin (status weak)
     std::string status;              // ok | recovered | weak | no_tumor
     RectI first;                     // matching window as found on the projection
     RectI second;                    // tumour box as found on the projection
@@ -73,6 +75,11 @@ struct TrackResult {
 // A view with pixels `binning` times larger whose pixel C centres on fine pixel
 // binning·C + (binning-1)/2 (for cheap coarse DRRs).
 ViewGeometry binned_view(const ViewGeometry& view, int binning);
+
+// The DRR method the tracker uses unless told ("auto"), by measurement (docs/benchmarks.md
+// "## track"): trilinear for coarse CTs (a sampled continuous body, not voxel boxes: 2x fewer
+// misses on a 3.6 mm CT), exact for fine ones (same accuracy at 0.9 mm, ~3x faster).
+DrrMethod default_tracking_drr_method(const GridGeometry& ct);
 
 // Detector rectangle covering the projected corners of the scene's label box, plus margin,
 // clipped to the detector (empty when it misses the detector).

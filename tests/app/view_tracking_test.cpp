@@ -63,7 +63,9 @@ void expect_view_tracks_like_cpu(ViewTracking& t, const std::string& backend, do
     const CbctGeometry g = read_geometry_json(t.phantom_ + "/geometry.json");
     const VolumeF ct = read_ct_hu(t.phantom_ + "/ct.mha");
     const Scene scene = make_scene(ct, read_label(t.phantom_ + "/tumor.mha", ct.grid));
-    CpuBackend cpu(scene);
+    CpuBackendOptions o;
+    o.drr.method = default_tracking_drr_method(ct.grid);  // what track and view choose
+    CpuBackend cpu(scene, o);
     Tracker tracker(cpu, scene, g);
     ASSERT_EQ(rows.size(), g.projections.size());
     for (std::size_t i = 0; i < rows.size(); ++i) {

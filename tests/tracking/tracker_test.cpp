@@ -229,3 +229,36 @@ TEST(Tracker, WrongProjectionSizeIsAnInputError) {
 
 }  // namespace
 }  // namespace lt
+
+namespace lt {
+namespace {
+
+// A second, identical tumour-like bump inside the motion corridor: the second search cannot
+// tell which is the tumour, so the frame is "weak" (flagged for the physicist), not "ok"; the
+// same frame without the decoy is "ok", and the frame after the decoy is tracked again.
+TEST(Tracker, RivalPeakInTheCorridorMakesTheSecondSearchWeak) {
+    Rig rig(test::small_geometry(4), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    const Frame f{{0.3, -0.2}, {1.0, 2.0}};
+    const glm::dvec2 decoy_offset(0.0, 36.0);  // clear of the tumour box, inside the corridor
+    auto with_decoy = [&](int index) {
+        ImageF img = make_projection(rig.g, rig.c0, f, 0.0, 0);
+        const glm::dvec2 d = rig.c0 + f.anatomy_shift + f.tumor_shift + decoy_offset;
+        for (int r = 0; r < img.height; ++r)
+            for (int c = 0; c < img.width; ++c) img.at(c, r) += float(bump(c, r, d.x, d.y, kTumorRadiusPx, kTumorAmp));
+        return tracker.track(index, img);
+    };
+    const TrackResult clean = tracker.track(0, make_projection(rig.g, rig.c0, f, 0.0, 0));
+    EXPECT_EQ(clean.status, "ok");
+    EXPECT_FALSE(clean.second_ambiguous);
+    const TrackResult rival = with_decoy(1);
+    EXPECT_TRUE(rival.second_ambiguous);
+    EXPECT_EQ(rival.status, "weak");
+    const TrackResult after = tracker.track(2, make_projection(rig.g, rig.c0, f, 0.0, 0));
+    EXPECT_NE(after.status, "weak");
+    const double e = error_px(after, rig.c0, f);
+    if (!(e < 0.1)) ADD_FAILURE() << "after the rival frame: error " << e << " px";
+}
+
+}  // namespace
+}  // namespace lt

@@ -154,6 +154,7 @@ int cmd_view(const CommandArgs& argv) {
             st.first = tracker->first();
             st.seconds_per_projection = tracker->seconds_per_projection();
             st.error = tracker->error();
+            st.where = tracker->on_gl() ? "GL, this window's context" : "CPU, background thread";
             ws.set_tracking_status(st);
         }
         ScriptPlayer::FrameActions act;

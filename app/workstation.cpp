@@ -122,7 +122,7 @@ void Workstation::draw_tracking_controls(ui::Context& ui) {
     const ui::Style& st = ui.style();
     ui.layout_row({0});
     ui.layout_space(4);
-    ui.label("Tracking (CPU, background)", st.text_dim);
+    ui.label("Tracking (" + (tracking_.where.empty() ? std::string("background") : tracking_.where) + ")", st.text_dim);
     ui.slider("Window scale", rerun_window_scale_, 1.2f, 6.0f, "%.2f");
     ui.tooltip("Matching window side / tumour box side (paper: 2-4)");
     ui.slider_int("Search radius px", rerun_radius_px_, 0, 64);

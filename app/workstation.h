@@ -80,6 +80,7 @@ public:
         std::size_t done = 0, total = 0, first = 0;
         double seconds_per_projection = 0.0;
         std::string error;
+        std::string where;  // where the tracker computes, e.g. "GL, in this window's context"
     };
     void set_tracking_status(const TrackingStatus& t) { tracking_ = t; }
     void apply_rows(const std::vector<TrackRow>& rows);

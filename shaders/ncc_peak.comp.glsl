@@ -7,7 +7,7 @@
 layout(local_size_x = 256) in;
 layout(std430, binding = 4) readonly buffer Map { float cc[]; };
 layout(std430, binding = 5) readonly buffer Flat { uint flat_flag[]; };
-layout(std430, binding = 6) writeonly buffer Result { double res[8]; };  // valid, x, y, cc, dx, dy, second
+layout(std430, binding = 6) writeonly buffer Result { double res[8]; };  // valid, x, y, cc, dx, dy, second, its index
 uniform ivec2 msize;
 uniform double exclusion_px;
 
@@ -60,6 +60,7 @@ void main() {
     int bx = peak % msize.x, by = peak / msize.x;
     double ex2 = exclusion_px * exclusion_px;
     float second = -1.0;
+    int second_i = -1;
     for (int i = lid; i < N; i += 256) {
         if (flat_flag[i] != 0u) continue;
         float v = cc[i];
@@ -71,12 +72,23 @@ void main() {
         for (int j = -1; j <= 1; ++j)
             for (int k = -1; k <= 1; ++k)
                 if ((j != 0 || k != 0) && usable(x + k, y + j) && cc[(y + j) * msize.x + x + k] > v) local_max = false;
-        if (local_max) second = v;
+        if (local_max) {
+            second = v;
+            second_i = i;
+        }
     }
     sv[lid] = second;
+    si[lid] = second_i;
     barrier();
-    for (int s = 128; s > 0; s >>= 1) {
-        if (lid < s) sv[lid] = max(sv[lid], sv[lid + s]);
+    for (int s = 128; s > 0; s >>= 1) {  // the larger value; on a tie the first in raster order (as the CPU)
+        if (lid < s) {
+            float v = sv[lid + s];
+            int j = si[lid + s];
+            if (j >= 0 && (si[lid] < 0 || v > sv[lid] || (v == sv[lid] && j < si[lid]))) {
+                sv[lid] = v;
+                si[lid] = j;
+            }
+        }
         barrier();
     }
     if (lid == 0) {
@@ -121,6 +133,7 @@ void main() {
         res[3] = c;
         res[4] = dx;
         res[5] = dy;
-        res[6] = double(sv[0]);
+        res[6] = si[0] >= 0 ? double(sv[0]) : -1.0;
+        res[7] = double(si[0]);
     }
 }

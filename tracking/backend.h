@@ -22,6 +22,7 @@ struct NccPeak {
     double cc = 0.0;             // NCC at (x, y)
     glm::dvec2 subpixel{0.0};    // refined top-left position (sub-pixel peak fit)
     double second_cc = 0.0;      // best CC outside `exclusion_px` of the peak (ambiguity)
+    int second_x = 0, second_y = 0;  // where (target pixels; meaningful when second_cc > -1)
 };
 
 // An image owned by a backend (CPU memory or a GPU buffer). Valid until the backend's next

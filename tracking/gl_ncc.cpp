@@ -191,6 +191,10 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     peak.valid = r[0] > 0.5;
     peak.second_cc = r[6];
     if (!peak.valid) return peak;
+    if (r[7] >= 0.0) {
+        peak.second_x = cand.x + int(r[7]) % cand.w;
+        peak.second_y = cand.y + int(r[7]) / cand.w;
+    }
     peak.x = cand.x + int(r[1]);
     peak.y = cand.y + int(r[2]);
     peak.cc = r[3];

@@ -265,7 +265,11 @@ NccPeak find_peak(const NccMap& map, double exclusion_px) {
                         local_max = false;
                         break;
                     }
-            if (local_max) p.second_cc = v;
+            if (local_max) {
+                p.second_cc = v;
+                p.second_x = map.origin_x + x;
+                p.second_y = map.origin_y + y;
+            }
         }
     return p;
 }

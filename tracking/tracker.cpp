@@ -248,6 +248,8 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     bool second_ambiguous = false;  // another tumour-like peak about as good: the place is not sure
     const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
     BackendImage coarse_tumor;  // the template at half resolution, made once
+    // Full-resolution candidates around a coarse (half-resolution) position.
+    auto fine_box = [](int cx, int cy) { return RectI{2 * cx - 2, 2 * cy - 2, 6, 6}; };
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
         t0 = Clock::now();
         if (opts_.refine_alignment) {
@@ -281,13 +283,20 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
             const RectI cc{cor.x / 2, cor.y / 2, cor.w / 2 + 2, cor.h / 2 + 2};
             if (coarse_tumor.empty()) coarse_tumor = backend_.downsample2(tumor);
             coarse_peak = backend_.search(coarse_tumor, backend_.downsample2(intens), cc, 0.5 * excl2);
-            if (coarse_peak.valid) fine_cand = RectI{2 * coarse_peak.x - 2, 2 * coarse_peak.y - 2, 6, 6}.intersect(cor);
+            if (coarse_peak.valid) fine_cand = fine_box(coarse_peak.x, coarse_peak.y).intersect(cor);
         }
         peak2 = backend_.search(tumor, intens, fine_cand, excl2);
-        // The fine search sees only the box around the coarse peak: the coarse map says whether
-        // another place in the corridor matched about as well.
-        const NccPeak& whole = coarse_peak.valid ? coarse_peak : peak2;
-        second_ambiguous = whole.valid && whole.second_cc > whole.cc - opts_.ambiguity_margin;
+        if (coarse_peak.valid && coarse_peak.second_cc > coarse_peak.cc - opts_.ambiguity_margin) {
+            // Two places matched about as well at half resolution: decide at full resolution,
+            // and call the frame ambiguous when that cannot tell them apart either.
+            NccPeak rival =
+                backend_.search(tumor, intens, fine_box(coarse_peak.second_x, coarse_peak.second_y).intersect(cor), excl2);
+            if (rival.valid && (!peak2.valid || rival.cc > peak2.cc)) std::swap(peak2, rival);
+            second_ambiguous = peak2.valid && rival.valid && rival.cc > peak2.cc - opts_.ambiguity_margin;
+        } else {
+            // Without a coarse map the fine search covered the corridor and knows its rival.
+            second_ambiguous = !coarse_peak.valid && peak2.valid && peak2.second_cc > peak2.cc - opts_.ambiguity_margin;
+        }
         r.times.second_search_s += seconds_since(t0);
         if (!peak2.valid) break;
         peak2.x += region.x;  // back to window pixels

@@ -71,6 +71,10 @@ void check_maps(const ImageF& target, const ImageF& templ, const RectI& cand, co
             if (!(ds < 1e-2)) ADD_FAILURE() << what << ": sub-pixel peak differs by " << ds << " px";
             if (!(std::abs(pk.second_cc - ref.second_cc) < 1e-4))
                 ADD_FAILURE() << what << ": second peak " << pk.second_cc << " vs " << ref.second_cc;
+            if (ref.second_cc > -1.0) {  // where it is: the tracker searches there again
+                EXPECT_EQ(pk.second_x, ref.second_x) << what;
+                EXPECT_EQ(pk.second_y, ref.second_y) << what;
+            }
         }
     }
 }

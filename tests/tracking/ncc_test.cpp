@@ -83,6 +83,20 @@ TEST(Ncc, SelfMatchIsOneAndTemplateFoundEverywhereItIsCopied) {
     }
 }
 
+TEST(Ncc, SecondPeakIsWhereTheTemplatesCopyIs) {
+    ImageF target = textured(90, 80, 3.0, 1.0, 5);
+    const ImageF templ = crop(target, 12, 15, 20, 18);
+    for (int y = 0; y < templ.height; ++y)  // an exact copy at (60, 50), a slightly dimmed one
+        for (int x = 0; x < templ.width; ++x) target.at(60 + x, 50 + y) = 0.5f * templ.at(x, y) + 1.0f;
+    const NccPeak p = find_peak(ncc_map(target, templ), 5.0);
+    ASSERT_TRUE(p.valid);
+    EXPECT_EQ(p.x, 12);
+    EXPECT_EQ(p.y, 15);
+    if (!(std::abs(p.second_cc - 1.0) < 1e-6)) ADD_FAILURE() << "copy's cc " << p.second_cc;  // NCC ignores gain and offset
+    EXPECT_EQ(p.second_x, 60);
+    EXPECT_EQ(p.second_y, 50);
+}
+
 // A smooth oriented pattern (tilted NCC peak: the 2D quadratic's cross term matters).
 double smooth_pattern(double x, double y) {
     return std::exp(-((x - 30) * (x - 30) + (y - 26) * (y - 26)) / 60.0) + 0.7 * std::sin(0.19 * x + 0.12 * y) +

@@ -23,18 +23,9 @@ double vertex_offset(double l, double c, double r) {
     return clamp(0.5 * (l - r) / d, -0.5, 0.5);
 }
 
-void main() {
-    int lid = int(gl_LocalInvocationID.x);
-    int N = msize.x * msize.y;
-    float best = -2.0;
-    int bi = -1;
-    for (int i = lid; i < N; i += 256)
-        if (flat_flag[i] == 0u && cc[i] > best) {
-            best = cc[i];
-            bi = i;
-        }
-    sv[lid] = best;
-    si[lid] = bi;
+// Each invocation has put a value and its map index (-1: none) in sv, si: leaves the largest in
+// sv[0], si[0], on a tie the first in raster order (as tracking/ncc.cpp).
+void reduce_argmax(int lid) {
     barrier();
     for (int s = 128; s > 0; s >>= 1) {
         if (lid < s) {
@@ -47,6 +38,21 @@ void main() {
         }
         barrier();
     }
+}
+
+void main() {
+    int lid = int(gl_LocalInvocationID.x);
+    int N = msize.x * msize.y;
+    float best = -2.0;
+    int bi = -1;
+    for (int i = lid; i < N; i += 256)
+        if (flat_flag[i] == 0u && cc[i] > best) {
+            best = cc[i];
+            bi = i;
+        }
+    sv[lid] = best;
+    si[lid] = bi;
+    reduce_argmax(lid);
     int peak = si[0];
     float peak_cc = sv[0];
     barrier();
@@ -79,18 +85,7 @@ void main() {
     }
     sv[lid] = second;
     si[lid] = second_i;
-    barrier();
-    for (int s = 128; s > 0; s >>= 1) {  // the larger value; on a tie the first in raster order (as the CPU)
-        if (lid < s) {
-            float v = sv[lid + s];
-            int j = si[lid + s];
-            if (j >= 0 && (si[lid] < 0 || v > sv[lid] || (v == sv[lid] && j < si[lid]))) {
-                sv[lid] = v;
-                si[lid] = j;
-            }
-        }
-        barrier();
-    }
+    reduce_argmax(lid);
     if (lid == 0) {
         double c = double(peak_cc), dx = 0.0, dy = 0.0;
         bool done = false;

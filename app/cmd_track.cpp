@@ -17,6 +17,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/report.h"
+#include "app/track_csv.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/geometry_json.h"
@@ -56,58 +57,10 @@ private:
     Clock::time_point t0_;
 };
 
-std::string fmt(double v, int digits = 4) {
-    if (std::isnan(v)) return "nan";
-    char b[64];
-    std::snprintf(b, sizeof b, "%.*f", digits, v);
-    return b;
-}
+std::string fmt(double v, int digits = 4) { return csv_number(v, digits); }
 
 // JSON has no inf/NaN: write null.
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-std::vector<TruthPoint> match_truth(const std::string& path, const std::vector<GroundTruthRow>& rows,
-                                    const CbctGeometry& g) {
-    if (rows.size() != g.projections.size())
-        throw InputError(path, std::to_string(rows.size()) + " rows for " + std::to_string(g.projections.size()) +
-                                   " projections in the geometry");
-    std::vector<TruthPoint> truth(rows.size());
-    std::vector<bool> seen(rows.size(), false);
-    for (const GroundTruthRow& r : rows) {
-        if (r.index < 0 || std::size_t(r.index) >= rows.size() || seen[std::size_t(r.index)])
-            throw InputError(path, "index " + std::to_string(r.index) + " is out of range or repeated");
-        const double da = std::remainder(r.angle_deg - g.projections[std::size_t(r.index)].angle_deg, 360.0);
-        if (!(std::abs(da) < 1e-3))
-            throw InputError(path, "row " + std::to_string(r.index) + ": angle " + fmt(r.angle_deg, 3) +
-                                       " deg does not match the geometry's " +
-                                       fmt(g.projections[std::size_t(r.index)].angle_deg, 3));
-        if (!(std::isfinite(r.u_px) && std::isfinite(r.v_px)))
-            throw InputError(path, "row " + std::to_string(r.index) + ": non-finite position");
-        seen[std::size_t(r.index)] = true;
-        truth[std::size_t(r.index)] = TruthPoint{true, r.u_px, r.v_px};
-    }
-    return truth;
-}
-
-std::string csv_row(const TrackResult& r, const TruthPoint* truth, const CbctGeometry& g) {
-    std::ostringstream o;
-    auto rect = [&](const RectI& q) { o << ',' << q.x << ',' << q.y << ',' << q.w << ',' << q.h; };
-    o << r.index << ',' << fmt(r.angle_deg, 4) << ',' << fmt(r.u_px) << ',' << fmt(r.v_px) << ',' << fmt(r.cc_first, 6)
-      << ',' << fmt(r.cc_second, 6) << ',' << r.status;
-    rect(r.first);
-    rect(r.second);
-    o << ',' << r.window_choice << ',' << fmt(r.window_score, 6) << ',' << (r.full_search ? 1 : 0) << ','
-      << fmt(r.second_peak_first, 6) << ',' << fmt(r.anatomy_shift_px.x) << ',' << fmt(r.anatomy_shift_px.y) << ','
-      << fmt(r.tumor_shift_px.x) << ',' << fmt(r.tumor_shift_px.y);
-    rect(r.window_drr);
-    rect(r.tumor_box);
-    if (truth) {
-        const double e = error_at_iso_mm(g, r.u_px, r.v_px, truth->u_px, truth->v_px);
-        o << ',' << fmt(truth->u_px) << ',' << fmt(truth->v_px) << ',' << (std::isfinite(e) ? fmt(e) : "inf");
-    }
-    o << '\n';
-    return o.str();
-}
 
 }  // namespace
 
@@ -213,14 +166,7 @@ int cmd_track(const CommandArgs& argv) {
     const double track_s = seconds_since(t_track);
 
     // track.csv
-    std::string csv =
-        "index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,second_x,second_y,"
-        "second_w,second_h,window_choice,window_score,full_search,second_peak_first,anatomy_dx_px,anatomy_dy_px,"
-        "tumor_dx_px,tumor_dy_px,window_drr_x,window_drr_y,window_drr_w,window_drr_h,tumor_box_x,tumor_box_y,"
-        "tumor_box_w,tumor_box_h";
-    if (!truth.empty()) csv += ",truth_u_px,truth_v_px,error_mm";
-    csv += '\n';
-    for (const TrackResult& r : results) csv += csv_row(r, truth.empty() ? nullptr : &truth[r.index], geometry);
+    const std::string csv = track_csv(results, truth, geometry);
 
     // summary.json
     nlohmann::json s;

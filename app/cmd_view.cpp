@@ -10,12 +10,14 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/track_csv.h"
 #include "app/ui/font.h"
 #include "app/ui/rgba_image.h"
 #include "app/window.h"
 #include "app/workstation.h"
 #include "app/workstation_script.h"
 #include "app/workstation_tracking.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/geometry_json.h"
 #include "io/groundtruth.h"
@@ -98,6 +100,23 @@ int cmd_view(const CommandArgs& argv) {
         if (!std::filesystem::is_directory(results)) throw UsageError("cannot create results folder '" + results + "'");
     }
 
+    // track.csv as `track` writes it when this view tracked every projection (truth columns
+    // too, when the truth matches the geometry); else the columns the view knows.
+    std::vector<TruthPoint> truth_points;
+    if (!truth.empty()) {
+        try {
+            truth_points = match_truth(args.str("groundtruth"), truth, geometry);
+        } catch (const InputError&) {
+            truth_points.clear();  // the view shows what matches; the file gets no truth columns
+        }
+    }
+    auto write_view_track_csv = [&](const BackgroundTracker& t, const std::vector<TrackRow>& shown) {
+        std::vector<TrackResult> all;
+        if (t.all_results(all))
+            write_text_atomically(csv_path, track_csv(all, truth_points, geometry));
+        else
+            write_track_csv_minimal(csv_path, shown);
+    };
     SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
     Workstation ws(std::move(data), results + "/annotations.json",
                    [geometry](std::size_t index) { return load_projection(geometry, index); });
@@ -138,7 +157,7 @@ int cmd_view(const CommandArgs& argv) {
             if (was_running && !running) {
                 ws.apply_rows(tracker->take_new_rows());  // the last rows, taken after the thread ended
                 if (tracker->error().empty()) {
-                    write_track_csv_minimal(csv_path, ws.data().rows());
+                    write_view_track_csv(*tracker, ws.data().rows());
                     std::printf("view: tracked %zu projections (from %zu); results in %s\n", tracker->done(),
                                 tracker->first(), csv_path.c_str());
                 } else {

@@ -174,11 +174,13 @@ void BackgroundTracker::track_one(Run& run) {
     }
     imgs->drr_window = std::move(res.window_image);
     imgs->intensified = std::move(res.intensified);
+    res.window_image = res.tumor_template = res.intensified = ImageF{};
     TrackRow row = to_track_row(res);
     {
         std::lock_guard<std::mutex> lock(mutex_);
         pending_.push_back(std::move(row));
         images_[int(i)] = std::move(imgs);
+        results_[int(i)] = std::move(res);
     }
     ++done_;
     seconds_per_projection_ =
@@ -196,6 +198,17 @@ std::shared_ptr<const TrackImages> BackgroundTracker::images(int index) const {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = images_.find(index);
     return it == images_.end() ? nullptr : it->second;
+}
+
+bool BackgroundTracker::all_results(std::vector<TrackResult>& out) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out.clear();
+    for (std::size_t i = 0; i < total(); ++i) {
+        const auto it = results_.find(int(i));
+        if (it == results_.end()) return false;
+        out.push_back(it->second);
+    }
+    return true;
 }
 
 std::string BackgroundTracker::error() const {

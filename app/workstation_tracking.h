@@ -56,6 +56,9 @@ public:
     double seconds_per_projection() const { return seconds_per_projection_.load(); }
     // The images of projection `index` from the latest run that reached it (null when none).
     std::shared_ptr<const TrackImages> images(int index) const;
+    // Every projection's full result (latest run wins), in index order, when each projection
+    // has one; false when some have none (rows read from an earlier track.csv).
+    bool all_results(std::vector<TrackResult>& out) const;
 
 private:
     // One run's state: the backend, the tracker and where it has got to.
@@ -83,13 +86,14 @@ private:
     mutable std::mutex mutex_;
     std::vector<TrackRow> pending_;
     std::map<int, std::shared_ptr<const TrackImages>> images_;
+    std::map<int, TrackResult> results_;  // without their images
     std::string error_;
 };
 
 // All rows of a geometry as "pending" (no result yet), for a view that fills in.
 std::vector<TrackRow> pending_rows(const CbctGeometry& g);
 
-// track.csv with the DESIGN.md columns (what the view knows), atomic.
+// track.csv with the DESIGN.md columns (what the view knows of rows read from a track.csv), atomic.
 void write_track_csv_minimal(const std::string& path, const std::vector<TrackRow>& rows);
 
 }  // namespace lt

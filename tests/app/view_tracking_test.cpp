@@ -50,6 +50,11 @@ void expect_view_tracks_like_cpu(ViewTracking& t, const std::string& backend, do
     ASSERT_EQ(r.exit_status, 0) << r.output;
     EXPECT_NE(r.output.find("tracked 72 projections (from 0)"), std::string::npos) << r.output;
     const auto rows = read_track_csv(out + "/track.csv");
+    // The view tracked every projection: its track.csv has every column `track` writes.
+    std::string header;
+    std::getline(std::ifstream(out + "/track.csv"), header);
+    EXPECT_NE(header.find(",window_choice,window_score,full_search,second_peak_first,anatomy_dx_px"), std::string::npos)
+        << header;
     // The export of projection 0 holds the tracker's float images; the DRR window has the
     // matching window's size.
     ASSERT_TRUE(std::filesystem::exists(out + "/export/0000_drr_window.exr")) << r.output;
@@ -88,6 +93,25 @@ TEST_F(ViewTracking, BackgroundCpuRunMatchesASequentialTracker) { expect_view_tr
 
 TEST_F(ViewTracking, GlRunInTheWindowContextAgreesWithTheCpuTracker) {
     expect_view_tracks_like_cpu(*this, "gl", 0.25);
+}
+
+// One writer: the view's tracker (CPU thread) leaves byte for byte the track.csv of `track`,
+// truth and error columns included.
+TEST_F(ViewTracking, CpuViewWritesTheTrackCsvOfTrack) {
+    const std::string out = test::scratch_dir("view_tracking_csv_view"), ref = test::scratch_dir("view_tracking_csv_track");
+    const std::string gt = " --groundtruth " + phantom_ + "/groundtruth.csv";
+    const auto v = view(inputs() + gt + " --backend cpu --out " + out + " --script " + script(out, "wait_tracking\n"));
+    ASSERT_EQ(v.exit_status, 0) << v.output;
+    const auto t = test::run_lungtrack("track " + inputs() + gt + " --out " + ref + " --quiet");
+    ASSERT_EQ(t.exit_status, 0) << t.output;
+    auto text = [](const std::string& path) {
+        std::ostringstream o;
+        o << std::ifstream(path).rdbuf();
+        return o.str();
+    };
+    const std::string a = text(out + "/track.csv"), b = text(ref + "/track.csv");
+    EXPECT_NE(a.find(",truth_u_px,truth_v_px,error_mm\n"), std::string::npos);
+    EXPECT_EQ(a, b);
 }
 
 TEST_F(ViewTracking, RetrackFromAProjectionRestartsThere) {

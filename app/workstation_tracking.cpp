@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "app/track_csv.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/projection_io.h"
@@ -220,12 +221,7 @@ void write_track_csv_minimal(const std::string& path, const std::vector<TrackRow
     std::ostringstream o;
     o << "index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,second_x,second_y,"
          "second_w,second_h\n";
-    auto num = [](double v, int digits) {
-        if (std::isnan(v)) return std::string("nan");
-        char b[64];
-        std::snprintf(b, sizeof b, "%.*f", digits, v);
-        return std::string(b);
-    };
+    auto num = [](double v, int digits) { return csv_number(v, digits); };
     for (const TrackRow& r : rows) {
         o << r.index << ',' << num(r.angle_deg, 4) << ',' << num(r.u_px, 4) << ',' << num(r.v_px, 4) << ','
           << num(r.cc_first, 6) << ',' << num(r.cc_second, 6) << ',' << r.status << ',' << r.first.x << ',' << r.first.y

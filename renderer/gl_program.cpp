@@ -4,6 +4,7 @@
 #include <GL/glcorearb.h>
 
 #include <cctype>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -30,12 +31,13 @@ int GlProgram::uniform(const char* name) const { return glGetUniformLocation(id_
 
 namespace {
 
-// Parses the leading "0:LINE(" or "0(LINE)" of a log line; returns the line and where the
-// message starts, or -1.
-int parse_log_line(std::string_view s, std::size_t& msg_start) {
+// Parses the leading "S:LINE(" or "S(LINE)" of a log line (S: the source string, always 0 here);
+// returns the line and sets the source string and where the message starts, or -1.
+int parse_log_line(std::string_view s, std::size_t& source, std::size_t& msg_start) {
     std::size_t p = 0;
     while (p < s.size() && std::isdigit(static_cast<unsigned char>(s[p]))) ++p;  // source string index
-    if (p == 0 || p >= s.size()) return -1;
+    if (p == 0 || p >= s.size() || p > 6) return -1;
+    source = std::size_t(std::stoul(std::string(s.substr(0, p))));
     const bool mesa = s[p] == ':';
     if (!mesa && s[p] != '(') return -1;
     std::size_t q = ++p;
@@ -80,16 +82,60 @@ std::string_view shader_source(std::string_view file_name) {
     return src;
 }
 
+// Lines of the K-th included file are numbered from K·kIncludeLineBase + 1 (`#line`), so a
+// driver log's line number says which file it is in. (Not GLSL's source-string number of
+// `#line N S`: Mesa reports source string 0 regardless.)
+constexpr int kIncludeLineBase = 100000;
+
+// Replaces each `#include "name"` line by that embedded file (files[K], K = 1, 2, ...; files[0]
+// is the including file), then `#line` back, so driver logs name the file and line of each
+// error. Included files include nothing.
+std::string expand_includes(std::string_view source, std::vector<std::string>& files) {
+    std::string out;
+    int next_line = 1;  // the number GLSL gives the next line of the including file
+    std::size_t start = 0;
+    while (start < source.size()) {
+        std::size_t end = source.find('\n', start);
+        if (end == std::string_view::npos) end = source.size();
+        const std::string_view line = source.substr(start, end - start);
+        start = end + 1;
+        if (line.rfind("#line ", 0) == 0) {
+            next_line = std::atoi(std::string(line.substr(6)).c_str());
+            out.append(line).append("\n");
+            continue;
+        }
+        const int this_line = next_line++;
+        if (line.rfind("#include \"", 0) != 0) {
+            out.append(line).append("\n");
+            continue;
+        }
+        const std::size_t close = line.find('"', 10);
+        if (close == std::string_view::npos) throw GlError(files[0] + ":" + std::to_string(this_line) + ": malformed #include");
+        const std::string name(line.substr(10, close - 10));
+        const std::string_view text = shader_source(name);
+        if (text.find("#include") != std::string_view::npos)
+            throw GlError(name + ": an included shader file must not include another");
+        files.push_back(name);
+        out += "#line " + std::to_string(int(files.size() - 1) * kIncludeLineBase + 1) + "\n";
+        out.append(text);
+        if (!text.empty() && text.back() != '\n') out += '\n';
+        out += "#line " + std::to_string(next_line) + "\n";
+    }
+    return out;
+}
+
 unsigned compile(GLenum stage, std::string_view file_name, std::string_view source) {
+    std::vector<std::string> files{std::string(file_name)};
+    const std::string text = expand_includes(source, files);
     const unsigned sh = glCreateShader(stage);
-    const char* text = source.data();
-    const GLint len = GLint(source.size());
-    glShaderSource(sh, 1, &text, &len);
+    const char* ptr = text.data();
+    const GLint len = GLint(text.size());
+    glShaderSource(sh, 1, &ptr, &len);
     glCompileShader(sh);
     GLint ok = 0;
     glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
     if (!ok) {
-        const std::string log = format_shader_log(file_name, shader_log(sh));
+        const std::string log = format_shader_log(files, shader_log(sh));
         glDeleteShader(sh);
         throw GlError("shader compile failed: " + log);
     }
@@ -116,25 +162,30 @@ GlProgram link(const std::vector<unsigned>& shaders, std::string_view what) {
 
 }  // namespace
 
-std::string format_shader_log(std::string_view file_name, std::string_view log) {
+std::string format_shader_log(const std::vector<std::string>& files, std::string_view log) {
     std::string out;
     std::size_t start = 0;
     while (start < log.size()) {
         std::size_t end = log.find('\n', start);
         if (end == std::string_view::npos) end = log.size();
         std::string_view line = log.substr(start, end - start);
-        std::size_t msg = 0;
-        const int n = parse_log_line(line, msg);
+        std::size_t source = 0, msg = 0;
+        const int n = parse_log_line(line, source, msg);
         if (!line.empty()) {
             if (!out.empty()) out += "; ";
-            if (n >= 0)
-                out += std::string(file_name) + ":" + std::to_string(n) + ": " + std::string(line.substr(msg));
+            const std::size_t k = n >= 0 ? std::size_t(n / kIncludeLineBase) : 0;
+            if (n >= 0 && source == 0 && k < files.size())
+                out += files[k] + ":" + std::to_string(n % kIncludeLineBase) + ": " + std::string(line.substr(msg));
             else
                 out += std::string(line);
         }
         start = end + 1;
     }
-    return out.empty() ? std::string(file_name) + ": (empty driver log)" : out;
+    return out.empty() ? (files.empty() ? std::string("?") : files[0]) + ": (empty driver log)" : out;
+}
+
+std::string format_shader_log(std::string_view file_name, std::string_view log) {
+    return format_shader_log(std::vector<std::string>{std::string(file_name)}, log);
 }
 
 GlProgram make_compute_program_from_source(std::string_view file_name, std::string_view source) {

@@ -3,6 +3,7 @@
 #pragma once
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace lt {
 
@@ -35,7 +36,9 @@ GlProgram make_graphics_program(std::string_view vs_name, std::string_view fs_na
 GlProgram make_compute_program_from_source(std::string_view file_name, std::string_view source);
 
 // Rewrites a driver info log so every "0:LINE(COL): msg" (Mesa) or "0(LINE) : msg" (NVIDIA)
-// line reads "<file_name>:LINE: msg". Lines in neither form are kept as they are.
+// line reads "<file>:LINE: msg": files[0] is the shader, files[K] the K-th file it #includes,
+// whose lines the loader numbers from K·100000 + 1. Lines in neither form are kept as they are.
+std::string format_shader_log(const std::vector<std::string>& files, std::string_view log);
 std::string format_shader_log(std::string_view file_name, std::string_view log);
 
 }  // namespace lt

@@ -6,14 +6,14 @@ layout(local_size_x = 16, local_size_y = 16) in;
 layout(binding = 0) uniform sampler2D sums_tex;  // .r: set x, .g: set y; texel (0,0) = ROI pixel (0,0)
 layout(std430, binding = 1) writeonly buffer Out { float drr[]; };
 uniform ivec2 roi_size;
-uniform vec3 p00_i, du_i, dv_i, src_i;  // ROI pixel (0, 0), index space
-uniform vec3 rel00_w, du_w, dv_w;       // world mm
+#include "drr_ray.glsl"
 
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
     if (px.x >= roi_size.x || px.y >= roi_size.y) return;
-    vec3 d = p00_i + float(px.x) * du_i + float(px.y) * dv_i - src_i;
-    float length_mm = length(rel00_w + float(px.x) * du_w + float(px.y) * dv_w);
+    vec3 d;
+    float length_mm;
+    pixel_ray(px, d, length_mm);
     vec3 per_mm = abs(d) / length_mm;  // index units per mm along the ray
     vec2 s = texelFetch(sums_tex, px, 0).rg;
     float v = 0.0;

@@ -7,10 +7,7 @@
 // split_at_edge selects the paper's plane through a volume edge instead. Either way the
 // choice is made per pixel from its ray, identically for both sets.
 // Set x goes to .r, set y to .g: the adjustment pass scales each by its own segment length.
-layout(binding = 0) uniform sampler3D mu_tex;
-uniform ivec3 vol_size;
-uniform ivec3 tex_origin;
-uniform ivec3 tex_size;
+#include "drr_volume.glsl"
 uniform ivec2 roi_origin;
 uniform vec3 src_i, p00_i, du_i, dv_i;  // detector pixel (0, 0) here, not the ROI's
 uniform int split_at_edge;              // 1: the paper's plane through the source and a volume edge
@@ -19,8 +16,6 @@ in vec3 p_index;
 flat in int plane_axis;
 flat in float plane_coord;
 layout(location = 0) out vec2 sums;
-
-float fetch(ivec3 v) { return texelFetch(mu_tex, clamp(v - tex_origin, ivec3(0), tex_size - 1), 0).r; }
 
 void main() {
     vec2 pixel = vec2(roi_origin) + floor(gl_FragCoord.xy);
@@ -39,21 +34,6 @@ void main() {
     if (set_x != (plane_axis == 0)) discard;
     vec3 q = p_index;
     q[plane_axis] = plane_coord;
-    // Clamp-to-edge trilinear, as the CPU's (renderer/drr_cpu.h), with an exact plane coordinate.
-    ivec3 lo;
-    vec3 f;
-    for (int a = 0; a < 3; ++a) {
-        float c = clamp(q[a], 0.0, float(vol_size[a] - 1));
-        int i = int(c);
-        if (i > vol_size[a] - 2) i = max(0, vol_size[a] - 2);
-        lo[a] = i;
-        f[a] = min(1.0, c - float(i));
-    }
-    ivec3 h = ivec3(greaterThanEqual(vol_size, ivec3(2)));
-    float c00 = mix(fetch(lo), fetch(lo + ivec3(h.x, 0, 0)), f.x);
-    float c10 = mix(fetch(lo + ivec3(0, h.y, 0)), fetch(lo + ivec3(h.x, h.y, 0)), f.x);
-    float c01 = mix(fetch(lo + ivec3(0, 0, h.z)), fetch(lo + ivec3(h.x, 0, h.z)), f.x);
-    float c11 = mix(fetch(lo + ivec3(0, h.y, h.z)), fetch(lo + h), f.x);
-    float mu = mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z);
+    float mu = sample_trilinear(q);  // with the plane coordinate exact: bilinear within the plane
     sums = plane_axis == 0 ? vec2(mu, 0.0) : vec2(0.0, mu);
 }

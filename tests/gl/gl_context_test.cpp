@@ -53,6 +53,41 @@ TEST(GlProgram, CompileErrorNamesFileAndLine) {
     }
 }
 
+// An error after an #include keeps the including file's own line number; an error inside the
+// included file names that file (source string 1); an unknown include is refused by name.
+TEST(GlProgram, IncludedFilesKeepFileAndLineInErrors) {
+    test::gl();
+    const char* after =
+        "#version 450\n"
+        "layout(local_size_x = 1) in;\n"
+        "#include \"drr_ray.glsl\"\n"
+        "void main() {\n"
+        "    float x = undeclared_thing;\n"
+        "}\n";
+    try {
+        make_compute_program_from_source("after.comp.glsl", after);
+        ADD_FAILURE() << "a broken shader compiled";
+    } catch (const GlError& e) {
+        EXPECT_NE(std::string(e.what()).find("after.comp.glsl:5:"), std::string::npos) << e.what();
+    }
+    // drr_ray.glsl declares src_i as a vec3: redeclaring it first makes the driver complain there.
+    const char* clash =
+        "#version 450\n"
+        "layout(local_size_x = 1) in;\n"
+        "uniform float src_i;\n"
+        "#include \"drr_ray.glsl\"\n"
+        "void main() {}\n";
+    try {
+        make_compute_program_from_source("clash.comp.glsl", clash);
+        ADD_FAILURE() << "a shader redeclaring an included uniform compiled";
+    } catch (const GlError& e) {
+        EXPECT_NE(std::string(e.what()).find("drr_ray.glsl:4:"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(make_compute_program_from_source("x.comp.glsl", "#version 450\n#include \"no_such.glsl\"\n"), GlError);
+    EXPECT_EQ(format_shader_log(std::vector<std::string>{"a.glsl", "b.glsl"}, "0:100003(2): error: e"), "b.glsl:3: error: e");
+    EXPECT_EQ(format_shader_log(std::vector<std::string>{"a.glsl", "b.glsl"}, "0(7) : error: f"), "a.glsl:7: error: f");
+}
+
 TEST(GlProgram, LogFormatsOfMesaAndNvidia) {
     const std::string mesa = format_shader_log("a.glsl", "0:12(5): error: `x' undeclared\n0:13(1): warning: y\n");
     EXPECT_EQ(mesa, "a.glsl:12: error: `x' undeclared; a.glsl:13: warning: y");

@@ -14,6 +14,7 @@
 #include "app/bench/bench_plot.h"
 #include "app/bench/bench_sections.h"
 #include "app/commands.h"
+#include "app/format.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -24,12 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace lt::bench;
-
-std::string fmt(const char* f, double v) {
-    char b[96];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 std::string machine_description() {
     std::ifstream f("/proc/cpuinfo");
@@ -43,7 +38,7 @@ std::string machine_description() {
     std::ifstream la("/proc/loadavg");
     la >> load[0] >> load[1] >> load[2];
     return model + ", " + std::to_string(hardware_threads()) + " hardware threads, load average at start " +
-           fmt("%.1f", load[0]) + " (shared machine: medians, not means)";
+           format_double("%.1f", load[0]) + " (shared machine: medians, not means)";
 }
 
 bool on_path(const std::string& prog) { return std::system(("command -v " + prog + " >/dev/null 2>&1").c_str()) == 0; }
@@ -121,8 +116,8 @@ void recommend(BenchReport& rep) {
         if (drr[i]->rel_rms_pct <= 1.0 && (!fast_drr || drr[i]->time.median_s < fast_drr->time.median_s)) fast_drr = drr[i];
     if (fast_drr)
         rep.recommendations.push_back("DRR, real time: " + row_label(*fast_drr) + " (" +
-                                      fmt("%.3g", fast_drr->time.median_s) + " s, RMS " +
-                                      fmt("%.2g", fast_drr->rel_rms_pct) +
+                                      format_double("%.3g", fast_drr->time.median_s) + " s, RMS " +
+                                      format_double("%.2g", fast_drr->rel_rms_pct) +
                                       " % of the exact DRR): the fastest point on the front within 1 % RMS");
     rep.recommendations.push_back("DRR, accuracy / QA reference: cpu: exact (Siddon/Jacobs), the reference every "
                                   "other row is measured against");
@@ -141,9 +136,9 @@ void recommend(BenchReport& rep) {
             acc = r;
     }
     auto desc = [](const BenchRow* r) {
-        return r->variant + " (" + fmt("%.3g", r->time.median_s) + " s/projection, " +
-               fmt("%.1f", 100.0 * r->within_2mm) + " % within 2 mm, median " + fmt("%.2f", r->median_mm) + " mm, p95 " +
-               fmt("%.2f", r->p95_mm) + " mm)";
+        return r->variant + " (" + format_double("%.3g", r->time.median_s) + " s/projection, " +
+               format_double("%.1f", 100.0 * r->within_2mm) + " % within 2 mm, median " + format_double("%.2f", r->median_mm) + " mm, p95 " +
+               format_double("%.2f", r->p95_mm) + " mm)";
     };
     if (fast) rep.recommendations.push_back("tracking, real time: " + desc(fast) +
                                             ": the fastest setting within 2 points of the best success rate");
@@ -175,7 +170,7 @@ int cmd_bench(const CommandArgs& argv) {
     const std::string variant = a.str_or("variant", "none");
     const BenchInputs in = prepare_inputs((fs::path(out) / "cache").string(), preset, variant, cfg.log);
     if (variant != "none") rep.preset += ", variant `" + variant + "`";
-    if (!in.from_cache) rep.notes.push_back("inputs simulated in " + fmt("%.1f", in.synth_s) + " s (then cached)");
+    if (!in.from_cache) rep.notes.push_back("inputs simulated in " + format_double("%.1f", in.synth_s) + " s (then cached)");
 
     const std::size_t total = in.geometry.projections.size();
     const std::size_t cap = a.has("max-projections") ? std::size_t(a.int_or("max-projections", 1, 1, 1 << 20)) : total;
@@ -236,7 +231,7 @@ int cmd_bench(const CommandArgs& argv) {
     track_plot.group_names = {"cpu (ours)"};
     f = plot_rows(out, "bench_track.png", track_plot, rep, [](const BenchRow& r) { return r.section == "sweep-track"; },
                   [](const BenchRow& r) { return r.median_mm; }, [](const BenchRow&) { return 0; },
-                  [](const BenchRow& r) { return r.variant + " " + fmt("%.0f%%", 100.0 * r.within_2mm); });
+                  [](const BenchRow& r) { return r.variant + " " + format_double("%.0f%%", 100.0 * r.within_2mm); });
     if (!f.empty()) rep.plots.push_back(f);
 
     write_text_atomically((fs::path(out) / "bench.csv").string(), to_csv(rep));

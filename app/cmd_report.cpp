@@ -15,6 +15,7 @@
 #include "app/annotations.h"
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/format.h"
 #include "app/workstation_tracking.h"
 #include "app/report.h"
 #include "app/ui/font.h"
@@ -31,12 +32,6 @@ namespace lt {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string fmt(const char* f, double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 // FNV-1a 64 of a file's bytes: identifies the inputs in the report (not a security hash).
 std::string file_hash(const std::string& path) {
@@ -142,9 +137,9 @@ int cmd_report(const CommandArgs& argv) {
         if (written >= max_images) break;
         const ImageF proj = load_projection(geometry, std::size_t(r.index));
         const double e = data.error_mm(i);
-        std::string caption = "#" + std::to_string(r.index) + "  " + fmt("%.2f", r.angle_deg) + " deg  cc1 " +
-                              fmt("%.3f", r.cc_first) + " cc2 " + fmt("%.3f", r.cc_second) + "  err " +
-                              (std::isfinite(e) ? fmt("%.2f", e) + " mm" : std::string("-")) +
+        std::string caption = "#" + std::to_string(r.index) + "  " + format_double("%.2f", r.angle_deg) + " deg  cc1 " +
+                              format_double("%.3f", r.cc_first) + " cc2 " + format_double("%.3f", r.cc_second) + "  err " +
+                              (std::isfinite(e) ? format_double("%.2f", e) + " mm" : std::string("-")) +
                               (marked ? "  MARKED MISS" : "") + (automatic ? "  AUTO MISS" : "");
         if (marked && !marks.note(r.index).empty()) caption += "  note: " + marks.note(r.index);
         char name[64];
@@ -158,7 +153,7 @@ int cmd_report(const CommandArgs& argv) {
         const int cols = std::min<int>(8, int(tiles.size())), tile_w = tiles[0].width, tile_h = tiles[0].height;
         const int rows_n = (int(tiles.size()) + cols - 1) / cols, gap = 4, head = 24;
         ui::RgbaImage sheet(cols * (tile_w + gap) + gap, head + rows_n * (tile_h + gap) + gap, ui::Color{12, 12, 14, 255});
-        ui::draw_text(sheet, gap, 4, "misses: M marked by the physicist, A automatic (error > " + fmt("%.1f", tolerance_mm) +
+        ui::draw_text(sheet, gap, 4, "misses: M marked by the physicist, A automatic (error > " + format_double("%.1f", tolerance_mm) +
                                          " mm); cyan matching window, yellow tumour box",
                       ui::Color{230, 230, 230, 255});
         for (std::size_t k = 0; k < tiles.size(); ++k) {
@@ -179,13 +174,13 @@ int cmd_report(const CommandArgs& argv) {
         "lungtrack QA report",
         "",
         "projections: " + std::to_string(c.projections),
-        "success rate (marked misses): " + fmt("%.1f", 100.0 * c.success_rate()) + "%  (" +
+        "success rate (marked misses): " + format_double("%.1f", 100.0 * c.success_rate()) + "%  (" +
             std::to_string(c.projections - c.marked) + "/" + std::to_string(c.projections) + ")",
         "marked misses: " + std::to_string(c.marked),
     };
     if (c.have_truth) {
-        lines.push_back("automatic misses (error > " + fmt("%.1f", tolerance_mm) + " mm): " + std::to_string(c.automatic) +
-                        "  -> " + fmt("%.1f", 100.0 * c.automatic_success_rate()) + "%");
+        lines.push_back("automatic misses (error > " + format_double("%.1f", tolerance_mm) + " mm): " + std::to_string(c.automatic) +
+                        "  -> " + format_double("%.1f", 100.0 * c.automatic_success_rate()) + "%");
         lines.push_back("marked vs automatic disagree: " + std::to_string(c.disagree));
     } else {
         lines.push_back("no ground truth: automatic misses not scored");
@@ -194,7 +189,7 @@ int cmd_report(const CommandArgs& argv) {
         lines.push_back("");
         lines.push_back("tracking timings (s):");
         for (const auto& [k, v] : summary["timings_s"].items())
-            if (v.is_number()) lines.push_back("  " + k + ": " + fmt("%.2f", v.get<double>()));
+            if (v.is_number()) lines.push_back("  " + k + ": " + format_double("%.2f", v.get<double>()));
     }
     lines.push_back("");
     lines.push_back(std::string("software: lungtrack ") + LT_VERSION + "   (input hashes in this PNG's text chunks)");
@@ -213,8 +208,8 @@ int cmd_report(const CommandArgs& argv) {
         const bool marked = marks.is_miss(r.index), automatic = data.automatic_miss(i);
         if (!marked && !automatic) continue;
         const double e = data.error_mm(i);
-        m << r.index << ',' << fmt("%.4f", r.angle_deg) << ',' << int(marked) << ',' << int(automatic) << ','
-          << (std::isnan(e) ? std::string("") : std::isinf(e) ? std::string("inf") : fmt("%.4f", e)) << ','
+        m << r.index << ',' << format_double("%.4f", r.angle_deg) << ',' << int(marked) << ',' << int(automatic) << ','
+          << (std::isnan(e) ? std::string("") : std::isinf(e) ? std::string("inf") : format_double("%.4f", e)) << ','
           << csv_quote(marks.note(r.index)) << '\n';
     }
     write_text_atomically((fs::path(out) / "marks.csv").string(), m.str());

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "app/format.h"
 #include "app/ui/font.h"
 #include "core/errors.h"
 #include "io/projection_io.h"
@@ -14,12 +15,6 @@ namespace lt {
 
 namespace {
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-
-std::string fmt(const char* f, double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 void minmax_finite(const std::vector<double>& a, double& lo, double& hi) {
     for (double v : a)
@@ -296,13 +291,13 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
 
     // Header line: where we are and what the tracker said.
     ui.draw_rect(L.header, ui.style().panel);
-    std::string info = "#" + std::to_string(row.index) + "  angle " + fmt("%.2f", row.angle_deg) + " deg   CC1 " +
-                       fmt("%.3f", row.cc_first) + "  CC2 " + fmt("%.3f", row.cc_second) + "   " + row.status;
+    std::string info = "#" + std::to_string(row.index) + "  angle " + format_double("%.2f", row.angle_deg) + " deg   CC1 " +
+                       format_double("%.3f", row.cc_first) + "  CC2 " + format_double("%.3f", row.cc_second) + "   " + row.status;
     if (data_.have_truth()) {
         const double e = data_.error_mm(i);
-        info += std::isfinite(e) ? "   error " + fmt("%.2f", e) + " mm" : std::string("   error n/a");
+        info += std::isfinite(e) ? "   error " + format_double("%.2f", e) + " mm" : std::string("   error n/a");
     }
-    if (row.pending()) info = "#" + std::to_string(row.index) + "  angle " + fmt("%.2f", row.angle_deg) + " deg   not tracked yet";
+    if (row.pending()) info = "#" + std::to_string(row.index) + "  angle " + format_double("%.2f", row.angle_deg) + " deg   not tracked yet";
     ui.push_clip(L.header);
     ui.draw_text(L.header.x + 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, info, ui.style().text);
     if (tracking_.active && (tracking_.running || tracking_.done + tracking_.first < tracking_.total)) {
@@ -310,7 +305,7 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         const std::size_t todo = tracking_.total - tracking_.first;
         const std::string t = "tracking " + std::to_string(tracking_.first + tracking_.done) + "/" +
                               std::to_string(tracking_.total) +
-                              (tracking_.seconds_per_projection > 0 ? "  " + fmt("%.2f", tracking_.seconds_per_projection) + " s each" : "");
+                              (tracking_.seconds_per_projection > 0 ? "  " + format_double("%.2f", tracking_.seconds_per_projection) + " s each" : "");
         const int bw = 160 * s, bh = 10 * s, tw = ui::text_width_px(t, s);
         const int bx = L.header.x + L.header.w - bw - 8 * s, by = L.header.y + (L.header.h - bh) / 2;
         ui.draw_rect(ui::Rect{bx, by, bw, bh}, ui.style().base);
@@ -389,7 +384,7 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         tag(ir.x + 6 * s, tag_y, "MARKED MISS", palette::kMarkedMiss);
         tag_y += ui::line_height_px(s) + 2 * s;
     }
-    if (automatic) tag(ir.x + 6 * s, tag_y, "AUTOMATIC MISS (error > " + fmt("%.1f", data_.tolerance_mm()) + " mm)", palette::kAutoMiss);
+    if (automatic) tag(ir.x + 6 * s, tag_y, "AUTOMATIC MISS (error > " + format_double("%.1f", data_.tolerance_mm()) + " mm)", palette::kAutoMiss);
     // Insets, bottom right: the intensified region the second search ran on, and its NCC map.
     int inset_right = L.image_area.x + L.image_area.w - 8 * s;
     auto inset = [&](const ImageF& q, int texture, float level, float window, ui::Colormap map, const char* title) {
@@ -416,7 +411,6 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
 }
 
 void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double now_s) {
-    const int s = ui.scale();
     const std::size_t n = data_.size();
     const TrackRow& row = data_.rows()[current_];
     const ui::Style& st = ui.style();
@@ -493,13 +487,13 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     const MissCounts c = data_.counts(marks_);
     ui.layout_row({0});
     ui.layout_space(2);
-    ui.label("Success rate " + fmt("%.1f", 100.0 * c.success_rate()) + "%  (" + std::to_string(c.projections - c.marked) +
+    ui.label("Success rate " + format_double("%.1f", 100.0 * c.success_rate()) + "%  (" + std::to_string(c.projections - c.marked) +
                  "/" + std::to_string(c.projections) + ")",
              ui::Color{255, 255, 255, 255});
     ui.label("Marked misses: " + std::to_string(c.marked), palette::kMarkedMiss);
     if (c.have_truth) {
-        ui.label("Automatic (>" + fmt("%.1f", data_.tolerance_mm()) + " mm): " + std::to_string(c.automatic) + " -> " +
-                     fmt("%.1f", 100.0 * c.automatic_success_rate()) + "%",
+        ui.label("Automatic (>" + format_double("%.1f", data_.tolerance_mm()) + " mm): " + std::to_string(c.automatic) + " -> " +
+                     format_double("%.1f", 100.0 * c.automatic_success_rate()) + "%",
                  palette::kAutoMiss);
         ui.label("Marked vs automatic disagree: " + std::to_string(c.disagree));
     }
@@ -526,7 +520,7 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     ui.label("Keys: <- -> step  PgUp/PgDn 10", st.text_dim);
     ui.label("Home/End  Space play  M miss", st.text_dim);
     if (!status_line_.empty()) ui.label(status_line_, st.text_dim);
-    ui.label("UI " + fmt("%.2f", ui_ms_) + " ms  GL draw " + fmt("%.2f", draw_ms_) + " ms (median)", st.text_dim);
+    ui.label("UI " + format_double("%.2f", ui_ms_) + " ms  GL draw " + format_double("%.2f", draw_ms_) + " ms (median)", st.text_dim);
     ui.pop_id();
     ui.end_panel();
 }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "app/bench/bench_sections.h"
+#include "app/format.h"
 #include "core/errors.h"
 #include "renderer/drr_cpu.h"
 #include "renderer/gl_context.h"
@@ -71,12 +72,6 @@ BenchRow drr_row(const std::string& section, const std::string& variant, const s
     return r;
 }
 
-std::string fmt(const char* f, double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
-
 // plastimatch writes .pfm top row first (DESIGN.md "Anchors"), the integral divided by 10.
 ImageF read_plastimatch_pfm(const std::string& path, int cols, int rows) {
     std::ifstream f(path, std::ios::binary);
@@ -130,7 +125,7 @@ void bench_plastimatch(const BenchConfig& cfg, const BenchInputs& in, const View
         cmd << "plastimatch drr -A cpu -i " << alg << " -P none -t pfm -r \"" << view.rows << " " << view.cols
             << "\" -z \"" << view.rows * view.pixel_v_mm << " " << view.cols * view.pixel_u_mm << "\" --sad "
             << g.sad_mm << " --sid " << g.sid_mm << " -o \"" << g.isocenter_mm.x << " " << g.isocenter_mm.y << " "
-            << g.isocenter_mm.z << "\" -y " << fmt("%.12g", y_rad) << " -a 1 -O " << shell_quote(dir.string() + "/")
+            << g.isocenter_mm.z << "\" -y " << format_double("%.12g", y_rad) << " -a 1 -O " << shell_quote(dir.string() + "/")
             << " " << shell_quote(in.mu_path) << " > " << shell_quote(log.string()) << " 2>&1";
         std::vector<double> wall, render;
         for (int i = 0; i < cfg.warmup + cfg.repeats; ++i) {
@@ -150,7 +145,7 @@ void bench_plastimatch(const BenchConfig& cfg, const BenchInputs& in, const View
         BenchRow r = drr_row("drr", std::string(alg) + (std::string(alg) == "exact" ? " (Siddon)" : " (uniform steps)"),
                              "plastimatch", have_render ? summarize(render) : tw, img, ref);
         r.note = (have_render ? "its own render time; " : "process wall time; ") +
-                 std::string("whole process ") + fmt("%.2f", tw.median_s) + " s";
+                 std::string("whole process ") + format_double("%.2f", tw.median_s) + " s";
         rep.rows.push_back(r);
     }
 }
@@ -180,7 +175,7 @@ void bench_drr(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep) 
         o.method = DrrMethod::Trilinear;
         o.step_vox = s;
         const Timing t = time([&] { img = render_drr_cpu(vol, view, o); });
-        BenchRow r = drr_row(s == 1.0 ? "drr" : "sweep-drr", "trilinear step " + fmt("%g", s), "cpu", t, img, ref);
+        BenchRow r = drr_row(s == 1.0 ? "drr" : "sweep-drr", "trilinear step " + format_double("%g", s), "cpu", t, img, ref);
         r.knob_name = "step_vox";
         r.knob = s;
         if (s == 1.0) r.peer = "plastimatch: uniform (uniform steps)";
@@ -216,13 +211,13 @@ void bench_drr(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep) 
         const Timing te = gtime([&] { img = drr.exact(glv, view); });
         BenchRow re = drr_row("drr", "exact (DDA per pixel)", cfg.gl_engine, te, img, ref);
         re.peer = "cpu: exact (Siddon/Jacobs)";
-        re.note = "volume upload + shader build " + fmt("%.2f", upload_s) + " s, once";
+        re.note = "volume upload + shader build " + format_double("%.2f", upload_s) + " s, once";
         rep.rows.push_back(re);
         for (double s : cfg.quick ? std::vector<double>{1.0} : std::vector<double>{0.5, 1.0, 2.0}) {
             GlRaymarchOptions o;
             o.step_vox = s;
             const Timing t = gtime([&] { img = drr.raymarch(glv, view, o); });
-            BenchRow r = drr_row(s == 1.0 ? "drr" : "sweep-drr", "ray march step " + fmt("%g", s), cfg.gl_engine, t, img, ref);
+            BenchRow r = drr_row(s == 1.0 ? "drr" : "sweep-drr", "ray march step " + format_double("%g", s), cfg.gl_engine, t, img, ref);
             r.knob_name = "step_vox";
             r.knob = s;
             if (s == 1.0) r.peer = "cpu: trilinear step 1";

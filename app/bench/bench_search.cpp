@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/bench/bench_sections.h"
+#include "app/format.h"
 #include "io/projection_io.h"
 #include "renderer/gl_context.h"
 #include "tracking/cpu_backend.h"
@@ -14,12 +15,6 @@
 
 namespace lt::bench {
 namespace {
-
-std::string fmt(const char* f, double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 // Differences of a map (origin ox, oy in target pixels; w x h; row-major) against the reference.
 struct MapError {
@@ -166,7 +161,7 @@ void bench_search(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
                                                   [&](int x, int y) { return map.at(x, y); }),
                                         p.x - c.peak.x, p.y - c.peak.y);
                 r.peer = std::string("cpu: ") + c.name + ", auto";
-                r.note = "target upload + SATs " + fmt("%.1f ms", upload_s * 1e3) + ", once per projection" +
+                r.note = "target upload + SATs " + format_double("%.1f ms", upload_s * 1e3) + ", once per projection" +
                          (single ? "; one run, map download included" : "");
                 rep.rows.push_back(r);
             }
@@ -177,7 +172,7 @@ void bench_search(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
                         std::to_string(templ.height) + " matching window of projection 0 over the " +
                         std::to_string(target.width) + "x" + std::to_string(target.height) +
                         " projection; whole image = " + std::to_string(positions_full) + " positions (" +
-                        fmt("%.3g", px_full) + " multiply-adds for a direct numerator), constrained = +-" +
+                        format_double("%.3g", px_full) + " multiply-adds for a direct numerator), constrained = +-" +
                         std::to_string(R) + " px (" + std::to_string(positions_con) + " positions)");
 }
 

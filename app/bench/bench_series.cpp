@@ -3,18 +3,13 @@
 #include <cstdio>
 
 #include "app/bench/bench_sections.h"
+#include "app/format.h"
 #include "renderer/gl_context.h"
 #include "tracking/cpu_backend.h"
 #include "tracking/gl_backend.h"
 
 namespace lt::bench {
 namespace {
-
-std::string fmt(const char* f, double v) {
-    char b[64];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
-}
 
 // The bench's baseline: the tracker's default options with trilinear DRRs at step 1 (track's
 // "auto" picks exact for fine CTs; the "DRR exact" sweep row measures that choice).
@@ -36,8 +31,8 @@ BenchRow series_row(const std::string& section, const std::string& variant, cons
     r.within_2mm = s.within_2mm;
     r.median_mm = s.median_mm;
     r.p95_mm = s.p95_mm;
-    r.note = std::to_string(n) + " projections, " + fmt("%.1f", s.total_s) + " s in all, " +
-             std::to_string(s.full_searches) + " full searches, p95 " + fmt("%.2f", s.p95_mm) + " mm";
+    r.note = std::to_string(n) + " projections, " + format_double("%.1f", s.total_s) + " s in all, " +
+             std::to_string(s.full_searches) + " full searches, p95 " + format_double("%.2f", s.p95_mm) + " mm";
     return r;
 }
 
@@ -55,7 +50,7 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
         CpuBackend b(in.scene, track_defaults());
         BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu", run_series(b, in, {}, n, cfg.log), n);
         r.peer = "cpu+opencv: two-stage tracker, defaults";
-        r.note += "; window scale " + fmt("%g", TrackerOptions{}.window_scale) + ", radius " +
+        r.note += "; window scale " + format_double("%g", TrackerOptions{}.window_scale) + ", radius " +
                   std::to_string(TrackerOptions{}.search_radius_px) + " px, trilinear DRR step 1";
         rep.rows.push_back(r);
     }
@@ -104,7 +99,7 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
         if (scale == def.window_scale) continue;  // the default is the radius row marked "(default)"
         TrackerOptions t = def;
         t.window_scale = scale;
-        sweep("window scale " + fmt("%g", scale), "window_scale", scale, t, track_defaults());
+        sweep("window scale " + format_double("%g", scale), "window_scale", scale, t, track_defaults());
     }
     for (const auto& [name, method, step] : {std::tuple{"DRR exact", DrrMethod::Exact, 1.0},
                                              std::tuple{"DRR trilinear step 2", DrrMethod::Trilinear, 2.0},

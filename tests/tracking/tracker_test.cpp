@@ -178,7 +178,9 @@ TEST(Tracker, TumourDriftBeyondTheMotionMarginIsFollowed) {
             last_error = error_px(r, rig.c0, f);
             if (follow && !(last_error < 0.15)) ADD_FAILURE() << "frame " << i << " error " << last_error;
         }
-        if (!follow) EXPECT_GT(last_error, 5.0) << "without following, the corridor cannot reach 30 px";
+        if (!follow) {
+            EXPECT_GT(last_error, 5.0) << "without following, the corridor cannot reach 30 px";
+        }
     }
 }
 

@@ -49,21 +49,12 @@ TEST(ViewGolden, FixtureFrameMatchesTheGolden) {
                 stack.at(x, y, k) = 0.01f * float(x + y) + (d2 < 16.f ? 0.4f : 0.f);
             }
     write_metaimage(dir + "/proj.mha", stack, MetaElementType::Float, false);
-    CbctGeometry g;
-    g.sad_mm = 1000;
-    g.sid_mm = 1500;
-    g.detector = DetectorSpec{64, 48, 1.0, 1.0};
+    const CbctGeometry g = test::stack_geometry(64, 48, 6, "proj.mha");
     std::vector<GroundTruthRow> truth;
     std::ofstream csv(dir + "/track.csv");
-    csv << "index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,second_x,second_y,"
-           "second_w,second_h\n";
+    csv << test::kTrackCsvHeader;
     for (int k = 0; k < 6; ++k) {
-        ProjectionEntry e;
-        e.file = "proj.mha";
-        e.index_in_file = k;
-        e.angle_deg = 90.0 - 10.0 * k;
-        e.time_s = 0.2 * k;
-        g.projections.push_back(e);
+        const ProjectionEntry& e = g.projections[std::size_t(k)];
         csv << k << "," << e.angle_deg << "," << 25 + 2 * k << ",20,0.95,0.9,ok," << 12 + 2 * k << ",8,30,24," << 20 + 2 * k
             << ",15,11,11\n";
         GroundTruthRow t;

@@ -27,21 +27,12 @@ std::string make_results(const std::string& name) {
         for (int y = 0; y < 48; ++y)
             for (int x = 0; x < 64; ++x) stack.at(x, y, k) = 0.01f * float(x + y);
     write_metaimage(dir + "/proj.mha", stack, MetaElementType::Float, false);
-    CbctGeometry g;
-    g.sad_mm = 1000;
-    g.sid_mm = 1500;
-    g.detector = DetectorSpec{64, 48, 1.0, 1.0};
+    const CbctGeometry g = test::stack_geometry(64, 48, 6, "proj.mha");
     std::vector<GroundTruthRow> truth;
     std::ostringstream csv;
-    csv << "index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,second_x,second_y,"
-           "second_w,second_h\n";
+    csv << test::kTrackCsvHeader;
     for (int k = 0; k < 6; ++k) {
-        ProjectionEntry e;
-        e.file = "proj.mha";
-        e.index_in_file = k;
-        e.angle_deg = 90.0 - 10.0 * k;
-        e.time_s = 0.2 * k;
-        g.projections.push_back(e);
+        const ProjectionEntry& e = g.projections[std::size_t(k)];
         csv << k << "," << e.angle_deg << "," << 25 + k << ",20,0.9,0.8,ok,8,6,40,30,20,16,10,8\n";
         GroundTruthRow t;
         t.index = k;

@@ -35,21 +35,12 @@ struct Fixture {
             for (int y = 0; y < kDetRows; ++y)
                 for (int x = 0; x < kCols; ++x) stack.at(x, y, k) = 0.02f * float(x);
         write_metaimage(dir + "/proj.mha", stack, MetaElementType::Float, false);
-        CbctGeometry g;
-        g.sad_mm = 1000;
-        g.sid_mm = 1500;
-        g.detector = DetectorSpec{kCols, kDetRows, 1.0, 1.0};
+        const CbctGeometry g = test::stack_geometry(kCols, kDetRows, kRows, "proj.mha");
         std::vector<GroundTruthRow> truth;
         std::ostringstream csv;
-        csv << "index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,second_x,"
-               "second_y,second_w,second_h\n";
+        csv << test::kTrackCsvHeader;
         for (int k = 0; k < kRows; ++k) {
-            ProjectionEntry e;
-            e.file = "proj.mha";
-            e.index_in_file = k;
-            e.angle_deg = 90.0 - 10.0 * k;
-            e.time_s = 0.2 * k;
-            g.projections.push_back(e);
+            const ProjectionEntry& e = g.projections[std::size_t(k)];
             csv << k << "," << e.angle_deg << "," << 25 + k << ",20,0.9,0.8,ok,8,6,40,30," << second_x(k) << ",16,10,8\n";
             GroundTruthRow t;
             t.index = k;

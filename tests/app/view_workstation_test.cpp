@@ -17,21 +17,7 @@ namespace {
 
 constexpr int kRows = 6;
 
-CbctGeometry small_geometry() {
-    CbctGeometry g;
-    g.sad_mm = 1000;
-    g.sid_mm = 1500;
-    g.detector = DetectorSpec{64, 48, 1.0, 1.0};
-    for (int k = 0; k < kRows; ++k) {
-        ProjectionEntry e;
-        e.file = "p.mha";
-        e.index_in_file = k;
-        e.angle_deg = 90.0 - 10.0 * k;
-        e.time_s = 0.2 * k;
-        g.projections.push_back(e);
-    }
-    return g;
-}
+CbctGeometry small_geometry() { return test::stack_geometry(64, 48, kRows, "p.mha"); }
 
 std::vector<TrackRow> small_rows() {
     std::vector<TrackRow> rows;

@@ -33,6 +33,22 @@ ImageF textured(int w, int h, double offset, double amplitude, unsigned seed) {
     return img;
 }
 
+CbctGeometry stack_geometry(int cols, int rows, int n, const std::string& stack_file) {
+    CbctGeometry g;
+    g.sad_mm = 1000;
+    g.sid_mm = 1500;
+    g.detector = DetectorSpec{cols, rows, 1.0, 1.0};
+    for (int k = 0; k < n; ++k) {
+        ProjectionEntry e;
+        e.file = stack_file;
+        e.index_in_file = k;
+        e.angle_deg = 90.0 - 10.0 * k;
+        e.time_s = 0.2 * k;
+        g.projections.push_back(e);
+    }
+    return g;
+}
+
 RunResult run_lungtrack(const std::string& args) { return run_shell(std::string(LT_BINARY) + " " + args + " 2>&1"); }
 
 RunResult run_lungtrack_windowed(const std::string& args) {

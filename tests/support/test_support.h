@@ -2,6 +2,7 @@
 #pragma once
 #include <string>
 
+#include "core/geometry.h"
 #include "core/image.h"
 
 namespace lt::test {
@@ -21,5 +22,15 @@ RunResult run_lungtrack_windowed(const std::string& args);
 
 // A w x h test image: smooth structure plus seeded Gaussian noise, offset + amplitude · s.
 ImageF textured(int w, int h, double offset, double amplitude, unsigned seed);
+
+// A geometry over the slices of one MetaImage stack (`stack_file`, index_in_file k): n
+// projections from 90° down in 10° steps, 0.2 s apart, SAD 1000 / SID 1500, cols x rows
+// pixels of 1 mm.
+CbctGeometry stack_geometry(int cols, int rows, int n, const std::string& stack_file);
+
+// The DESIGN.md columns of track.csv, as its header line.
+inline constexpr const char* kTrackCsvHeader =
+    "index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,second_x,second_y,"
+    "second_w,second_h\n";
 
 }  // namespace lt::test

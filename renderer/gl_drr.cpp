@@ -126,6 +126,21 @@ void set_view_uniforms(const GlProgram& p, const ViewInIndex& v, const RectI& ro
     set3(p, "dv_w", v.dv_w);
 }
 
+// The uniforms and texture of shaders/drr_volume.glsl.
+void set_volume_uniforms(const GlProgram& p, const GlVolume& vol) {
+    set3i(p, "vol_size", vol.grid().size);
+    set3i(p, "tex_origin", vol.tex_origin);
+    set3i(p, "tex_size", vol.tex_size);
+    glBindTextureUnit(0, vol.texture.id());
+}
+
+// The ROI-sized image in `buf` (a pass's output), back on the host.
+ImageF read_roi(const GlBuffer& buf, const RectI& roi) {
+    ImageF out(roi.w, roi.h, 0.0f);
+    if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
+    return out;
+}
+
 }  // namespace
 
 GlDrr::GlDrr(GlContext& ctx) : ctx_(ctx) {
@@ -172,13 +187,10 @@ const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& 
     }
     set3(p, "clip_lo", lo);
     set3(p, "clip_hi", hi);
-    set3i(p, "vol_size", g.size);
-    set3i(p, "tex_origin", vol.tex_origin);
-    set3i(p, "tex_size", vol.tex_size);
+    set_volume_uniforms(p, vol);
     const double min_spacing = std::min(g.spacing_mm.x, std::min(g.spacing_mm.y, g.spacing_mm.z));
     glProgramUniform1f(p.id(), p.uniform("step_mm"), float(opts.step_vox * min_spacing));
     p.use();
-    glBindTextureUnit(0, vol.texture.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
     glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -187,11 +199,7 @@ const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& 
 }
 
 ImageF GlDrr::raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts) {
-    const RectI roi = checked_roi(view, opts.roi);
-    const GlBuffer& buf = raymarch_to_gpu(vol, view, opts);
-    ImageF out(roi.w, roi.h, 0.0f);
-    if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
-    return out;
+    return read_roi(raymarch_to_gpu(vol, view, opts), checked_roi(view, opts.roi));
 }
 
 ImageF GlDrr::render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
@@ -213,10 +221,8 @@ const GlBuffer& GlDrr::exact_to_gpu(const GlVolume& vol, const ViewGeometry& vie
     set_view_uniforms(p, v, roi);
     set3i(p, "nz_min", vol.nz_min);
     set3i(p, "nz_max", vol.nz_max);
-    set3i(p, "tex_origin", vol.tex_origin);
-    set3i(p, "tex_size", vol.tex_size);
+    set_volume_uniforms(p, vol);
     p.use();
-    glBindTextureUnit(0, vol.texture.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
     glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -225,11 +231,7 @@ const GlBuffer& GlDrr::exact_to_gpu(const GlVolume& vol, const ViewGeometry& vie
 }
 
 ImageF GlDrr::exact(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {
-    const RectI roi = checked_roi(view, roi_in);
-    const GlBuffer& buf = exact_to_gpu(vol, view, roi_in);
-    ImageF out(roi.w, roi.h, 0.0f);
-    if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
-    return out;
+    return read_roi(exact_to_gpu(vol, view, roi_in), checked_roi(view, roi_in));
 }
 
 const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in,
@@ -265,9 +267,7 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
         for (int r = 0; r < 4; ++r) mf[c * 4 + r] = float(m[c][r]);
     glProgramUniformMatrix4fv(p.id(), p.uniform("index_to_clip"), 1, GL_FALSE, mf);
     glProgramUniform2i(p.id(), p.uniform("planes"), vol.tex_size[0], vol.tex_size[1]);
-    set3i(p, "tex_origin", vol.tex_origin);
-    set3i(p, "tex_size", vol.tex_size);
-    set3i(p, "vol_size", g.size);
+    set_volume_uniforms(p, vol);
     glProgramUniform2i(p.id(), p.uniform("roi_origin"), roi.x, roi.y);
     glProgramUniform1i(p.id(), p.uniform("split_at_edge"), split == SliceSplit::VolumeEdge ? 1 : 0);
     const ViewInIndex vd = view_in_index(g, view, 0, 0);
@@ -287,7 +287,6 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
     glBlendEquation(GL_FUNC_ADD);
     glBlendFunc(GL_ONE, GL_ONE);
     p.use();
-    glBindTextureUnit(0, vol.texture.id());
     glBindVertexArray(vao_);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, vol.tex_size[0] + vol.tex_size[1]);
     glDisable(GL_BLEND);
@@ -309,11 +308,7 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
 }
 
 ImageF GlDrr::slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in, SliceSplit split) {
-    const RectI roi = checked_roi(view, roi_in);
-    const GlBuffer& buf = slices_to_gpu(vol, view, roi_in, split);
-    ImageF out(roi.w, roi.h, 0.0f);
-    if (!out.px.empty()) read_buffer(buf, 0, out.px.size() * sizeof(float), out.px.data());
-    return out;
+    return read_roi(slices_to_gpu(vol, view, roi_in, split), checked_roi(view, roi_in));
 }
 
 }  // namespace lt

@@ -11,6 +11,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "core/errors.h"
+#include "io/case_inputs.h"
 #include "io/geometry_json.h"
 #include "io/metaimage.h"
 #include "io/projection_io.h"
@@ -70,19 +71,14 @@ int cmd_drr(const CommandArgs& argv) {
     if (mode != DrrMode::Full && !a.has("tumor")) throw UsageError("--mode " + a.str("mode") + " needs --tumor MASK");
 
     // Read and check every input before anything is written.
-    const CbctGeometry g = read_geometry_json(geometry_path);
+    const CbctGeometry g = read_geometry_input(geometry_path);
     const RectI detector{0, 0, g.detector.cols, g.detector.rows};
     if (!opts.roi.empty() && !detector.contains(opts.roi))
         throw UsageError("--roi " + a.str("roi") + " is not inside the " + std::to_string(g.detector.cols) + "x" +
                          std::to_string(g.detector.rows) + " detector of " + geometry_path);
-    VolumeF hu = read_ct_hu(ct_path);
+    VolumeF hu = read_ct_input(ct_path);
     VolumeU8 label;
-    if (a.has("tumor")) {
-        const std::string tumor_path = a.str("tumor");
-        label = read_label(tumor_path, hu.grid);
-        if (mode != DrrMode::Full && std::none_of(label.voxels.begin(), label.voxels.end(), [](std::uint8_t v) { return v; }))
-            throw InputError(tumor_path, "the tumour label has no non-zero voxel");
-    }
+    if (a.has("tumor")) label = read_tumor_input(a.str("tumor"), "", hu);
     if (mode == DrrMode::TumorFree) hu = make_tumor_free_hu(hu, label);
     if (mode == DrrMode::TumorOnly) hu = make_tumor_only_hu(hu, label);
     const MuVolume vol = make_mu_volume(hu_volume_to_mu(hu, mu_water));

@@ -20,7 +20,7 @@
 #include "app/track_csv.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
-#include "io/geometry_json.h"
+#include "io/case_inputs.h"
 #include "io/groundtruth.h"
 #include "io/metaimage.h"
 #include "io/projection_io.h"
@@ -108,16 +108,9 @@ int cmd_track(const CommandArgs& argv) {
 
     // Inputs: everything is read and checked before anything is written.
     const auto t_setup = Clock::now();
-    const CbctGeometry geometry = read_geometry_json(geometry_path);
-    const VolumeF ct = read_ct_hu(ct_path);
-    const VolumeU8 label = read_label(tumor_path, ct.grid);
-    bool any = false;
-    for (std::uint8_t v : label.voxels)
-        if (v) {
-            any = true;
-            break;
-        }
-    if (!any) throw InputError(tumor_path, "the tumour label has no non-zero voxel");
+    const CbctGeometry geometry = read_geometry_input(geometry_path);
+    const VolumeF ct = read_ct_input(ct_path);
+    const VolumeU8 label = read_tumor_input(tumor_path, "", ct);
     std::vector<TruthPoint> truth;
     if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
     std::size_t n = geometry.projections.size();

@@ -19,6 +19,7 @@
 #include "app/workstation_tracking.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "io/case_inputs.h"
 #include "io/geometry_json.h"
 #include "io/groundtruth.h"
 #include "io/metaimage.h"
@@ -78,7 +79,7 @@ int cmd_view(const CommandArgs& argv) {
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
 
     // All inputs are read and checked before a window opens.
-    const CbctGeometry geometry = read_geometry_json(geometry_path);
+    const CbctGeometry geometry = read_geometry_input(geometry_path);
     const std::string csv_path = results + "/track.csv";
     const bool have_csv = std::filesystem::exists(csv_path);
     if (!have_csv && !with_tracker)
@@ -88,8 +89,8 @@ int cmd_view(const CommandArgs& argv) {
     if (args.has("groundtruth")) truth = read_groundtruth_csv(args.str("groundtruth"));
     std::unique_ptr<Scene> scene;
     if (with_tracker) {
-        const VolumeF ct = read_ct_hu(args.str("ct"));
-        scene = std::make_unique<Scene>(make_scene(ct, read_label(args.str("tumor"), ct.grid)));
+        const VolumeF ct = read_ct_input(args.str("ct"));
+        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(args.str("tumor"), "", ct)));
     }
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));

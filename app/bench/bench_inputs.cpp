@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "io/case_inputs.h"
 #include "io/geometry_json.h"
 #include "io/groundtruth.h"
 #include "io/metaimage.h"
@@ -58,9 +59,9 @@ BenchInputs prepare_inputs(const std::string& cache_root, const std::string& pre
     in.truth_path = (dir / "groundtruth.csv").string();
     in.mu_path = (dir / "ct_mu.mha").string();
 
-    in.geometry = read_geometry_json(in.geometry_path);
-    in.ct_hu = read_ct_hu(in.ct_path);
-    const VolumeU8 label = read_label(in.label_path, in.ct_hu.grid);
+    in.geometry = read_geometry_input(in.geometry_path);
+    in.ct_hu = read_ct_input(in.ct_path);
+    const VolumeU8 label = read_tumor_input(in.label_path, "", in.ct_hu);
     in.scene = make_scene(in.ct_hu, label);
     const auto rows = read_groundtruth_csv(in.truth_path);
     if (rows.size() != in.geometry.projections.size())

@@ -1,0 +1,32 @@
+// The inputs of a case as the user names them on the command line: the planning CT, the
+// tumour and the acquisition. One place decides what a path is, so every command (track,
+// view, drr, bench, convert) accepts the same things:
+//   CT        a MetaImage file (HU)            [later: a folder of DICOM CT files]
+//   tumour    a label MetaImage on the CT grid [later: an RTSTRUCT with a structure name]
+//   geometry  geometry.json                    [later: RTK geometry XML, a vendor scan folder]
+// Every problem is an InputError naming the file.
+#pragma once
+#include <string>
+
+#include "core/geometry.h"
+#include "core/volume.h"
+
+namespace lt {
+
+// What a window title or a report may show of the case: no more patient data than this.
+struct CaseInfo {
+    std::string patient_id;          // empty when the input does not carry one
+    std::string series_description;  // of the CT series
+};
+
+// CT in HU. `series` picks one series of a folder holding several (empty: the only one).
+VolumeF read_ct_input(const std::string& path, const std::string& series = "", CaseInfo* info = nullptr);
+
+// Tumour label on the CT's grid (non-zero = tumour). `structure` names the structure of an
+// RTSTRUCT (empty for a label image). An empty label is an InputError.
+VolumeU8 read_tumor_input(const std::string& path, const std::string& structure, const VolumeF& ct);
+
+// The acquisition (projections, angles, detector).
+CbctGeometry read_geometry_input(const std::string& path);
+
+}  // namespace lt

@@ -20,12 +20,23 @@ struct DetectorSpec {
 
 enum class ProjectionValues { LineIntegral, Intensity };
 
+// How a projection file becomes line integrals. Image: an image file read by its extension and
+// converted by the geometry's `values`. The others are a vendor's raw frames, each converted by
+// its own rule (io/vendor_frames.h, docs/formats.md); geometry.json never holds them (`convert`
+// writes them out as EXR line integrals).
+enum class ProjectionFormat { Image, ElektaHis, VarianHnd, VarianXim };
+
 struct ProjectionEntry {
     std::string file;          // as written in geometry.json (relative to it)
-    int index_in_file = -1;    // slice of a 3D stack; -1: a 2D image
+    int index_in_file = -1;    // slice of a 3D stack (or frame of a multi-frame .his); -1: a 2D image
     double angle_deg = 0.0;    // IEC 61217 gantry angle
     double time_s = 0.0;
     glm::dvec2 offset_mm{0.0}; // detector shift along û, v̂
+    ProjectionFormat format = ProjectionFormat::Image;
+    bool flip_rows = false;    // the file's first row is the inferior edge (RTK's and the vendors' frames)
+    std::string air_file;      // Varian: the air (flood) frame, relative to base_dir; empty: air_counts
+    double air_scale = 1.0;    // Varian: I0 = air pixel · air_scale (frame's / air's norm chamber)
+    double air_counts = 0.0;   // Varian without an air frame: the uniform I0 in counts
 };
 
 struct CbctGeometry {

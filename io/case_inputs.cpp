@@ -1,10 +1,14 @@
 #include "io/case_inputs.h"
 
 #include <algorithm>
+#include <filesystem>
 
 #include "core/errors.h"
+#include "io/elekta_xvi.h"
 #include "io/geometry_json.h"
 #include "io/metaimage.h"
+#include "io/rtk_geometry.h"
+#include "io/varian_scan.h"
 
 namespace lt {
 
@@ -22,6 +26,21 @@ VolumeU8 read_tumor_input(const std::string& path, const std::string& structure,
     return label;
 }
 
-CbctGeometry read_geometry_input(const std::string& path) { return read_geometry_json(path); }
+CbctGeometry read_geometry_input(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+        if (is_xvi_scan_folder(path)) return read_xvi_scan(path);
+        if (is_varian_scan_folder(path)) return read_varian_scan(path);
+        throw InputError(path, "a folder that is neither an Elekta XVI scan (_Frames.xml + .his) nor a Varian scan "
+                               "(Scan.xml + .xim/.hnd)");
+    }
+    const fs::path p(path);
+    const std::string dir = p.parent_path().empty() ? "." : p.parent_path().string();
+    if (p.filename() == "_Frames.xml") return read_xvi_scan(dir);
+    if (p.filename() == "Scan.xml") return read_varian_scan(dir);
+    if (is_rtk_geometry_file(path)) return read_rtk_geometry(path, rtk_projection_files_beside(path));
+    return read_geometry_json(path);
+}
 
 }  // namespace lt

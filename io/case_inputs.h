@@ -3,7 +3,9 @@
 // view, drr, bench, convert) accepts the same things:
 //   CT        a MetaImage file (HU)            [later: a folder of DICOM CT files]
 //   tumour    a label MetaImage on the CT grid [later: an RTSTRUCT with a structure name]
-//   geometry  geometry.json                    [later: RTK geometry XML, a vendor scan folder]
+//   geometry  geometry.json; an RTK geometry XML (with the MetaImage projections beside it);
+//             a vendor scan folder (Elekta XVI: _Frames.xml + .his; Varian: Scan.xml + .xim/.hnd)
+//             or its _Frames.xml / Scan.xml
 // Every problem is an InputError naming the file.
 #pragma once
 #include <string>

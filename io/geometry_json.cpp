@@ -221,6 +221,9 @@ void write_geometry_json(const std::string& path, const CbctGeometry& g) {
     finite(g.i0, "i0");
     for (int a = 0; a < 3; ++a) finite(g.isocenter_mm[a], "isocenter_mm");
     for (const auto& e : g.projections) {
+        // geometry.json holds image files only: vendor frames are converted first (lungtrack convert).
+        if (e.format != ProjectionFormat::Image || e.flip_rows)
+            throw std::invalid_argument(path + ": " + e.file + " is a vendor or RTK frame: convert it to line integrals first");
         finite(e.angle_deg, "angle_deg");
         finite(e.time_s, "time_s");
         finite(e.offset_mm.x, "offset_mm");

@@ -23,7 +23,8 @@
 namespace lt {
 
 CbctGeometry read_geometry_json(const std::string& path);
-// Atomic write; projection file names are written as stored (relative). time_s is always
+// Atomic write; projection file names are written as stored (relative). Entries that are vendor
+// or RTK frames (format other than Image, or flip_rows) throw std::invalid_argument. time_s is always
 // written; index_in_file only when >= 0; offset_mm only when non-zero. Numbers are written
 // with round-trip precision. Non-finite numbers throw std::invalid_argument.
 void write_geometry_json(const std::string& path, const CbctGeometry& g);

@@ -568,6 +568,15 @@ MetaImage read_metaimage(const std::string& path, const MetaReadOptions& opts) {
     return m;
 }
 
+MetaImage read_metaimage_header(const std::string& path) {
+    const Header h = parse_header(path);
+    MetaImage m;
+    m.ndims = h.ndims;
+    m.element_type = h.type;
+    m.grid = grid_of(h);
+    return m;
+}
+
 MetaImage read_metaimage_slice(const std::string& path, int index, const MetaReadOptions& opts) {
     Header h = parse_header(path);
     MetaImage m;

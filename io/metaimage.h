@@ -54,6 +54,9 @@ struct MetaImage {
 // unknown element type or key, memory cap, NaN/Inf...).
 MetaImage read_metaimage(const std::string& path, const MetaReadOptions& opts = {});
 
+// The header alone (grid, type), data left empty: checks the header, reads no voxel.
+MetaImage read_metaimage_header(const std::string& path);
+
 // Reads only slice `index` (k) of a 3D stack, or the 2D image when index < 0 (a 3D file
 // with one slice counts as 2D). Raw data: seeks to the slice; compressed: inflates up to
 // the slice and keeps only it. The result has ndims 2, size[2] 1 and the slice's origin.

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "io/metaimage.h"
+#include "io/vendor_frames.h"
 
 namespace lt {
 
@@ -152,17 +153,23 @@ ImageF load_projection(const CbctGeometry& g, std::size_t i, ProjectionLoadInfo*
     fs::path p(e.file);
     if (p.is_relative() && !g.base_dir.empty()) p = fs::path(g.base_dir) / p;
     const std::string path = p.string();
-    ImageF img = read_image_file(path, e.index_in_file);
+    std::size_t clamped = 0;
+    const bool vendor = e.format != ProjectionFormat::Image;
+    ImageF img = vendor ? vendor_frame_line_integrals(g, e, path, clamped) : read_image_file(path, e.index_in_file);
     if (img.width != g.detector.cols || img.height != g.detector.rows)
         throw InputError(path, "is " + std::to_string(img.width) + "x" + std::to_string(img.height) + ", geometry says " +
                                    std::to_string(g.detector.cols) + "x" + std::to_string(g.detector.rows));
     const std::size_t w = std::size_t(img.width);
+    if (e.flip_rows)
+        for (int r = 0; r < img.height / 2; ++r)
+            std::swap_ranges(img.px.begin() + std::ptrdiff_t(std::size_t(r) * w),
+                             img.px.begin() + std::ptrdiff_t(std::size_t(r + 1) * w),
+                             img.px.begin() + std::ptrdiff_t(std::size_t(img.height - 1 - r) * w));
     for (std::size_t k = 0; k < img.px.size(); ++k)
         if (!std::isfinite(img.px[k]))
             throw InputError(path, std::string(std::isnan(img.px[k]) ? "NaN" : "Inf") + " pixel at (" +
                                        std::to_string(k % w) + ", " + std::to_string(k / w) + ")");
-    std::size_t clamped = 0;
-    if (g.values == ProjectionValues::Intensity) {
+    if (!vendor && g.values == ProjectionValues::Intensity) {
         if (!(g.i0 > 0.0)) throw InputError(path, "intensity projections need a positive i0");
         const double floor_i = g.i0 * kMinIntensityFraction;
         for (float& v : img.px) {

@@ -22,8 +22,9 @@ ImageF read_image_file(const std::string& path, int index_in_file = -1,
                        std::size_t memory_cap_bytes = kDefaultMemoryCapBytes);
 
 // Projection `i` of a series as line integrals (1/mm·mm): resolves the path against
-// g.base_dir, checks its size against the detector, converts intensities with −ln(I/I0),
-// refuses NaN/Inf. InputError names the file.
+// g.base_dir, reads a vendor frame by its entry's format (io/vendor_frames.h) or an image by
+// its extension, checks its size against the detector, flips the rows when the entry says so,
+// converts intensities with −ln(I/I0), refuses NaN/Inf. InputError names the file.
 // Intensities below i0·1e-6 (0 counts from dead/saturated pixels, negative offsets) are
 // clamped to i0·1e-6 (line integral ln 1e6 ≈ 13.8), monotonic, and counted in `info`;
 // more than 10% of such pixels is an InputError (wrong "values" or "i0"). NaN/Inf: InputError.

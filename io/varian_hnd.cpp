@@ -42,6 +42,19 @@ std::size_t decode_varian_predictive(const std::uint8_t* codes, std::size_t code
     return j;
 }
 
+void check_varian_stream_sizes(std::size_t code_bytes, std::size_t stream_bytes, int cols, int rows,
+                               const std::string& path) {
+    const std::size_t n = std::size_t(cols) * std::size_t(rows), seed = std::min(n, std::size_t(cols) + 1);
+    const std::size_t coded = n - seed;
+    if (code_bytes * 4 < coded)
+        throw InputError(path, "code table of " + std::to_string(code_bytes) + " bytes covers fewer than the " +
+                                   std::to_string(coded) + " coded pixels");
+    if (stream_bytes < seed * 4 + coded)
+        throw InputError(path, "compressed pixel stream of " + std::to_string(stream_bytes) + " bytes runs past its end: " +
+                                   std::to_string(cols) + "x" + std::to_string(rows) + " pixels need at least " +
+                                   std::to_string(seed * 4 + coded));
+}
+
 HndFrame read_hnd(const std::string& path, bool header_only, std::size_t memory_cap_bytes) {
     const std::vector<std::uint8_t> bytes = read_file_bytes(path, memory_cap_bytes);
     ByteReader r(bytes, path);
@@ -84,6 +97,7 @@ HndFrame read_hnd(const std::string& path, bool header_only, std::size_t memory_
     const std::size_t code_bytes = (std::size_t(sy) - 1) * sx / 4;
     r.seek(kHndHeaderBytes, "pixel data");
     const std::uint8_t* codes = r.take(code_bytes, "the difference code table");
+    check_varian_stream_sizes(code_bytes, r.remaining(), f.cols, f.rows, path);
     f.pixels.resize(n);
     const std::size_t used = decode_varian_predictive(codes, code_bytes, bytes.data() + r.pos(), r.remaining(), f.cols,
                                                       f.rows, f.pixels.data(), path);

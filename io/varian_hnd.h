@@ -26,6 +26,12 @@ std::size_t decode_varian_predictive(const std::uint8_t* codes, std::size_t code
                                      std::size_t stream_bytes, int cols, int rows, std::uint32_t* out,
                                      const std::string& path);
 
+// Whether a code table and stream of these sizes can hold cols×rows pixels at all (each
+// difference takes at least one byte): checked before the pixels are allocated, so an absurd
+// header on a small file is refused without a huge allocation. InputError when not.
+void check_varian_stream_sizes(std::size_t code_bytes, std::size_t stream_bytes, int cols, int rows,
+                               const std::string& path);
+
 struct HndFrame {
     int cols = 0, rows = 0;
     double gantry_rtn_deg = 0.0;

@@ -35,7 +35,6 @@ XimFrame read_xim(const std::string& path, bool header_only, std::size_t memory_
     const std::size_t n = std::size_t(w) * std::size_t(h);
     if (n * 4 > memory_cap_bytes) r.fail("image of " + std::to_string(w) + "x" + std::to_string(h) + " is over the memory cap");
     const bool decode = !header_only && n > 0;
-    if (decode) f.pixels.resize(n);
 
     if (f.compressed) {
         const std::int32_t table = r.i32("code table size");
@@ -44,7 +43,9 @@ XimFrame read_xim(const std::string& path, bool header_only, std::size_t memory_
         const std::int32_t stream = r.i32("compressed buffer size");
         if (stream < 0) r.fail("negative compressed buffer size");
         const std::uint8_t* data = r.take(std::size_t(stream), "the compressed pixel buffer");
-        if (n > 0 && decode) {
+        if (decode) {
+            check_varian_stream_sizes(std::size_t(table), std::size_t(stream), w, h, path);
+            f.pixels.resize(n);
             const std::size_t used = decode_varian_predictive(codes, std::size_t(table), data, std::size_t(stream), w, h,
                                                               f.pixels.data(), path);
             if (used + 12 < std::size_t(stream))
@@ -61,6 +62,7 @@ XimFrame read_xim(const std::string& path, bool header_only, std::size_t memory_
             r.fail("pixel buffer size " + std::to_string(size) + " does not match " + std::to_string(w) + "x" +
                    std::to_string(h) + "x" + std::to_string(bpp) + " bytes");
         const std::uint8_t* p = r.take(std::size_t(size), "the pixel buffer");
+        if (decode) f.pixels.resize(n);
         if (decode)
             for (std::size_t k = 0; k < n; ++k) {
                 const std::uint8_t* q = p + k * std::size_t(bpp);

@@ -201,6 +201,12 @@ TEST(VarianHnd, HandBuiltCompressedStream) {
     Bytes junk = h;
     junk.zeros(40);
     expect(junk, "does not match its header");
+    // An absurd (but in-range) size on a small file is refused before any pixel is allocated.
+    Bytes huge = h;
+    huge.put_u32(120, 16384);
+    huge.put_u32(124, 16);
+    huge.zeros(70000);  // enough for the code table (61440 bytes), far too little for the stream
+    expect(huge, "runs past its end");
     // A generated 128x128 round trip through the test writer.
     std::vector<std::uint32_t> px(128 * 128);
     for (std::size_t k = 0; k < px.size(); ++k) px[k] = std::uint32_t((k * 2654435761u) % 200000u);
@@ -279,6 +285,10 @@ TEST(VarianXim, BadFilesAreRefused) {
     Bytes tail = c;
     tail.u8(1);
     expect(tail, "after the last property");
+    Bytes huge = c;
+    huge.put_u32(12, 16384);
+    huge.put_u32(16, 16384);
+    expect(huge, "covers fewer than");
     Bytes code3 = c;
     code3.b[8 + 24 + 4] = 0xFF;
     expect(code3, "invalid difference code 3");

@@ -86,6 +86,17 @@ TEST(XviScan, MissingTagsAndCountMismatchAreRefused) {
     EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("malformed XML"), std::string::npos);
     test::save_text(d + "/_Frames.xml", "<Other/>");
     EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("expected <ProjectionImages>"), std::string::npos);
+    // Through the command line: one line naming the file, exit status 2.
+    test::save_text(d + "/_Frames.xml", "<ProjectionImages><Frames>" + frame_xml(1, 0, 0) + "</Frames></ProjectionImages>");
+    Bytes cut = test::his_file(4, 3, {his_pixels(1)});
+    cut.b.resize(cut.b.size() - 2);
+    cut.save(d + "/a.his");
+    const test::RunResult r = test::run_lungtrack("drr --ct none.mha --geometry " + d + " --out " + d + "/drr");
+    EXPECT_EQ(r.exit_status, 2) << r.output;
+    EXPECT_NE(r.output.find(d + "/a.his: file of " + std::to_string(cut.b.size()) + " bytes does not match its header"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(d + "/drr"));
     const std::string empty = test::scratch_dir("xvi_scan_none");
     EXPECT_NE(input_error([&] { read_geometry_input(empty); }).find("neither an Elekta XVI scan"), std::string::npos);
 }

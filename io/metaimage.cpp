@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "io/ascii.h"
 
 namespace lt {
 
@@ -27,11 +28,6 @@ namespace {
 constexpr int kMaxDim = 1 << 20;                 // per axis; anything larger is absurd for us
 constexpr std::size_t kMaxHeaderBytes = 1 << 16;  // a MetaImage header is a few hundred bytes
 constexpr std::size_t kChunkBytes = std::size_t(1) << 20;
-
-std::string lower(std::string s) {
-    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
 
 std::string trim(const std::string& s) {
     std::size_t b = 0, e = s.size();
@@ -123,7 +119,7 @@ std::vector<double> parse_doubles(const std::string& file, const std::string& ke
 }
 
 bool parse_bool(const std::string& file, const std::string& key, const std::string& value) {
-    std::string v = lower(value);
+    std::string v = ascii_lower(value);
     if (v == "true" || v == "1") return true;
     if (v == "false" || v == "0") return false;
     fail(file, key + ": expected True or False, got '" + value + "'");
@@ -196,7 +192,7 @@ Header parse_header(const std::string& path) {
         std::string key = trim(t.substr(0, eq));
         std::string value = trim(t.substr(eq + 1));
         if (is_metadata_key(key)) continue;
-        auto it = key_table().find(lower(key));
+        auto it = key_table().find(ascii_lower(key));
         if (it == key_table().end()) fail(path, "unknown header key '" + key + "'");
         const std::string& canon = it->second;
         if (canon == "-") continue;
@@ -218,7 +214,7 @@ Header parse_header(const std::string& path) {
     };
     auto has = [&](const std::string& k) { return seen.count(k) != 0; };
 
-    if (has("ObjectType") && lower(seen["ObjectType"]) != "image")
+    if (has("ObjectType") && ascii_lower(seen["ObjectType"]) != "image")
         fail(path, "ObjectType is '" + seen["ObjectType"] + "', expected Image");
     if (has("BinaryData") && !parse_bool(path, "BinaryData", seen["BinaryData"]))
         fail(path, "BinaryData = False (ASCII voxel data) is not supported");
@@ -276,14 +272,14 @@ Header parse_header(const std::string& path) {
     }
     h.voxel_count = std::size_t(h.size[0]) * std::size_t(h.size[1]) * std::size_t(h.size[2]);  // < 2^60
 
-    if (lower(data_file) == "local") {
+    if (ascii_lower(data_file) == "local") {
         h.local = true;
         h.data_path = path;
         h.data_offset = consumed;
         if (has("HeaderSize")) fail(path, "HeaderSize is only meaningful with an external ElementDataFile");
     } else {
         if (data_file.empty()) fail(path, "ElementDataFile is empty");
-        std::string low = lower(data_file);
+        std::string low = ascii_lower(data_file);
         if (low == "list" || data_file.find('%') != std::string::npos || split_words(data_file).size() != 1)
             fail(path, "ElementDataFile '" + data_file + "': file lists and patterns are not supported");
         h.local = false;
@@ -510,7 +506,7 @@ void write_bytes_file(const std::string& tmp, const std::string* header, const s
 
 void write_any(const std::string& path, const GridGeometry& g, MetaElementType t, std::vector<unsigned char> raw,
                bool compress) {
-    const std::string ext = lower(fs::path(path).extension().string());
+    const std::string ext = ascii_lower(fs::path(path).extension().string());
     if (ext != ".mha" && ext != ".mhd") throw std::invalid_argument(path + ": MetaImage name must end in .mha or .mhd");
     std::vector<unsigned char> data = maybe_compress(std::move(raw), compress);
     if (ext == ".mha") {

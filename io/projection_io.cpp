@@ -11,6 +11,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "core/atomic_file.h"
+#include "io/ascii.h"
 #include "io/metaimage.h"
 #include "io/vendor_frames.h"
 
@@ -20,11 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string lower_ext(const std::string& path) {
-    std::string e = fs::path(path).extension().string();
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return e;
-}
+std::string lower_ext(const std::string& path) { return ascii_lower(fs::path(path).extension().string()); }
 
 template <class T>
 void to_float(const std::vector<unsigned char>& raw, std::size_t n, std::vector<float>& out) {

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "io/ascii.h"
 #include "io/metaimage.h"
 #include "io/vendor_frames.h"
 #include "io/xml.h"
@@ -76,9 +77,7 @@ std::array<double, 12> rtk_projection_matrix(double sad_mm, double sdd_mm, doubl
 bool is_rtk_geometry_file(const std::string& path) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) return false;
-    std::string ext = fs::path(path).extension().string();
-    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext != ".xml") return false;
+    if (ascii_lower(fs::path(path).extension().string()) != ".xml") return false;
     std::ifstream f(path);
     std::string head(4096, '\0');
     f.read(head.data(), std::streamsize(head.size()));

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "io/ascii.h"
 #include "core/errors.h"
 #include "io/varian_hnd.h"
 #include "io/varian_xim.h"
@@ -16,11 +17,6 @@ namespace lt {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string lower(std::string s) {
-    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
 
 // What the scan needs from one frame's header.
 struct FrameInfo {
@@ -123,8 +119,8 @@ CbctGeometry read_varian_scan(const std::string& dir) {
         scan_offset_y = need("CalibratedDetectorOffsetY");
         const std::string fan = text("FanType");
         if (fan.empty()) throw InputError(xml_path, "<Acquisitions> has no <FanType>");
-        if (lower(fan) == "halffan") scan_offset_x += need("DetectorPosLat");
-        else if (lower(fan) != "fullfan") throw InputError(xml_path, "<FanType> '" + fan + "' (expected HalfFan or FullFan)");
+        if (ascii_lower(fan) == "halffan") scan_offset_x += need("DetectorPosLat");
+        else if (ascii_lower(fan) != "fullfan") throw InputError(xml_path, "<FanType> '" + fan + "' (expected HalfFan or FullFan)");
     } else {  // TrueBeam
         g.sad_mm = need("SAD");
         g.sid_mm = need("SID");
@@ -141,17 +137,17 @@ CbctGeometry read_varian_scan(const std::string& dir) {
         std::error_code ec;
         std::vector<std::string> cands;
         for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-            if (!it->is_directory(ec) || lower(it->path().filename().string()) != "calibrations") continue;
+            if (!it->is_directory(ec) || ascii_lower(it->path().filename().string()) != "calibrations") continue;
             for (fs::directory_iterator a(it->path(), ec); !ec && a != end; a.increment(ec))
-                if (a->is_directory(ec) && lower(a->path().filename().string()).rfind("air", 0) == 0)
+                if (a->is_directory(ec) && ascii_lower(a->path().filename().string()).rfind("air", 0) == 0)
                     for (const std::string& f : list_files_with_extension(a->path().string(), xim ? ".xim" : ".hnd", true))
                         cands.push_back(f);
         }
-        const std::string bowtie = lower(text("Bowtie"));
+        const std::string bowtie = ascii_lower(text("Bowtie"));
         const bool with_bowtie = !bowtie.empty() && bowtie != "none";
         std::vector<std::string> named;
         for (const std::string& c : cands) {
-            const std::string n = lower(fs::path(c).filename().string());
+            const std::string n = ascii_lower(fs::path(c).filename().string());
             const bool is_bowtie = n.rfind("filterbowtie", 0) == 0, is_filter = n.rfind("filter", 0) == 0;
             if (with_bowtie ? is_bowtie : (is_filter && !is_bowtie)) named.push_back(c);
         }

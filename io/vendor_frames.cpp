@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "io/ascii.h"
 #include "core/errors.h"
 #include "io/elekta_xvi.h"
 #include "io/projection_io.h"
@@ -15,11 +16,6 @@ namespace lt {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string lower(std::string s) {
-    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
 
 struct Counts {
     int cols = 0, rows = 0;
@@ -49,19 +45,19 @@ std::vector<std::string> list_files_with_extension(const std::string& dir, const
                                                    const std::string& skip_dir) {
     std::vector<std::string> out;
     std::error_code ec;
-    const std::string skip = lower(skip_dir);
+    const std::string skip = ascii_lower(skip_dir);
     if (recursive) {
         fs::recursive_directory_iterator it(dir, ec), end;
         for (; !ec && it != end; it.increment(ec)) {
-            if (it->is_directory(ec) && !skip.empty() && lower(it->path().filename().string()) == skip) {
+            if (it->is_directory(ec) && !skip.empty() && ascii_lower(it->path().filename().string()) == skip) {
                 it.disable_recursion_pending();
                 continue;
             }
-            if (it->is_regular_file(ec) && lower(it->path().extension().string()) == ext) out.push_back(it->path().string());
+            if (it->is_regular_file(ec) && ascii_lower(it->path().extension().string()) == ext) out.push_back(it->path().string());
         }
     } else {
         for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-            if (it->is_regular_file(ec) && lower(it->path().extension().string()) == ext) out.push_back(it->path().string());
+            if (it->is_regular_file(ec) && ascii_lower(it->path().extension().string()) == ext) out.push_back(it->path().string());
     }
     if (ec) throw InputError(dir, "cannot list the folder: " + ec.message());
     std::sort(out.begin(), out.end());
@@ -89,7 +85,7 @@ ImageF vendor_frame_line_integrals(const CbctGeometry& g, const ProjectionEntry&
     if (!e.air_file.empty()) {
         fs::path ap(e.air_file);
         if (ap.is_relative() && !g.base_dir.empty()) ap = fs::path(g.base_dir) / ap;
-        air = read_varian_counts(lower(ap.extension().string()) == ".hnd" ? ProjectionFormat::VarianHnd
+        air = read_varian_counts(ascii_lower(ap.extension().string()) == ".hnd" ? ProjectionFormat::VarianHnd
                                                                           : ProjectionFormat::VarianXim,
                                  ap.string());
         if (air.cols != c.cols || air.rows != c.rows)

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/ascii.h"
 #include "core/errors.h"
 
 namespace lt {
@@ -232,11 +233,6 @@ private:
     }
 };
 
-std::string lower(std::string s) {
-    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
 }  // namespace
 
 std::string_view XmlElement::local_name() const {
@@ -310,7 +306,7 @@ long long xml_integer(const XmlElement& e, const std::string& path) {
 }
 
 bool xml_bool(const XmlElement& e, const std::string& path) {
-    const std::string t = lower(xml_trimmed_text(e));
+    const std::string t = ascii_lower(xml_trimmed_text(e));
     if (t == "true" || t == "1") return true;
     if (t == "false" || t == "0") return false;
     throw InputError(path, "<" + e.name + "> (line " + std::to_string(e.line) + ") is not true or false: '" +

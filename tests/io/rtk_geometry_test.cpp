@@ -17,16 +17,6 @@
 namespace lt {
 namespace {
 
-template <class F>
-std::string input_error(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
-
 // A stack of n projections, cols x rows, pixel p mm, centred origin; slice k, pixel (i, j) holds
 // 1000k + 10j + i.
 void write_stack(const std::string& path, int cols, int rows, int n, double p, glm::dvec2 origin_shift = glm::dvec2(0.0)) {
@@ -140,7 +130,7 @@ TEST(RtkGeometry, WhatCannotBeRepresentedIsRefusedByName) {
                                           "><SourceToIsocenterDistance>1000</SourceToIsocenterDistance>"
                                           "<SourceToDetectorDistance>1536</SourceToDetectorDistance>" +
                                           body + "</RTKThreeDCircularGeometry>");
-        const std::string msg = input_error([&] { read_geometry_input(d + "/g.xml"); });
+        const std::string msg = test::input_error([&] { read_geometry_input(d + "/g.xml"); });
         EXPECT_NE(msg.find(d + "/g.xml: "), std::string::npos) << msg;
         EXPECT_NE(msg.find(what), std::string::npos) << what << " / " << msg;
     };

@@ -19,17 +19,6 @@ namespace {
 
 using test::Bytes;
 
-// The message of the InputError `f` throws ("" when it does not throw one).
-template <class F>
-std::string input_error(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
-
 // ---- XML -------------------------------------------------------------------------------
 
 TEST(Xml, ElementsAttributesEntitiesCdataAndComments) {
@@ -69,16 +58,16 @@ TEST(Xml, MalformedDocumentsAreRefusedWithTheLine) {
         "<a>& b</a>",              // stray '&'
     };
     for (const char* s : bad) {
-        const std::string msg = input_error([&] { parse_xml(s, "bad.xml"); });
+        const std::string msg = test::input_error([&] { parse_xml(s, "bad.xml"); });
         EXPECT_NE(msg.find("bad.xml: malformed XML at line"), std::string::npos) << s << " -> '" << msg << "'";
     }
     std::string deep;
     for (int i = 0; i < 300; ++i) deep += "<a>";
-    EXPECT_NE(input_error([&] { parse_xml(deep, "deep.xml"); }).find("deeper than 256"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { parse_xml(deep, "deep.xml"); }).find("deeper than 256"), std::string::npos);
     const XmlElement n = parse_xml("<a><x>1e999</x><y>2.5mm</y><z>maybe</z></a>", "n.xml");
-    EXPECT_NE(input_error([&] { xml_number(*n.child("x"), "n.xml"); }).find("not a finite number"), std::string::npos);
-    EXPECT_NE(input_error([&] { xml_number(*n.child("y"), "n.xml"); }).find("not a finite number"), std::string::npos);
-    EXPECT_NE(input_error([&] { xml_bool(*n.child("z"), "n.xml"); }).find("not true or false"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { xml_number(*n.child("x"), "n.xml"); }).find("not a finite number"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { xml_number(*n.child("y"), "n.xml"); }).find("not a finite number"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { xml_bool(*n.child("z"), "n.xml"); }).find("not true or false"), std::string::npos);
 }
 
 // ---- Elekta .his ---------------------------------------------------------------------------
@@ -111,11 +100,8 @@ TEST(ElektaHis, HandBuiltHeaderAndPixels) {
 TEST(ElektaHis, BadFilesAreRefused) {
     const std::string d = test::scratch_dir("vendor_his_bad");
     const Bytes good = test::his_file(4, 3, {std::vector<std::uint16_t>(12, 7)});
-    auto expect = [&](Bytes b, const std::string& what) {
-        b.save(d + "/x.his");
-        const std::string msg = input_error([&] { read_his(d + "/x.his"); });
-        EXPECT_NE(msg.find(d + "/x.his: "), std::string::npos) << msg;
-        EXPECT_NE(msg.find(what), std::string::npos) << msg;
+    auto expect = [&](const Bytes& b, const std::string& what) {
+        test::expect_refused(b, d + "/x.his", [](const std::string& p) { read_his(p); }, what);
     };
     Bytes magic = good;
     magic.b[1] = 0x71;
@@ -136,9 +122,9 @@ TEST(ElektaHis, BadFilesAreRefused) {
     Bytes tiny;
     tiny.u16(0x7000);
     expect(tiny, "shorter than the 68-byte HIS header");
-    EXPECT_NE(input_error([&] { read_his(d + "/missing.his"); }).find("cannot open"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_his(d + "/missing.his"); }).find("cannot open"), std::string::npos);
     good.save(d + "/g.his");
-    EXPECT_NE(input_error([&] { read_his(d + "/g.his", 1); }).find("frame 1 does not exist"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_his(d + "/g.his", 1); }).find("frame 1 does not exist"), std::string::npos);
 }
 
 // ---- Varian predictive code, .hnd and .xim ----------------------------------------------------
@@ -177,11 +163,8 @@ TEST(VarianHnd, HandBuiltCompressedStream) {
     EXPECT_EQ(f.pixel_x_mm, 0.784);
 
     // The stream cut short, a code 3, a short header, a zero pixel size, trailing junk.
-    auto expect = [&](Bytes b, const std::string& what) {
-        b.save(d + "/x.hnd");
-        const std::string msg = input_error([&] { read_hnd(d + "/x.hnd"); });
-        EXPECT_NE(msg.find(d + "/x.hnd: "), std::string::npos) << msg;
-        EXPECT_NE(msg.find(what), std::string::npos) << msg;
+    auto expect = [&](const Bytes& b, const std::string& what) {
+        test::expect_refused(b, d + "/x.hnd", [](const std::string& p) { read_hnd(p); }, what);
     };
     Bytes cut = h;
     cut.b.resize(cut.b.size() - 3);
@@ -256,11 +239,8 @@ TEST(VarianXim, HandBuiltCompressedAndUncompressed) {
 
 TEST(VarianXim, BadFilesAreRefused) {
     const std::string d = test::scratch_dir("vendor_xim_bad");
-    auto expect = [&](Bytes b, const std::string& what) {
-        b.save(d + "/x.xim");
-        const std::string msg = input_error([&] { read_xim(d + "/x.xim"); });
-        EXPECT_NE(msg.find(d + "/x.xim: "), std::string::npos) << msg;
-        EXPECT_NE(msg.find(what), std::string::npos) << msg;
+    auto expect = [&](const Bytes& b, const std::string& what) {
+        test::expect_refused(b, d + "/x.xim", [](const std::string& p) { read_xim(p); }, what);
     };
     const Bytes c = hand_xim(true), u = hand_xim(false);
     Bytes magic = c;

@@ -20,16 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using test::Bytes;
 
-template <class F>
-std::string input_error(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
-
 std::string frame_xml(double angle, double uc, double vc, bool exposed = true, bool inactive = false) {
     return "<Frame><Seq>1</Seq><DeltaMS>250</DeltaMS><HasPixelFactor>false</HasPixelFactor><PixelFactor>1</PixelFactor>"
            "<GantryAngle>" + std::to_string(angle) + "</GantryAngle><Exposed>" + (exposed ? "true" : "false") +
@@ -78,14 +68,14 @@ TEST(XviScan, MissingTagsAndCountMismatchAreRefused) {
     test::his_file(4, 3, {his_pixels(1)}).save(d + "/a.his");
     test::save_text(d + "/_Frames.xml", "<ProjectionImages><Frames><Frame><GantryAngle>1</GantryAngle><UCentre>0</UCentre>"
                                         "</Frame></Frames></ProjectionImages>");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("has no <VCentre>"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("has no <VCentre>"), std::string::npos);
     test::save_text(d + "/_Frames.xml", "<ProjectionImages><Frames>" + frame_xml(1, 0, 0) + frame_xml(2, 0, 0) +
                                             "</Frames></ProjectionImages>");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("lists 2 frames, the folder holds 1"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("lists 2 frames, the folder holds 1"), std::string::npos);
     test::save_text(d + "/_Frames.xml", "<ProjectionImages><Frames>" + frame_xml(1, 0, 0) + "</Frame></ProjectionImages>");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("malformed XML"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("malformed XML"), std::string::npos);
     test::save_text(d + "/_Frames.xml", "<Other/>");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("expected <ProjectionImages>"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("expected <ProjectionImages>"), std::string::npos);
     // Through the command line: one line naming the file, exit status 2.
     test::save_text(d + "/_Frames.xml", "<ProjectionImages><Frames>" + frame_xml(1, 0, 0) + "</Frames></ProjectionImages>");
     Bytes cut = test::his_file(4, 3, {his_pixels(1)});
@@ -98,7 +88,7 @@ TEST(XviScan, MissingTagsAndCountMismatchAreRefused) {
         << r.output;
     EXPECT_FALSE(fs::exists(d + "/drr"));
     const std::string empty = test::scratch_dir("xvi_scan_none");
-    EXPECT_NE(input_error([&] { read_geometry_input(empty); }).find("neither an Elekta XVI scan"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(empty); }).find("neither an Elekta XVI scan"), std::string::npos);
 }
 
 // A TrueBeam folder: frames under Acquisitions/, the air frame in Calibrations/Air-*/.
@@ -145,18 +135,18 @@ TEST(VarianScan, TrueBeamAirAndNormChamberAndPanelOffsets) {
     }
     // Refusals: no air frame; the couch moving; mixed kinds; missing Scan.xml tags.
     fs::rename(d + "/Calibrations", d + "/Calib_moved");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("no air frame"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("no air frame"), std::string::npos);
     fs::rename(d + "/Calib_moved", d + "/Calibrations");
     test::xim_file(3, 2, px, false, {{"KVSourceRtn", test::xim_double(5.0)}, {"CouchVrt", test::xim_double(0.5)}})
         .save(d + "/Acquisitions/7/Proj_00003.xim");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("the couch moves during the scan (CouchVrt"),
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("the couch moves during the scan (CouchVrt"),
               std::string::npos);
     fs::remove(d + "/Acquisitions/7/Proj_00003.xim");
     test::hnd_file(4, 3, std::vector<std::uint32_t>(12, 5), {}).save(d + "/Acquisitions/7/Proj_00004.hnd");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("both .xim and .hnd"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("both .xim and .hnd"), std::string::npos);
     fs::remove(d + "/Acquisitions/7/Proj_00004.hnd");
     test::save_text(d + "/Scan.xml", "<Scan><Acquisitions><SID>1500</SID></Acquisitions></Scan>");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("<Acquisitions> has no <SAD>"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("<Acquisitions> has no <SAD>"), std::string::npos);
 }
 
 TEST(VarianScan, ObiHalfFanHndWithoutAirUsesRtkI0) {
@@ -188,7 +178,7 @@ TEST(VarianScan, ObiHalfFanHndWithoutAirUsesRtkI0) {
                     "<Scan><Acquisitions><CalibratedSAD>1000</CalibratedSAD><CalibratedSID>1500</CalibratedSID>"
                     "<CalibratedDetectorOffsetX>0</CalibratedDetectorOffsetX><CalibratedDetectorOffsetY>0"
                     "</CalibratedDetectorOffsetY><FanType>HalfFan</FanType></Acquisitions></Scan>");
-    EXPECT_NE(input_error([&] { read_geometry_input(d); }).find("no <DetectorPosLat>"), std::string::npos);
+    EXPECT_NE(test::input_error([&] { read_geometry_input(d); }).find("no <DetectorPosLat>"), std::string::npos);
 }
 
 }  // namespace

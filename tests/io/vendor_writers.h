@@ -10,7 +10,32 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+
 namespace lt::test {
+
+// The message of the InputError `f` throws ("" when it throws none).
+template <class F>
+std::string input_error(F&& f) {
+    try {
+        f();
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+// Saves `b` as `path`, reads it with `read(path)` and expects an InputError naming the file and
+// containing `what`.
+template <class B, class Read>
+void expect_refused(const B& b, const std::string& path, Read&& read, const std::string& what) {
+    b.save(path);
+    const std::string msg = input_error([&] { read(path); });
+    EXPECT_NE(msg.find(path + ": "), std::string::npos) << msg;
+    EXPECT_NE(msg.find(what), std::string::npos) << what << " / " << msg;
+}
 
 struct Bytes {
     std::vector<std::uint8_t> b;

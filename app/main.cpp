@@ -6,6 +6,7 @@
 
 #include "app/commands.h"
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace {
 
@@ -38,13 +39,13 @@ int main(int argc, char** argv) {
         if (cmd == "report") return lt::cmd_report(args);
         if (cmd == "bench") return lt::cmd_bench(args);
         if (cmd == "demo") return lt::cmd_demo(args);
-        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", lt::printable(cmd, 60).c_str(), kUsage);
         return 2;
     } catch (const lt::InputError& e) {
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), e.what());
         return 2;
-    } catch (const lt::UsageError& e) {
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+    } catch (const lt::UsageError& e) {  // may quote what the user typed: escaped too
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), lt::printable(e.what()).c_str());
         return 2;
     } catch (const lt::GlError& e) {
         std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());

@@ -16,6 +16,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/printable.h"
 #include "core/atomic_file.h"
 
 namespace lt {
@@ -97,8 +98,8 @@ double parse_double(const std::string& file, const std::string& key, const std::
     const char* e = w.data() + w.size();
     if (!w.empty() && *b == '+') ++b;
     auto r = std::from_chars(b, e, v);
-    if (r.ec != std::errc() || r.ptr != e) fail(file, key + ": bad number '" + w + "'");
-    if (!std::isfinite(v)) fail(file, key + ": non-finite number '" + w + "'");
+    if (r.ec != std::errc() || r.ptr != e) fail(file, key + ": bad number '" + excerpt(w) + "'");
+    if (!std::isfinite(v)) fail(file, key + ": non-finite number '" + excerpt(w) + "'");
     return v;
 }
 
@@ -108,7 +109,7 @@ long long parse_int(const std::string& file, const std::string& key, const std::
     const char* e = w.data() + w.size();
     if (!w.empty() && *b == '+') ++b;
     auto r = std::from_chars(b, e, v);
-    if (r.ec != std::errc() || r.ptr != e) fail(file, key + ": bad integer '" + w + "'");
+    if (r.ec != std::errc() || r.ptr != e) fail(file, key + ": bad integer '" + excerpt(w) + "'");
     return v;
 }
 
@@ -126,7 +127,7 @@ bool parse_bool(const std::string& file, const std::string& key, const std::stri
     std::string v = lower(value);
     if (v == "true" || v == "1") return true;
     if (v == "false" || v == "0") return false;
-    fail(file, key + ": expected True or False, got '" + value + "'");
+    fail(file, key + ": expected True or False, got '" + excerpt(value) + "'");
 }
 
 MetaElementType parse_type(const std::string& file, const std::string& value) {
@@ -136,7 +137,7 @@ MetaElementType parse_type(const std::string& file, const std::string& value) {
         {"MET_UINT", MetaElementType::UInt},     {"MET_INT", MetaElementType::Int},
         {"MET_FLOAT", MetaElementType::Float},   {"MET_DOUBLE", MetaElementType::Double}};
     auto it = types.find(value);
-    if (it == types.end()) fail(file, "unsupported ElementType '" + value + "'");
+    if (it == types.end()) fail(file, "unsupported ElementType '" + excerpt(value) + "'");
     return it->second;
 }
 
@@ -192,12 +193,12 @@ Header parse_header(const std::string& path) {
         std::string t = trim(line);
         if (t.empty()) continue;
         auto eq = t.find('=');
-        if (eq == std::string::npos) fail(path, "header line without '=': '" + t.substr(0, 60) + "'");
+        if (eq == std::string::npos) fail(path, "header line without '=': '" + excerpt(t) + "'");
         std::string key = trim(t.substr(0, eq));
         std::string value = trim(t.substr(eq + 1));
         if (is_metadata_key(key)) continue;
         auto it = key_table().find(lower(key));
-        if (it == key_table().end()) fail(path, "unknown header key '" + key + "'");
+        if (it == key_table().end()) fail(path, "unknown header key '" + excerpt(key) + "'");
         const std::string& canon = it->second;
         if (canon == "-") continue;
         if (seen.count(canon)) fail(path, "header key '" + key + "' given twice (or with a synonym)");

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/printable.h"
 #include "io/byte_reader.h"
 #include "io/varian_hnd.h"
 
@@ -17,7 +18,7 @@ XimFrame read_xim(const std::string& path, bool header_only, std::size_t memory_
     const std::vector<std::uint8_t> bytes = read_file_bytes(path, memory_cap_bytes);
     ByteReader r(bytes, path);
     const std::string magic = r.chars(8, "the file type");
-    if (magic != "VMS.XI") r.fail("not a Varian XIM file (file type '" + magic.substr(0, 8) + "', expected 'VMS.XI')");
+    if (magic != "VMS.XI") r.fail("not a Varian XIM file (file type '" + excerpt(magic) + "', expected 'VMS.XI')");
     r.i32("version");
     const std::int32_t w = r.i32("width"), h = r.i32("height");
     const std::int32_t bits = r.i32("bits per pixel"), bpp = r.i32("bytes per pixel");

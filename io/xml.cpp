@@ -9,6 +9,7 @@
 
 #include "io/ascii.h"
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace lt {
 
@@ -291,7 +292,7 @@ double xml_number(const XmlElement& e, const std::string& path) {
     const auto r = std::from_chars(b, end, v);
     if (t.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v))
         throw InputError(path, "<" + e.name + "> (line " + std::to_string(e.line) + ") is not a finite number: '" +
-                                   t.substr(0, 40) + "'");
+                                   excerpt(t) + "'");
     return v;
 }
 
@@ -301,7 +302,7 @@ long long xml_integer(const XmlElement& e, const std::string& path) {
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
     if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
         throw InputError(path, "<" + e.name + "> (line " + std::to_string(e.line) + ") is not an integer: '" +
-                                   t.substr(0, 40) + "'");
+                                   excerpt(t) + "'");
     return v;
 }
 
@@ -310,7 +311,7 @@ bool xml_bool(const XmlElement& e, const std::string& path) {
     if (t == "true" || t == "1") return true;
     if (t == "false" || t == "0") return false;
     throw InputError(path, "<" + e.name + "> (line " + std::to_string(e.line) + ") is not true or false: '" +
-                               t.substr(0, 40) + "'");
+                               excerpt(t) + "'");
 }
 
 }  // namespace lt

@@ -56,7 +56,9 @@ void check_varian_stream_sizes(std::size_t code_bytes, std::size_t stream_bytes,
 }
 
 HndFrame read_hnd(const std::string& path, bool header_only, std::size_t memory_cap_bytes) {
-    const std::vector<std::uint8_t> bytes = read_file_bytes(path, memory_cap_bytes);
+    // The header alone when that is all we need (a scan's frames are listed by their headers).
+    const std::vector<std::uint8_t> bytes =
+        header_only ? read_file_range(path, 0, kHndHeaderBytes) : read_file_bytes(path, memory_cap_bytes);
     ByteReader r(bytes, path);
     if (bytes.size() < kHndHeaderBytes)
         r.fail("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the 1024-byte HND header");

@@ -12,7 +12,11 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/ascii.h"
+#include "io/elekta_xvi.h"
 #include "io/metaimage.h"
+#include "io/varian_hnd.h"
+#include "io/varian_scan.h"
+#include "io/varian_xim.h"
 #include "io/vendor_frames.h"
 #include "io/xml.h"
 
@@ -50,6 +54,62 @@ void read_param(const XmlElement& e, const std::string& path, Params& p) {
     it->second = x;
     if (n == "SourceToIsocenterDistance") p.has_sid = true;
     if (n == "SourceToDetectorDistance") p.has_sdd = true;
+}
+
+// What an RTK projection image tells of the detector. RTK's vendor readers centre their images.
+struct ImageInfo {
+    int cols = 0, rows = 0, slices = 1;
+    double pixel_u_mm = 1.0, pixel_v_mm = 1.0;
+    glm::dvec2 centre_shift{0.0};  // where the image centre is in RTK detector coordinates (u, v)
+    ProjectionFormat format = ProjectionFormat::Image;
+};
+
+ImageInfo rtk_image_info(const std::string& file) {
+    ImageInfo info;
+    const std::string ext = ascii_lower(fs::path(file).extension().string());
+    if (ext == ".his") {
+        const HisFile h = read_his(file, -1);
+        info.cols = h.cols;
+        info.rows = h.rows;
+        info.slices = h.frames;
+        info.pixel_u_mm = kXviPanelMm / h.cols;  // as RTK's rtkHisImageIO
+        info.pixel_v_mm = kXviPanelMm / h.rows;
+        info.format = ProjectionFormat::ElektaHis;
+        return info;
+    }
+    if (ext == ".hnd") {
+        const HndFrame h = read_hnd(file, true);
+        info.cols = h.cols;
+        info.rows = h.rows;
+        info.pixel_u_mm = h.pixel_x_mm;
+        info.pixel_v_mm = h.pixel_y_mm;
+        info.format = ProjectionFormat::VarianHnd;
+        return info;
+    }
+    if (ext == ".xim") {
+        const XimFrame x = read_xim(file, true);
+        const auto pw = x.number("PixelWidth"), ph = x.number("PixelHeight");
+        if (x.cols == 0 || !pw || !ph || !(*pw > 0.0) || !(*ph > 0.0))
+            throw InputError(file, "an .xim projection needs an image and positive PixelWidth/PixelHeight");
+        info.cols = x.cols;
+        info.rows = x.rows;
+        info.pixel_u_mm = *pw * 10.0;  // cm
+        info.pixel_v_mm = *ph * 10.0;
+        info.format = ProjectionFormat::VarianXim;
+        return info;
+    }
+    const MetaImage h = read_metaimage_header(file);
+    const GridGeometry& gr = h.grid;
+    if (std::fabs(gr.direction[0][0] - 1.0) > 1e-6 || std::fabs(gr.direction[1][1] - 1.0) > 1e-6)
+        throw InputError(file, "projection image direction is not the identity (rotated or flipped detector axes)");
+    info.cols = gr.size[0];
+    info.rows = gr.size[1];
+    info.slices = h.ndims == 3 ? gr.size[2] : 1;
+    info.pixel_u_mm = gr.spacing_mm.x;
+    info.pixel_v_mm = gr.spacing_mm.y;
+    info.centre_shift = glm::dvec2(gr.origin_mm.x + 0.5 * (gr.size[0] - 1) * gr.spacing_mm.x,
+                                   gr.origin_mm.y + 0.5 * (gr.size[1] - 1) * gr.spacing_mm.y);
+    return info;
 }
 
 std::string num(double x) {
@@ -91,6 +151,9 @@ std::vector<std::string> rtk_projection_files_beside(const std::string& xml_path
     const std::vector<std::string> mhd = list_files_with_extension(dir, ".mhd", false);
     files.insert(files.end(), mhd.begin(), mhd.end());
     std::sort(files.begin(), files.end());
+    // No MetaImage: the vendor frames RTK reads directly (one kind; mixed kinds are refused later).
+    for (const char* ext : {".his", ".hnd", ".xim"})
+        if (files.empty()) files = list_files_with_extension(dir, ext, false);
     return files;
 }
 
@@ -142,33 +205,35 @@ CbctGeometry read_rtk_geometry(const std::string& path, const std::vector<std::s
         throw InputError(path, "SourceToIsocenterDistance " + num(g.sad_mm) + " and SourceToDetectorDistance " +
                                    num(g.sid_mm) + ": need 0 < SAD < SID");
 
-    // Detector and the slices of the listed MetaImage files.
-    if (projection_files.empty()) throw InputError(path, "no projection images (MetaImage files) to go with the geometry");
-    std::vector<std::pair<std::string, int>> slices;
-    glm::dvec2 centre_shift(0.0);  // where the image centre is in RTK detector coordinates (u, v)
+    // Detector and the slices of the listed images.
+    if (projection_files.empty()) throw InputError(path, "no projection images to go with the geometry");
+    struct Slice {
+        std::string file;
+        int index = -1;
+        ProjectionFormat format = ProjectionFormat::Image;
+    };
+    std::vector<Slice> slices;
+    ImageInfo first;
     for (std::size_t f = 0; f < projection_files.size(); ++f) {
-        const MetaImage h = read_metaimage_header(projection_files[f]);
-        const GridGeometry& gr = h.grid;
-        const glm::dvec2 shift(gr.origin_mm.x + 0.5 * (gr.size[0] - 1) * gr.spacing_mm.x,
-                               gr.origin_mm.y + 0.5 * (gr.size[1] - 1) * gr.spacing_mm.y);
-        if (std::fabs(gr.direction[0][0] - 1.0) > 1e-6 || std::fabs(gr.direction[1][1] - 1.0) > 1e-6)
-            throw InputError(projection_files[f], "projection image direction is not the identity (rotated or flipped detector axes)");
+        const ImageInfo info = rtk_image_info(projection_files[f]);
         if (f == 0) {
-            g.detector.cols = gr.size[0];
-            g.detector.rows = gr.size[1];
-            g.detector.pixel_u_mm = gr.spacing_mm.x;
-            g.detector.pixel_v_mm = gr.spacing_mm.y;
-            centre_shift = shift;
-        } else if (gr.size[0] != g.detector.cols || gr.size[1] != g.detector.rows ||
-                   std::fabs(gr.spacing_mm.x - g.detector.pixel_u_mm) > 1e-9 ||
-                   std::fabs(gr.spacing_mm.y - g.detector.pixel_v_mm) > 1e-9 || glm::length(shift - centre_shift) > 1e-6) {
-            throw InputError(projection_files[f], "detector (size, spacing or origin) differs from " + projection_files[0]);
+            first = info;
+            g.detector.cols = info.cols;
+            g.detector.rows = info.rows;
+            g.detector.pixel_u_mm = info.pixel_u_mm;
+            g.detector.pixel_v_mm = info.pixel_v_mm;
+        } else if (info.cols != first.cols || info.rows != first.rows || info.format != first.format ||
+                   std::fabs(info.pixel_u_mm - first.pixel_u_mm) > 1e-9 ||
+                   std::fabs(info.pixel_v_mm - first.pixel_v_mm) > 1e-9 ||
+                   glm::length(info.centre_shift - first.centre_shift) > 1e-6) {
+            throw InputError(projection_files[f], "detector (kind, size, spacing or origin) differs from " + projection_files[0]);
         }
-        if (h.ndims == 3 && gr.size[2] > 1)
-            for (int k = 0; k < gr.size[2]; ++k) slices.emplace_back(projection_files[f], k);
+        if (info.slices > 1)
+            for (int k = 0; k < info.slices; ++k) slices.push_back({projection_files[f], k, info.format});
         else
-            slices.emplace_back(projection_files[f], -1);
+            slices.push_back({projection_files[f], -1, info.format});
     }
+    const glm::dvec2 centre_shift = first.centre_shift;
     if (slices.size() != per.size())
         throw InputError(path, "has " + std::to_string(per.size()) + " projections, the images hold " +
                                    std::to_string(slices.size()));
@@ -196,8 +261,11 @@ CbctGeometry read_rtk_geometry(const std::string& path, const std::vector<std::s
             if (!(err <= 1e-6 * scale)) throw InputError(path, where + "<Matrix> does not match the parameters");
         }
         ProjectionEntry e;
-        e.file = fs::relative(slices[i].first, g.base_dir).string();
-        e.index_in_file = slices[i].second;
+        e.file = fs::relative(slices[i].file, g.base_dir).string();
+        e.index_in_file = slices[i].index;
+        e.format = slices[i].format;
+        if (e.format == ProjectionFormat::VarianHnd || e.format == ProjectionFormat::VarianXim)
+            e.air_counts = kHndDefaultAirCounts;  // RTK's I0 for Varian raw frames
         e.angle_deg = a;
         e.offset_mm = glm::dvec2(ox + centre_shift.x, -(oy + centre_shift.y));
         e.flip_rows = true;

@@ -25,12 +25,16 @@ namespace lt {
 // True when `path` is an XML file whose root element is <RTKThreeDCircularGeometry>.
 bool is_rtk_geometry_file(const std::string& path);
 
-// `projection_files`: MetaImage files (2D images or 3D stacks, whose slices are consecutive
-// projections), as many projections in all as the XML has <Projection>s. The detector comes
-// from the first file's header (size, spacing); an image origin off the centre moves the
-// detector centre accordingly; a rotated image direction is refused.
+// `projection_files`: MetaImage files of line integrals (2D images or 3D stacks, whose slices
+// are consecutive projections), or the vendor frames RTK reads directly (.his, .hnd, .xim;
+// converted as RTK's projections reader does: .his as io/vendor_frames.h, .hnd/.xim with its
+// I0 of 139000 counts), as many projections in all as the XML has <Projection>s, all of one
+// kind and size. The detector comes from the first file's header (size, spacing; vendor frames
+// as RTK's readers: centred, .his pixel 409.6 mm / size); a MetaImage origin off the centre moves
+// the detector centre accordingly; a rotated image direction is refused.
 CbctGeometry read_rtk_geometry(const std::string& xml_path, const std::vector<std::string>& projection_files);
-// The .mha/.mhd files beside the XML, sorted by name (RTK's tools take a folder + pattern).
+// The .mha/.mhd files beside the XML, sorted by name (RTK's tools take a folder + pattern); when
+// there are none, the .his, else .hnd, else .xim files there.
 std::vector<std::string> rtk_projection_files_beside(const std::string& xml_path);
 
 // Atomic write. std::invalid_argument for what RTK cannot hold: an isocentre other than the

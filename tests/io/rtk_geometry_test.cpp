@@ -122,6 +122,30 @@ TEST(RtkGeometry, HandWrittenFileAndRoundTrip) {
     EXPECT_EQ(o.projections[0].offset_mm, glm::dvec2(-160.25 + 3.0, 1.5 + 2.0));
 }
 
+TEST(RtkGeometry, WithTheVendorFramesRtkReadsDirectly) {
+    // rtkelektasynergygeometry's XML next to the .his frames: RTK reads them with its HIS reader.
+    const std::string d = test::scratch_dir("rtk_geometry_his");
+    for (int f = 0; f < 2; ++f) {
+        std::vector<std::uint16_t> px(4 * 2, 0);
+        px[1] = std::uint16_t(32768 + f);  // stored row 0, column 1
+        test::his_file(4, 2, {px}).save(d + "/frame" + std::to_string(f) + ".his");
+    }
+    test::save_text(d + "/geometry.xml",
+                    "<RTKThreeDCircularGeometry version=\"3\"><SourceToIsocenterDistance>1000</SourceToIsocenterDistance>"
+                    "<SourceToDetectorDistance>1536</SourceToDetectorDistance>"
+                    "<Projection><GantryAngle>270</GantryAngle><ProjectionOffsetY>-4</ProjectionOffsetY></Projection>"
+                    "<Projection><GantryAngle>269</GantryAngle></Projection></RTKThreeDCircularGeometry>");
+    const CbctGeometry g = read_geometry_input(d + "/geometry.xml");
+    ASSERT_EQ(g.projections.size(), 2u);
+    EXPECT_EQ(g.projections[0].format, ProjectionFormat::ElektaHis);
+    EXPECT_EQ(g.projections[1].file, "frame1.his");
+    EXPECT_DOUBLE_EQ(g.detector.pixel_u_mm, 409.6 / 4);
+    EXPECT_EQ(g.projections[0].offset_mm, glm::dvec2(0.0, 4.0));
+    const ImageF img = load_projection(g, 0);
+    EXPECT_NEAR(img.at(1, 1), std::log(2.0), 1e-6);  // stored row 0 is our row 1
+    EXPECT_NEAR(img.at(1, 0), std::log(65536.0 / 65535.0), 1e-6);
+}
+
 TEST(RtkGeometry, WhatCannotBeRepresentedIsRefusedByName) {
     const std::string d = test::scratch_dir("rtk_geometry_bad");
     write_stack(d + "/p.mha", 5, 4, 1, 0.5);

@@ -18,7 +18,9 @@ std::vector<std::uint8_t> read_file_range(const std::string& path, std::size_t o
 
 class ByteReader {
 public:
-    ByteReader(const std::vector<std::uint8_t>& data, const std::string& path) : d_(data), path_(path) {}
+    // `base`: where data[0] is in the file (for messages when only a part of it is held).
+    ByteReader(const std::vector<std::uint8_t>& data, const std::string& path, std::size_t base = 0)
+        : d_(data), path_(path), base_(base) {}
 
     std::size_t pos() const { return pos_; }
     std::size_t size() const { return d_.size(); }
@@ -63,11 +65,12 @@ public:
 private:
     const std::vector<std::uint8_t>& d_;
     const std::string& path_;
+    std::size_t base_ = 0;
     std::size_t pos_ = 0;
 
     [[noreturn]] void truncated(const char* what, std::size_t n) const {
         throw InputError(path_, std::string("truncated: ") + what + " needs " + std::to_string(n) + " bytes at offset " +
-                                    std::to_string(pos_) + ", the file has " + std::to_string(d_.size()));
+                                    std::to_string(base_ + pos_) + ", the file has " + std::to_string(base_ + d_.size()));
     }
 };
 

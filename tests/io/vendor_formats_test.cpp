@@ -232,6 +232,21 @@ TEST(VarianXim, HandBuiltCompressedAndUncompressed) {
         EXPECT_EQ(f.properties.at("Arr").numbers, (std::vector<double>{1.5, 2.5}));
         EXPECT_FALSE(f.number("Arr").has_value());
     }
+    // The header alone (a scan's listing) skips the pixels but reads the same properties.
+    for (bool compressed : {true, false}) {
+        hand_xim(compressed).save(d + "/h.xim");
+        const XimFrame f = read_xim(d + "/h.xim", true);
+        EXPECT_TRUE(f.pixels.empty());
+        EXPECT_EQ(f.cols, 4);
+        EXPECT_EQ(*f.number("KVSourceRtn"), -95.25);
+        EXPECT_EQ(f.properties.at("Arr").numbers, (std::vector<double>{1.5, 2.5}));
+        Bytes cut = hand_xim(compressed);
+        cut.b.resize(cut.b.size() - 5);
+        test::expect_refused(cut, d + "/hc.xim", [](const std::string& p) { read_xim(p, true); }, "truncated");
+        Bytes size = hand_xim(compressed);
+        size.put_u32(compressed ? 32 + 4 + 2 + 4 + 40 : 32, 44);  // the uncompressed / buffer size field
+        test::expect_refused(size, d + "/hs.xim", [](const std::string& p) { read_xim(p, true); }, "does not match");
+    }
     // 16-bit uncompressed through the test writer.
     test::xim_file(3, 2, {0, 1, 65535, 32768, 7, 9}, false, {}, 2).save(d + "/u16.xim");
     EXPECT_EQ(read_xim(d + "/u16.xim").pixels, (std::vector<std::uint32_t>{0, 1, 65535, 32768, 7, 9}));

@@ -1,9 +1,11 @@
 #include "app/convert.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <vector>
 
+#include "app/args.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
 #include "io/geometry_json.h"
@@ -13,7 +15,8 @@ namespace lt {
 
 namespace fs = std::filesystem;
 
-int convert_projections(const std::string& scan_path, const std::string& out_dir, bool quiet) {
+int convert_projections(const std::string& scan_path, const std::string& out_dir, bool quiet,
+                        std::optional<glm::dvec3> isocenter_mm) {
     const CbctGeometry in = read_geometry_input(scan_path);
     const std::size_t frame_bytes = std::size_t(in.detector.cols) * std::size_t(in.detector.rows) * sizeof(float);
     if (frame_bytes * in.projections.size() > kDefaultMemoryCapBytes)
@@ -33,6 +36,7 @@ int convert_projections(const std::string& scan_path, const std::string& out_dir
     out.base_dir = out_dir;
     out.values = ProjectionValues::LineIntegral;
     out.i0 = 0.0;
+    if (isocenter_mm) out.isocenter_mm = *isocenter_mm;
     std::error_code ec;
     fs::create_directories(fs::path(out_dir) / "projections", ec);
     if (ec) throw UsageError("cannot create output folder '" + out_dir + "': " + ec.message());
@@ -55,6 +59,21 @@ int convert_projections(const std::string& scan_path, const std::string& out_dir
                     in.detector.rows, scan_path.c_str(), out_dir.c_str(),
                     clamped ? (" (" + std::to_string(clamped) + " dark pixels clamped)").c_str() : "");
     return 0;
+}
+
+int convert_projections(const CommandArgs& args) {
+    const Args a(args, {"projections", "out", "isocenter-mm"}, {"quiet"});
+    const std::string scan = a.str("projections"), out = a.str("out");
+    if (scan.empty()) throw UsageError("option --projections: empty path");
+    if (out.empty()) throw UsageError("option --out: empty folder name");
+    std::optional<glm::dvec3> iso;
+    if (a.has("isocenter-mm")) {
+        const std::vector<double> v = a.numbers("isocenter-mm", 3);
+        for (double x : v)
+            if (!(std::fabs(x) <= 1e5)) throw UsageError("option --isocenter-mm: each coordinate must be within 100 m");
+        iso = glm::dvec3(v[0], v[1], v[2]);
+    }
+    return convert_projections(scan, out, a.flag("quiet"), iso);
 }
 
 }  // namespace lt

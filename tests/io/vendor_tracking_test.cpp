@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "app/convert.h"
+#include "core/errors.h"
 #include "io/case_inputs.h"
 #include "io/geometry_json.h"
 #include "io/projection_io.h"
@@ -146,8 +147,14 @@ TEST(VendorTracking, ElektaXviDecreasingWrappingAnglesTracksLikeNative) {
 
     // `convert` writes the same line integrals as EXR with a geometry.json.
     const std::string out = test::scratch_dir("vendor_track_xvi_converted");
-    ASSERT_EQ(convert_projections(d, out, true), 0);
+    const glm::dvec3 iso = p.g.isocenter_mm;
+    char iso_arg[128];
+    std::snprintf(iso_arg, sizeof iso_arg, "%.17g,%.17g,%.17g", iso.x, iso.y, iso.z);
+    ASSERT_EQ(convert_projections(CommandArgs{"--projections", d, "--out", out, "--isocenter-mm", iso_arg, "--quiet"}), 0);
+    EXPECT_THROW(convert_projections(CommandArgs{"--projections", d, "--out", out, "--bogus", "1"}), UsageError);
     const CbctGeometry conv = read_geometry_json(out + "/geometry.json");
+    EXPECT_EQ(conv.isocenter_mm, iso);
+    EXPECT_EQ(conv.detector.cols, big);
     ASSERT_EQ(conv.projections.size(), xvi.projections.size());
     EXPECT_EQ(conv.projections[10].angle_deg, -10.0);
     const ImageF a = load_projection(xvi, 3), b = load_projection(conv, 3);

@@ -32,8 +32,10 @@ CbctGeometry read_geometry_input(const std::string& path) {
     if (fs::is_directory(path, ec)) {
         if (is_xvi_scan_folder(path)) return read_xvi_scan(path);
         if (is_varian_scan_folder(path)) return read_varian_scan(path);
-        throw InputError(path, "a folder that is neither an Elekta XVI scan (_Frames.xml + .his) nor a Varian scan "
-                               "(Scan.xml + .xim/.hnd)");
+        if (fs::is_regular_file(fs::path(path) / "geometry.json", ec))  // a converted (or synthetic) case
+            return read_geometry_json((fs::path(path) / "geometry.json").string());
+        throw InputError(path, "a folder that is neither an Elekta XVI scan (_Frames.xml + .his), a Varian scan "
+                               "(Scan.xml + .xim/.hnd) nor holds a geometry.json");
     }
     const fs::path p(path);
     const std::string dir = p.parent_path().empty() ? "." : p.parent_path().string();

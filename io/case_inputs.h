@@ -5,7 +5,7 @@
 //   tumour    a label MetaImage on the CT grid [later: an RTSTRUCT with a structure name]
 //   geometry  geometry.json; an RTK geometry XML (with the MetaImage projections beside it);
 //             a vendor scan folder (Elekta XVI: _Frames.xml + .his; Varian: Scan.xml + .xim/.hnd)
-//             or its _Frames.xml / Scan.xml
+//             or its _Frames.xml / Scan.xml; a folder holding geometry.json
 // Every problem is an InputError naming the file.
 #pragma once
 #include <string>

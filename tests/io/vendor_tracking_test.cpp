@@ -152,7 +152,7 @@ TEST(VendorTracking, ElektaXviDecreasingWrappingAnglesTracksLikeNative) {
     std::snprintf(iso_arg, sizeof iso_arg, "%.17g,%.17g,%.17g", iso.x, iso.y, iso.z);
     ASSERT_EQ(convert_projections(CommandArgs{"--projections", d, "--out", out, "--isocenter-mm", iso_arg, "--quiet"}), 0);
     EXPECT_THROW(convert_projections(CommandArgs{"--projections", d, "--out", out, "--bogus", "1"}), UsageError);
-    const CbctGeometry conv = read_geometry_json(out + "/geometry.json");
+    const CbctGeometry conv = read_geometry_input(out);  // the folder of the converted set
     EXPECT_EQ(conv.isocenter_mm, iso);
     EXPECT_EQ(conv.detector.cols, big);
     ASSERT_EQ(conv.projections.size(), xvi.projections.size());

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <unistd.h>
@@ -74,13 +75,17 @@ void expect_same_tracking(const std::vector<TrackResult>& native, const std::vec
                           glm::dvec2 shift = glm::dvec2(0.0)) {
     ASSERT_EQ(native.size(), vendor.size());
     int ok = 0, within = 0;
+    double worst = 0.0;
     for (std::size_t i = 0; i < native.size(); ++i) {
         ok += native[i].status == "ok" || native[i].status == "recovered";
         const double d = std::hypot(vendor[i].u_px - shift.x - native[i].u_px, vendor[i].v_px - shift.y - native[i].v_px);
         within += d <= 0.25;
+        worst = std::max(worst, std::isnan(d) ? 1e9 : d);
         EXPECT_TRUE(d <= 0.25) << "projection " << i << ": " << d << " px apart";
         EXPECT_EQ(native[i].status, vendor[i].status) << "projection " << i;
     }
+    std::printf("vendor vs native: %d of %zu within 0.25 px, largest difference %.4f px, native ok/recovered %d\n", within,
+                native.size(), worst, ok);
     // The native tracking itself must be good, or agreeing with it would prove little.
     EXPECT_GE(ok, int(native.size()) - 1);
     EXPECT_GE(within, int(std::ceil(0.99 * double(native.size()))));

@@ -7,6 +7,7 @@
 
 #include "app/args.h"
 #include "core/errors.h"
+#include "core/memory_budget.h"
 #include "io/case_inputs.h"
 #include "io/geometry_json.h"
 #include "io/projection_io.h"
@@ -19,7 +20,7 @@ int convert_projections(const std::string& scan_path, const std::string& out_dir
                         std::optional<glm::dvec3> isocenter_mm) {
     const CbctGeometry in = read_geometry_input(scan_path);
     const std::size_t frame_bytes = std::size_t(in.detector.cols) * std::size_t(in.detector.rows) * sizeof(float);
-    if (frame_bytes * in.projections.size() > kDefaultMemoryCapBytes)
+    if (frame_bytes * in.projections.size() > memory_budget_bytes())
         throw InputError(scan_path, std::to_string(in.projections.size()) + " frames of " + std::to_string(in.detector.cols) +
                                         "x" + std::to_string(in.detector.rows) + " are over the memory cap");
     // Convert every frame before writing anything: a bad frame leaves no partial output.

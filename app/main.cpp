@@ -3,9 +3,13 @@
 #include <cstring>
 #include <exception>
 #include <string>
+#include <vector>
+
+#include <stdlib.h>
 
 #include "app/commands.h"
 #include "core/errors.h"
+#include "core/memory_budget.h"
 #include "core/printable.h"
 
 namespace {
@@ -20,7 +24,32 @@ const char* kUsage =
     "  view   [same inputs as track] [--results DIR]\n"
     "  report --results DIR --geometry G --out DIR [--groundtruth GT.csv]\n"
     "  bench  [--out DIR] [--quick] [--repeats N] [--preset small|clinical] [--variant V] [--no-gl] [--no-peers]\n"
-    "  demo\n";
+    "  demo\n"
+    "any command: --memory-budget-gb G  the most one input may make us allocate (default: half of RAM;\n"
+    "             also LT_MEMORY_BUDGET_GB)\n";
+
+// Takes --memory-budget-gb G (or =G) out of the arguments, wherever it is, and hands it to the
+// readers through LT_MEMORY_BUDGET_GB (core/memory_budget.h): one budget for the whole run.
+void take_memory_budget_option(std::vector<std::string>& args) {
+    const std::string opt = "--memory-budget-gb";
+    for (std::size_t i = 0; i < args.size();) {
+        std::string value;
+        if (args[i] == opt) {
+            if (i + 1 >= args.size()) throw lt::UsageError("option " + opt + " needs a value");
+            value = args[i + 1];
+            args.erase(args.begin() + std::ptrdiff_t(i), args.begin() + std::ptrdiff_t(i) + 2);
+        } else if (args[i].rfind(opt + "=", 0) == 0) {
+            value = args[i].substr(opt.size() + 1);
+            args.erase(args.begin() + std::ptrdiff_t(i));
+        } else {
+            ++i;
+            continue;
+        }
+        lt::parse_memory_budget_gb(value, "option " + opt);
+        ::setenv(lt::kMemoryBudgetEnv, value.c_str(), 1);
+    }
+    lt::memory_budget_bytes();  // a malformed LT_MEMORY_BUDGET_GB is refused before any work
+}
 
 }  // namespace
 
@@ -29,9 +58,13 @@ int main(int argc, char** argv) {
         std::fputs(kUsage, argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;
     }
-    const std::string cmd = argv[1];
-    lt::CommandArgs args(argv + 2, argv + argc);
+    std::vector<std::string> all(argv + 1, argv + argc);
+    std::string cmd = all[0];
     try {
+        take_memory_budget_option(all);
+        if (all.empty()) throw lt::UsageError("no command");
+        cmd = all[0];
+        const lt::CommandArgs args(all.begin() + 1, all.end());
         if (cmd == "synth") return lt::cmd_synth(args);
         if (cmd == "drr") return lt::cmd_drr(args);
         if (cmd == "track") return lt::cmd_track(args);

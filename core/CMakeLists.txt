@@ -3,6 +3,7 @@ add_library(lt_core STATIC
   geometry.cpp
   atomic_file.cpp
   printable.cpp
+  memory_budget.cpp
 )
 target_include_directories(lt_core PUBLIC ${LT_ROOT})
 target_link_libraries(lt_core PUBLIC glm::glm Threads::Threads)

@@ -1,5 +1,6 @@
 #include "core/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -20,11 +21,37 @@ std::string temporary_path_for(const std::string& path) {
     return (p.parent_path() / name).string();
 }
 
+namespace {
+
+// The data reach the disk before the rename makes them the file: without it a power cut after
+// the rename can leave `path` empty or short on filesystems that reorder (ext4 delalloc, xfs).
+void sync_file(const std::string& file, const std::string& path_for_errors) {
+    const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error(path_for_errors + ": cannot reopen to flush it to disk");
+    const bool ok = ::fsync(fd) == 0;
+    ::close(fd);
+    if (!ok) throw std::runtime_error(path_for_errors + ": cannot flush to disk (fsync failed)");
+}
+
+// The rename itself is durable once the folder's entry is on disk; failing to sync the folder
+// (some filesystems refuse fsync on directories) leaves a complete file, so it is not an error.
+void sync_folder_of(const std::string& path) {
+    const fs::path dir = fs::path(path).parent_path();
+    const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) return;
+    ::fsync(fd);
+    ::close(fd);
+}
+
+}  // namespace
+
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {
     const std::string tmp = temporary_path_for(path);
     try {
         write(tmp);
+        sync_file(tmp, path);
         fs::rename(tmp, path);
+        sync_folder_of(path);
     } catch (...) {
         std::error_code ec;
         fs::remove(tmp, ec);

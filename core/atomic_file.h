@@ -9,8 +9,10 @@ namespace lt {
 // format by extension still work): "dir/name.tmp-<pid>-<n>.ext".
 std::string temporary_path_for(const std::string& path);
 
-// Calls write(tmp_path), then renames tmp_path to path. On any exception the
-// temporary file is removed and the exception propagates; `path` is untouched.
+// Calls write(tmp_path), flushes the temporary to disk (fsync), renames it to path, then
+// syncs the folder. On any exception the temporary file is removed and the exception
+// propagates; `path` is untouched. A process killed at any point leaves `path` as it was
+// before or as written, never partial (tests/core/atomic_kill_test.cpp).
 void write_atomically(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
 
 // Convenience: whole file from a string.

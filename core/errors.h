@@ -31,8 +31,6 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-// Default cap on what a single input may make us allocate (bytes). Readers take a
-// limit argument defaulting to this so an absurd header never triggers a huge allocation.
-inline constexpr std::size_t kDefaultMemoryCapBytes = std::size_t(8) << 30;  // 8 GiB
+// What one input may make us allocate: core/memory_budget.h (memory_budget_bytes()).
 
 }  // namespace lt

@@ -8,11 +8,12 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/memory_budget.h"
 
 namespace lt {
 
 // The whole file; InputError when missing or larger than max_bytes (checked before reading).
-std::vector<std::uint8_t> read_file_bytes(const std::string& path, std::size_t max_bytes = kDefaultMemoryCapBytes);
+std::vector<std::uint8_t> read_file_bytes(const std::string& path, std::size_t max_bytes = memory_budget_bytes());
 // Up to n bytes from `offset` (fewer when the file ends first; the caller checks the size).
 std::vector<std::uint8_t> read_file_range(const std::string& path, std::size_t offset, std::size_t n);
 

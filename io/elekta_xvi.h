@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/memory_budget.h"
 #include "core/geometry.h"
 
 namespace lt {
@@ -29,7 +30,7 @@ struct HisFile {
 // Reads the header and, unless frame < 0, that frame's pixels. InputError: wrong file type,
 // header size other than 68, absurd corners, a type of numbers other than 4, a file whose size
 // does not match header + frames, a frame index out of range.
-HisFile read_his(const std::string& path, int frame = 0, std::size_t memory_cap_bytes = kDefaultMemoryCapBytes);
+HisFile read_his(const std::string& path, int frame = 0, std::size_t memory_cap_bytes = memory_budget_bytes());
 
 // XVI's fixed geometry (RTK uses the same constants: XVI writes no per-scan SAD/SID in the
 // scan folder) and its 409.6 mm panel.

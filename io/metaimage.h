@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/memory_budget.h"
 #include "core/volume.h"
 
 namespace lt {
@@ -37,7 +38,7 @@ namespace lt {
 enum class MetaElementType { UChar, Char, UShort, Short, UInt, Int, Float, Double };
 
 struct MetaReadOptions {
-    std::size_t memory_cap_bytes = kDefaultMemoryCapBytes;  // refuse headers needing more
+    std::size_t memory_cap_bytes = memory_budget_bytes();  // refuse headers needing more
     bool allow_non_finite = false;                          // NaN/Inf voxels are an error by default
 };
 

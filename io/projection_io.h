@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/errors.h"
+#include "core/memory_budget.h"
 #include "core/geometry.h"
 #include "core/image.h"
 
@@ -19,7 +20,7 @@ namespace lt {
 // and B must be equal (grey saved as colour), else InputError; alpha is ignored.
 // Only the first subimage (TIFF page / EXR part) is read. NaN/Inf are returned as stored.
 ImageF read_image_file(const std::string& path, int index_in_file = -1,
-                       std::size_t memory_cap_bytes = kDefaultMemoryCapBytes);
+                       std::size_t memory_cap_bytes = memory_budget_bytes());
 
 // Projection `i` of a series as line integrals (1/mm·mm): resolves the path against
 // g.base_dir, reads a vendor frame by its entry's format (io/vendor_frames.h) or an image by

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/memory_budget.h"
 
 namespace lt {
 
@@ -50,6 +51,6 @@ inline constexpr std::size_t kHndHeaderBytes = 1024;
 // pixel sizes, non-finite angles, a stream that runs past the end of the file, or an image over
 // memory_cap_bytes.
 HndFrame read_hnd(const std::string& path, bool header_only = false,
-                  std::size_t memory_cap_bytes = kDefaultMemoryCapBytes);
+                  std::size_t memory_cap_bytes = memory_budget_bytes());
 
 }  // namespace lt

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/memory_budget.h"
 
 namespace lt {
 
@@ -41,6 +42,6 @@ struct XimFrame {
 // a compressed stream that runs past its end or past its stated size, truncated properties, an
 // unknown property type. (Properties are returned as stored; users check the ones they use.)
 XimFrame read_xim(const std::string& path, bool header_only = false,
-                  std::size_t memory_cap_bytes = kDefaultMemoryCapBytes);
+                  std::size_t memory_cap_bytes = memory_budget_bytes());
 
 }  // namespace lt

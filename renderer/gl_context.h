@@ -17,6 +17,7 @@ public:
     // Headless context. Tries the EGL device platform (NVIDIA), then Mesa's surfaceless
     // platform (llvmpipe), then the default display. Throws GlError when none gives GL 4.5
     // core with compute shaders. Makes the context current on this thread.
+    // LT_GL_DISABLE=1 makes it fail as on a machine without GL (docs/robustness.md).
     static std::unique_ptr<GlContext> create_headless();
 
     // Wraps the context already current on this thread (e.g. after glfwMakeContextCurrent on

@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<!DOCTYPE RTKGEOMETRY>
+<RTKThreeDCircularGeometry version="3">
+  <SourceToIsocenterDistance>1000</SourceToIsocenterDistance>
+  <SourceToDetectorDistance>1536</SourceToDetectorDistance>
+  <Projection>
+    <GantryAngle>0</GantryAngle>
+    <Matrix>
+      -1536 0 0 0
+      0 -1536 0 0
+      0 0 1 -1000
+    </Matrix>
+  </Projection>
+  <Projection>
+    <GantryAngle>90</GantryAngle>
+    <ProjectionOffsetX>10</ProjectionOffsetX>
+    <CollimationUInf>20</CollimationUInf>
+    <Matrix>
+      -10 0 1536 10000
+      0 -1536 0 0
+      1 0 0 -1000
+    </Matrix>
+  </Projection>
+</RTKThreeDCircularGeometry>

@@ -1,0 +1,1 @@
+<Scan><Acquisitions><CalibratedSAD>1000</CalibratedSAD><CalibratedSID>1500</CalibratedSID><CalibratedDetectorOffsetX>0</CalibratedDetectorOffsetX><CalibratedDetectorOffsetY>0</CalibratedDetectorOffsetY><FanType>HalfFan</FanType></Acquisitions></Scan>

@@ -1,0 +1,37 @@
+#include "fuzz_support.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace lt::fuzz {
+
+std::string write_input(const uint8_t* data, size_t size, const std::string& suffix) {
+    const auto dir = std::filesystem::temp_directory_path() / ("lt-fuzz-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / ("input" + suffix)).string();
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) throw std::runtime_error(path + ": cannot write the fuzz input");
+    if (size > 0 && std::fwrite(data, 1, size, f) != size) {
+        std::fclose(f);
+        throw std::runtime_error(path + ": cannot write the fuzz input");
+    }
+    std::fclose(f);
+    return path;
+}
+
+std::string companion_dir(const std::string& name) {
+    namespace fs = std::filesystem;
+    static std::string made;  // one per process: the fuzzer calls in one thread
+    if (!made.empty()) return made;
+    const fs::path dir = fs::temp_directory_path() / ("lt-fuzz-" + std::to_string(::getpid())) / name;
+    fs::create_directories(dir);
+    for (const auto& e : fs::directory_iterator(fs::path(LT_FUZZ_DIR) / "companions" / name))
+        fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);
+    made = dir.string();
+    return made;
+}
+
+}  // namespace lt::fuzz

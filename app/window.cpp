@@ -36,11 +36,13 @@ bool map_key(int glfw_key, ui::Key& out) {
     case GLFW_KEY_BACKSPACE: out = ui::Key::Backspace; return true;
     case GLFW_KEY_DELETE: out = ui::Key::Delete; return true;
     case GLFW_KEY_TAB: out = ui::Key::Tab; return true;
-    case GLFW_KEY_M: out = ui::Key::M; return true;
-    case GLFW_KEY_N: out = ui::Key::N; return true;
-    case GLFW_KEY_R: out = ui::Key::R; return true;
-    case GLFW_KEY_E: out = ui::Key::E; return true;
-    default: return false;
+    default:
+        // GLFW's letter keys are their upper-case ASCII codes.
+        if (glfw_key >= GLFW_KEY_A && glfw_key <= GLFW_KEY_Z) {
+            out = *ui::letter_key(char('A' + (glfw_key - GLFW_KEY_A)));
+            return true;
+        }
+        return false;
     }
 }
 }  // namespace

@@ -9,7 +9,6 @@
 #include "app/format.h"
 #include "app/ui/font.h"
 #include "core/errors.h"
-#include "io/projection_io.h"
 
 namespace lt {
 
@@ -22,70 +21,41 @@ void minmax_finite(const std::vector<double>& a, double& lo, double& hi) {
 }
 }  // namespace
 
-// ------------------------------------------------------------------ layout
-
-WorkstationLayout WorkstationLayout::compute(int W, int H, int s, int cols, int rows) {
-    WorkstationLayout L;
-    const int panel_w = std::min(380 * s, W / 3);
-    L.panel = ui::Rect{W - panel_w, 0, panel_w, H};
-    const int left_w = W - panel_w;
-    L.header = ui::Rect{0, 0, left_w, 26 * s};
-    const int plot_h = std::min(2 * 150 * s + 3 * 4 * s, H / 3);
-    L.plot_area = ui::Rect{0, H - plot_h, left_w, plot_h};
-    L.image_area = ui::Rect{0, L.header.h, left_w, std::max(1, H - L.header.h - plot_h)};
-    cols = std::max(1, cols);
-    rows = std::max(1, rows);
-    L.zoom = std::min(double(L.image_area.w) / cols, double(L.image_area.h) / rows);
-    L.x0 = std::floor(L.image_area.x + (L.image_area.w - cols * L.zoom) / 2);
-    L.y0 = std::floor(L.image_area.y + (L.image_area.h - rows * L.zoom) / 2);
-    L.image_rect = L.to_screen(RectI{0, 0, cols, rows});
-    return L;
-}
-
-ui::Rect WorkstationLayout::to_screen(const RectI& d) const {
-    const int x = int(std::floor(x0 + d.x * zoom)), y = int(std::floor(y0 + d.y * zoom));
-    const int x1 = int(std::floor(x0 + (d.x + d.w) * zoom)), y1 = int(std::floor(y0 + (d.y + d.h) * zoom));
-    return ui::Rect{x, y, x1 - x, y1 - y};
-}
-
-void WorkstationLayout::point_to_screen(double c, double r, int& x, int& y) const {
-    x = int(std::floor(x0 + (c + 0.5) * zoom));
-    y = int(std::floor(y0 + (r + 0.5) * zoom));
-}
-
 // ------------------------------------------------------------------ set-up
 
 Workstation::Workstation(SeriesData data, std::string annotations_path, ProjectionLoader loader)
     : data_(std::move(data)), annotations_path_(std::move(annotations_path)), loader_(std::move(loader)) {
     marks_ = Annotations::load(annotations_path_, data_.geometry().projections.size());
     const auto& rows = data_.rows();
+    PlotSeriesSet& p = plots_;
     for (std::size_t i = 0; i < rows.size(); ++i) {
-        angle_.push_back(rows[i].angle_deg);
-        u_.push_back(rows[i].tracked() ? rows[i].u_px : kNan);
-        v_.push_back(rows[i].tracked() ? rows[i].v_px : kNan);
-        tu_.push_back(data_.truth_u(i));
-        tv_.push_back(data_.truth_v(i));
+        p.angle.push_back(rows[i].angle_deg);
+        p.u.push_back(rows[i].tracked() ? rows[i].u_px : kNan);
+        p.v.push_back(rows[i].tracked() ? rows[i].v_px : kNan);
+        p.tu.push_back(data_.truth_u(i));
+        p.tv.push_back(data_.truth_v(i));
     }
-    a_min_ = *std::min_element(angle_.begin(), angle_.end());
-    a_max_ = *std::max_element(angle_.begin(), angle_.end());
-    if (!(a_max_ > a_min_)) a_max_ = a_min_ + 1.0;
+    p.a_min = *std::min_element(p.angle.begin(), p.angle.end());
+    p.a_max = *std::max_element(p.angle.begin(), p.angle.end());
+    if (!(p.a_max > p.a_min)) p.a_max = p.a_min + 1.0;
     compute_ranges();
     rebuild_marker_series();
 }
 
 void Workstation::compute_ranges() {
-    u_min_ = v_min_ = std::numeric_limits<double>::infinity();
-    u_max_ = v_max_ = -std::numeric_limits<double>::infinity();
-    minmax_finite(u_, u_min_, u_max_);
-    minmax_finite(tu_, u_min_, u_max_);
-    minmax_finite(v_, v_min_, v_max_);
-    minmax_finite(tv_, v_min_, v_max_);
+    PlotSeriesSet& p = plots_;
+    p.u_min = p.v_min = std::numeric_limits<double>::infinity();
+    p.u_max = p.v_max = -std::numeric_limits<double>::infinity();
+    minmax_finite(p.u, p.u_min, p.u_max);
+    minmax_finite(p.tu, p.u_min, p.u_max);
+    minmax_finite(p.v, p.v_min, p.v_max);
+    minmax_finite(p.tv, p.v_min, p.v_max);
     const DetectorSpec& det = data_.geometry().detector;
-    if (!std::isfinite(u_min_)) u_min_ = 0, u_max_ = det.cols - 1;  // nothing yet: the detector
-    if (!std::isfinite(v_min_)) v_min_ = 0, v_max_ = det.rows - 1;
+    if (!std::isfinite(p.u_min)) p.u_min = 0, p.u_max = det.cols - 1;  // nothing yet: the detector
+    if (!std::isfinite(p.v_min)) p.v_min = 0, p.v_max = det.rows - 1;
     // A little headroom so markers at the extremes stay visible.
-    const double mu = std::max(2.0, 0.08 * (u_max_ - u_min_)), mv = std::max(2.0, 0.08 * (v_max_ - v_min_));
-    u_min_ -= mu, u_max_ += mu, v_min_ -= mv, v_max_ += mv;
+    const double mu = std::max(2.0, 0.08 * (p.u_max - p.u_min)), mv = std::max(2.0, 0.08 * (p.v_max - p.v_min));
+    p.u_min -= mu, p.u_max += mu, p.v_min -= mv, p.v_max += mv;
 }
 
 void Workstation::apply_rows(const std::vector<TrackRow>& rows) {
@@ -93,8 +63,8 @@ void Workstation::apply_rows(const std::vector<TrackRow>& rows) {
     for (const TrackRow& r : rows) {
         const std::size_t i = data_.set_row(r);
         if (i >= data_.size()) continue;
-        u_[i] = r.tracked() ? r.u_px : kNan;
-        v_[i] = r.tracked() ? r.v_px : kNan;
+        plots_.u[i] = r.tracked() ? r.u_px : kNan;
+        plots_.v[i] = r.tracked() ? r.v_px : kNan;
     }
     compute_ranges();
     rebuild_marker_series();
@@ -112,36 +82,21 @@ std::optional<Workstation::RerunRequest> Workstation::take_rerun_request() {
     return r;
 }
 
-void Workstation::draw_tracking_controls(ui::Context& ui) {
-    if (!tracking_.active) return;
-    const ui::Style& st = ui.style();
-    ui.layout_row({0});
-    ui.layout_space(4);
-    ui.label("Tracking (" + (tracking_.where.empty() ? std::string("background") : tracking_.where) + ")", st.text_dim);
-    ui.slider("Window scale", rerun_window_scale_, 1.2f, 6.0f, "%.2f");
-    ui.tooltip("Matching window side / tumour box side (paper: 2-4)");
-    ui.slider_int("Search radius px", rerun_radius_px_, 0, 64);
-    ui.tooltip("First search: +- this around the prediction");
-    if (ui.button("Re-track from here (R)"))
-        rerun_ = RerunRequest{std::size_t(data_.rows()[current_].index), double(rerun_window_scale_), rerun_radius_px_};
-    ui.tooltip("Restart the tracker here with these options (full search first)");
-    if (!tracking_.error.empty()) ui.label("stopped: " + tracking_.error, palette::kMarkedMiss);
-}
-
 void Workstation::rebuild_marker_series() {
-    marked_x_.clear(), marked_u_.clear(), marked_v_.clear(), auto_x_.clear(), auto_u_.clear(), auto_v_.clear();
+    PlotSeriesSet& p = plots_;
+    p.marked_x.clear(), p.marked_u.clear(), p.marked_v.clear(), p.auto_x.clear(), p.auto_u.clear(), p.auto_v.clear();
     const auto& rows = data_.rows();
     for (std::size_t i = 0; i < rows.size(); ++i) {
         if (marks_.is_miss(rows[i].index)) {
-            marked_x_.push_back(angle_[i]);
+            p.marked_x.push_back(p.angle[i]);
             // Untracked projections have no u/v: mark them at the truth or the bottom edge.
-            marked_u_.push_back(std::isfinite(u_[i]) ? u_[i] : std::isfinite(tu_[i]) ? tu_[i] : u_min_);
-            marked_v_.push_back(std::isfinite(v_[i]) ? v_[i] : std::isfinite(tv_[i]) ? tv_[i] : v_min_);
+            p.marked_u.push_back(std::isfinite(p.u[i]) ? p.u[i] : std::isfinite(p.tu[i]) ? p.tu[i] : p.u_min);
+            p.marked_v.push_back(std::isfinite(p.v[i]) ? p.v[i] : std::isfinite(p.tv[i]) ? p.tv[i] : p.v_min);
         }
         if (data_.automatic_miss(i)) {
-            auto_x_.push_back(angle_[i]);
-            auto_u_.push_back(std::isfinite(tu_[i]) ? tu_[i] : u_min_);
-            auto_v_.push_back(std::isfinite(tv_[i]) ? tv_[i] : v_min_);
+            p.auto_x.push_back(p.angle[i]);
+            p.auto_u.push_back(std::isfinite(p.tu[i]) ? p.tu[i] : p.u_min);
+            p.auto_v.push_back(std::isfinite(p.tv[i]) ? p.tv[i] : p.v_min);
         }
     }
 }
@@ -168,22 +123,11 @@ void Workstation::refresh_track_images() {
     if (imgs == track_images_) return;
     track_images_ = std::move(imgs);
     track_images_dirty_ = true;
-    if (track_images_) {
-        auto_window_level(track_images_->drr_window, drr_level_, drr_window_);
-        if (!track_images_->intensified.empty()) auto_window_level(track_images_->intensified, int_level_, int_window_);
-        // NCC maps: the heat scale spans each map's own range, so the peak's shape shows.
-        auto range = [](const ImageF& m, float& level, float& window) {
-            float lo = 1.f, hi = -1.f;
-            for (float v : m.px)
-                if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-            if (!(hi > lo)) lo = -1.f, hi = 1.f;
-            level = 0.5f * (lo + hi), window = hi - lo;
-        };
-        range(track_images_->ncc_first, ncc1_level_, ncc1_window_);
-        range(track_images_->ncc_second, ncc2_level_, ncc2_window_);
-        if (!(drr_window_ > 0)) drr_window_ = 1.f;
-        if (!(int_window_ > 0)) int_window_ = 1.f;
-    }
+    if (!track_images_) return;
+    fits_.drr = fit_window_level(track_images_->drr_window);
+    if (!track_images_->intensified.empty()) fits_.intensified = fit_window_level(track_images_->intensified);
+    fits_.ncc_first = fit_ncc_range(track_images_->ncc_first);
+    fits_.ncc_second = fit_ncc_range(track_images_->ncc_second);
 }
 
 void Workstation::load_current_projection() {
@@ -193,19 +137,13 @@ void Workstation::load_current_projection() {
         std::chrono::steady_clock::time_point t0;
         double& ms;
         ~AddTime() { ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); }
-    } add_time{t0, load_ms_};
+    } add_time{t0, times_.load_ms};
     loaded_ = current_;
     image_error_.clear();
     try {
         image_ = loader_(std::size_t(data_.rows()[current_].index));
-        auto_window_level(image_, auto_level_, auto_window_);
-        if (!(auto_window_ > 0)) auto_window_ = 1.f;
-        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-        for (float v : image_.px)
-            if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-        image_min_ = std::isfinite(lo) ? lo : 0.f;
-        image_max_ = std::isfinite(hi) && hi > lo ? hi : image_min_ + 1.f;
-        if (toggles.auto_window) level_ = auto_level_, window_ = auto_window_;
+        display_.fit_to(image_);
+        if (toggles.auto_window) display_.shown = display_.fit;
         image_dirty_ = true;
     } catch (const InputError& e) {
         // A bad projection file must not close the workstation: say so where the image would be.
@@ -233,46 +171,49 @@ void Workstation::toggle_miss() {
     save_marks();
 }
 
+void Workstation::jump_to_miss(int dir) {
+    const long n = long(data_.size());
+    for (long k = long(current_) + dir; k >= 0 && k < n; k += dir)
+        if (marks_.is_miss(data_.rows()[std::size_t(k)].index) || data_.automatic_miss(std::size_t(k))) {
+            current_ = std::size_t(k);
+            return;
+        }
+}
+
+// ------------------------------------------------------------------ actions
+
+void Workstation::apply(const Action& a, double now_s) {
+    const std::size_t last = data_.size() - 1;
+    const int index = data_.rows()[current_].index;
+    switch (a.kind) {
+    case Action::Kind::Step: current_ = std::size_t(std::clamp(long(current_) + a.amount, 0L, long(last))); break;
+    case Action::Kind::First: current_ = 0; break;
+    case Action::Kind::Last: current_ = last; break;
+    case Action::Kind::Select: set_current_row(std::size_t(std::max(0L, a.amount))); break;
+    case Action::Kind::TogglePlay: playback_.toggle(now_s, current_, last); break;
+    case Action::Kind::ToggleMiss: toggle_miss(); break;
+    case Action::Kind::PrevMiss: jump_to_miss(-1); break;
+    case Action::Kind::NextMiss: jump_to_miss(+1); break;
+    case Action::Kind::Export: export_ = index; break;
+    case Action::Kind::Rerun:
+        if (tracking_.active)  // only a view with a tracker can re-run
+            rerun_ = RerunRequest{std::size_t(index), double(rerun_settings_.window_scale), rerun_settings_.search_radius_px};
+        break;
+    }
+}
+
 // ------------------------------------------------------------------ frame
 
 void Workstation::handle_keys(ui::Context& ui, double now_s) {
-    const std::size_t n = data_.size(), last = n - 1;
-    auto step = [&](long d) {
-        const long t = std::clamp(long(current_) + d, 0L, long(last));
-        current_ = std::size_t(t);
-    };
-    if (ui.key_pressed(ui::Key::Right)) step(+1);
-    if (ui.key_pressed(ui::Key::Left)) step(-1);
-    if (ui.key_pressed(ui::Key::PageDown)) step(+10);
-    if (ui.key_pressed(ui::Key::PageUp)) step(-10);
-    if (ui.key_pressed(ui::Key::Home)) current_ = 0;
-    if (ui.key_pressed(ui::Key::End)) current_ = last;
-    if (ui.key_pressed(ui::Key::M)) toggle_miss();
-    if (ui.key_pressed(ui::Key::E)) export_ = data_.rows()[current_].index;
-    if (ui.key_pressed(ui::Key::R) && tracking_.active)
-        rerun_ = RerunRequest{std::size_t(data_.rows()[current_].index), double(rerun_window_scale_), rerun_radius_px_};
-    if (ui.key_pressed(ui::Key::Space)) {
-        playing_ = !playing_;
-        if (playing_ && current_ == last) current_ = 0;
-        play_clock_s_ = 0.0;
-        last_now_s_ = now_s;  // time before the press does not count as play
-    }
-    if (playing_) {
-        play_clock_s_ += std::max(0.0, now_s - last_now_s_);
-        const double dt = data_.frame_interval_s();
-        while (play_clock_s_ >= dt && playing_) {
-            play_clock_s_ -= dt;
-            if (current_ < last) ++current_;
-            if (current_ == last) playing_ = false;
-        }
-    }
-    last_now_s_ = now_s;
+    for (const Shortcut& k : workstation_shortcuts())
+        if (ui.key_pressed(k.key)) apply(k.action, now_s);
+    playback_.tick(now_s, data_.frame_interval_s(), current_, data_.size() - 1);
 }
 
 void Workstation::frame(ui::Context& ui, double now_s) {
     const DetectorSpec& det = data_.geometry().detector;
     const WorkstationLayout L = WorkstationLayout::compute(ui.width(), ui.height(), ui.scale(), det.cols, det.rows);
-    load_ms_ = 0.0;
+    times_.load_ms = 0.0;
     handle_keys(ui, now_s);
     load_current_projection();  // so the panel's window/level shows this projection's values
     // Plots and panel may move the current projection; draw the image afterwards so it matches.
@@ -280,171 +221,93 @@ void Workstation::frame(ui::Context& ui, double now_s) {
     draw_panel(ui, L, now_s);
     load_current_projection();
     refresh_track_images();
+    draw_header(ui, L);
     draw_image_view(ui, L);
 }
 
-void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
+// Where we are and what the tracker said; the background run's progress on the right.
+void Workstation::draw_header(ui::Context& ui, const WorkstationLayout& L) {
     const int s = ui.scale();
     const TrackRow& row = data_.rows()[current_];
-    const std::size_t i = current_;
-    const bool marked = marks_.is_miss(row.index), automatic = data_.automatic_miss(i);
-
-    // Header line: where we are and what the tracker said.
     ui.draw_rect(L.header, ui.style().panel);
     std::string info = "#" + std::to_string(row.index) + "  angle " + format_double("%.2f", row.angle_deg) + " deg   CC1 " +
                        format_double("%.3f", row.cc_first) + "  CC2 " + format_double("%.3f", row.cc_second) + "   " + row.status;
     if (data_.have_truth()) {
-        const double e = data_.error_mm(i);
+        const double e = data_.error_mm(current_);
         info += std::isfinite(e) ? "   error " + format_double("%.2f", e) + " mm" : std::string("   error n/a");
     }
     if (row.pending()) info = "#" + std::to_string(row.index) + "  angle " + format_double("%.2f", row.angle_deg) + " deg   not tracked yet";
     ui.push_clip(L.header);
-    ui.draw_text(L.header.x + 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, info, ui.style().text);
-    if (tracking_.active && (tracking_.running || tracking_.done + tracking_.first < tracking_.total)) {
-        // Progress of the background run, right-aligned in the header.
-        const std::size_t todo = tracking_.total - tracking_.first;
-        const std::string t = "tracking " + std::to_string(tracking_.first + tracking_.done) + "/" +
-                              std::to_string(tracking_.total) +
-                              (tracking_.seconds_per_projection > 0 ? "  " + format_double("%.2f", tracking_.seconds_per_projection) + " s each" : "");
-        const int bw = 160 * s, bh = 10 * s, tw = ui::text_width_px(t, s);
+    const int text_y = L.header.y + (L.header.h - ui::line_height_px(s)) / 2;
+    ui.draw_text(L.header.x + 8 * s, text_y, info, ui.style().text);
+    const TrackingStatus& t = tracking_;
+    if (t.active && (t.running || t.done + t.first < t.total)) {
+        const std::size_t todo = t.total - t.first;
+        const std::string text = "tracking " + std::to_string(t.first + t.done) + "/" + std::to_string(t.total) +
+                                 (t.seconds_per_projection > 0 ? "  " + format_double("%.2f", t.seconds_per_projection) + " s each" : "");
+        const int bw = 160 * s, bh = 10 * s, tw = ui::text_width_px(text, s);
         const int bx = L.header.x + L.header.w - bw - 8 * s, by = L.header.y + (L.header.h - bh) / 2;
         ui.draw_rect(ui::Rect{bx, by, bw, bh}, ui.style().base);
-        const int fill = todo ? int(double(bw) * double(tracking_.done) / double(todo)) : bw;
+        const int fill = todo ? int(double(bw) * double(t.done) / double(todo)) : bw;
         ui.draw_rect(ui::Rect{bx, by, fill, bh}, ui.style().accent);
-        ui.draw_text(bx - tw - 8 * s, L.header.y + (L.header.h - ui::line_height_px(s)) / 2, t, ui.style().text_dim);
+        ui.draw_text(bx - tw - 8 * s, text_y, text, ui.style().text_dim);
     }
     ui.pop_clip();
+}
 
+void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
+    const int s = ui.scale();
     ui.push_clip(L.image_area);
     if (!image_.empty()) {
-        ui.draw_image(L.image_rect, kProjectionTextureId, level_, window_);
+        ui.draw_image(L.image_rect, kProjectionTextureId, display_.shown.level, display_.shown.window);
     } else {
         ui.draw_rect(L.image_rect, ui::Color{0, 0, 0, 255});
         if (!image_error_.empty())
             ui.draw_text(L.image_rect.x + 8 * s, L.image_rect.y + 8 * s, "cannot show this projection:\n" + image_error_,
                          palette::kMarkedMiss);
     }
-    // The tracker's tumour-free DRR of the matching window, at its found place: blended, or as
-    // a checkerboard with the projection (edges that continue across tiles = good registration).
-    const bool have_drr = track_images_ && !track_images_->drr_window.empty() && !row.first.empty() && !row.pending();
-    if (have_drr && (toggles.drr_blend || toggles.drr_checker)) {
-        const ImageF& d = track_images_->drr_window;
-        const ui::Rect wr = L.to_screen(RectI{row.first.x, row.first.y, d.width, d.height});
-        if (toggles.drr_checker) {
-            constexpr int kTiles = 6;
-            for (int ty = 0; ty < kTiles; ++ty)
-                for (int tx = 0; tx < kTiles; ++tx) {
-                    if ((tx + ty) % 2) continue;
-                    const int x0 = wr.x + wr.w * tx / kTiles, x1 = wr.x + wr.w * (tx + 1) / kTiles;
-                    const int y0 = wr.y + wr.h * ty / kTiles, y1 = wr.y + wr.h * (ty + 1) / kTiles;
-                    ui.draw_image(ui::Rect{x0, y0, x1 - x0, y1 - y0}, kDrrWindowTextureId, drr_level_, drr_window_,
-                                  ui::Colormap::Grey, 255, float(tx) / kTiles, float(ty) / kTiles, float(tx + 1) / kTiles,
-                                  float(ty + 1) / kTiles);
-                }
-        } else {
-            ui.draw_image(wr, kDrrWindowTextureId, drr_level_, drr_window_, ui::Colormap::Grey, 128);
-        }
-    }
-    if (toggles.ncc_first && track_images_ && !track_images_->ncc_first.empty() && !row.pending())
-        ui.draw_image(L.to_screen(track_images_->ncc_first_at), kNccFirstTextureId, ncc1_level_, ncc1_window_,
-                      ui::Colormap::Heat, 190);
-    const int t = 2 * s;
-    auto tag = [&](int x, int y, const std::string& text, ui::Color c) {
-        const int w = ui::text_width_px(text, s) + 4 * s, h = ui::line_height_px(s);
-        ui.draw_rect(ui::Rect{x, y, w, h}, ui::Color{0, 0, 0, 170});
-        ui.draw_text(x + 2 * s, y, text, c);
-    };
-    if (toggles.matching_window && !row.first.empty()) {
-        const ui::Rect r = L.to_screen(row.first);
-        ui.draw_box(r, palette::kMatchingWindow, t);
-        tag(r.x, r.y - ui::line_height_px(s) - s, "matching window", palette::kMatchingWindow);
-    }
-    if (toggles.tumour_box && !row.second.empty()) {
-        const ui::Rect r = L.to_screen(row.second);
-        ui.draw_box(r, palette::kTumourBox, t);
-        tag(r.x, r.y + r.h + s, "tumour", palette::kTumourBox);
-    }
-    const int arm = 7 * s;
-    if (toggles.truth && data_.have_truth() && std::isfinite(data_.truth_u(i))) {
-        int x, y;
-        L.point_to_screen(data_.truth_u(i), data_.truth_v(i), x, y);
-        ui.draw_line(x - arm, y - arm, x + arm, y + arm, palette::kTruth, s);
-        ui.draw_line(x - arm, y + arm, x + arm, y - arm, palette::kTruth, s);
-    }
-    if (toggles.centroid && row.tracked()) {
-        int x, y;
-        L.point_to_screen(row.u_px, row.v_px, x, y);
-        ui.draw_line(x - arm, y, x + arm, y, palette::kTracked, s);
-        ui.draw_line(x, y - arm, x, y + arm, palette::kTracked, s);
-    }
-    const ui::Rect ir = L.image_rect.intersect(L.image_area);
-    int tag_y = ir.y + 4 * s;
-    if (marked) {
-        ui.draw_box(ir, palette::kMarkedMiss, 3 * s);
-        tag(ir.x + 6 * s, tag_y, "MARKED MISS", palette::kMarkedMiss);
-        tag_y += ui::line_height_px(s) + 2 * s;
-    }
-    if (automatic) tag(ir.x + 6 * s, tag_y, "AUTOMATIC MISS (error > " + format_double("%.1f", data_.tolerance_mm()) + " mm)", palette::kAutoMiss);
-    // Insets, bottom right: the intensified region the second search ran on, and its NCC map.
-    int inset_right = L.image_area.x + L.image_area.w - 8 * s;
-    auto inset = [&](const ImageF& q, int texture, float level, float window, ui::Colormap map, const char* title) {
-        const int side = 180 * s;
-        const double z = std::min(double(side) / q.width, double(side) / q.height);
-        const int w = std::max(1, int(q.width * z)), h = std::max(1, int(q.height * z));
-        const int tw = std::max(w, ui::text_width_px(title, s));
-        const ui::Rect box{inset_right - tw, L.image_area.y + L.image_area.h - h - 8 * s, w, h};
-        ui.draw_rect(ui::Rect{box.x - 2 * s, box.y - ui::line_height_px(s) - 2 * s, tw + 4 * s, box.h + ui::line_height_px(s) + 4 * s},
-                     ui::Color{0, 0, 0, 200});
-        ui.draw_image(box, texture, level, window, map);
-        ui.draw_text(box.x, box.y - ui::line_height_px(s) - s, title, ui.style().text);
-        inset_right = box.x - 10 * s;
-    };
-    if (track_images_ && !row.pending()) {
-        if (toggles.intensified && !track_images_->intensified.empty())
-            inset(track_images_->intensified, kIntensifiedTextureId, int_level_, int_window_, ui::Colormap::Grey,
-                  "intensified (2nd search)");
-        if (toggles.ncc_second && !track_images_->ncc_second.empty())
-            inset(track_images_->ncc_second, kNccSecondTextureId, ncc2_level_, ncc2_window_, ui::Colormap::Heat,
-                  "NCC, 2nd search");
-    }
+    const TrackRow& row = data_.rows()[current_];
+    OverlayScene scene{row, data_.truth_u(current_), data_.truth_v(current_), data_.have_truth(),
+                       marks_.is_miss(row.index), data_.automatic_miss(current_), data_.tolerance_mm(),
+                       track_images_.get(), fits_};
+    draw_overlays(ui, L, scene, toggles);
     ui.pop_clip();
 }
 
-void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double now_s) {
-    const std::size_t n = data_.size();
-    const TrackRow& row = data_.rows()[current_];
-    const ui::Style& st = ui.style();
-    ui.begin_panel(L.panel);
-    ui.push_id("panel");
+// ------------------------------------------------------------------ panel
 
+void Workstation::draw_navigation(ui::Context& ui, double now_s) {
+    using K = Action::Kind;
+    const std::size_t n = data_.size();
+    const ui::Style& st = ui.style();
     ui.layout_row({0});
     ui.label("lungtrack QA workstation", st.accent);
     ui.label("Projection " + std::to_string(current_ + 1) + " of " + std::to_string(n) + "  (index " +
-             std::to_string(row.index) + ")");
+             std::to_string(data_.rows()[current_].index) + ")");
     int r = int(current_);
-    if (ui.slider_int("Projection", r, 0, int(n) - 1)) current_ = std::size_t(r);
+    if (ui.slider_int("Projection", r, 0, int(n) - 1)) apply({K::Select, r}, now_s);
     ui.tooltip("Drag to scrub; keys <- -> one, PgUp/PgDn ten, Home/End");
 
     ui.layout_row({0, 0, 0, 0, 0});
-    if (ui.button("|<")) current_ = 0;
-    ui.tooltip("First projection (Home)");
-    if (ui.button("<")) current_ = current_ ? current_ - 1 : 0;
-    ui.tooltip("Previous (Left)");
-    if (ui.button(playing_ ? "Pause" : "Play")) {
-        playing_ = !playing_;
-        if (playing_ && current_ + 1 == n) current_ = 0;
-        play_clock_s_ = 0;
-        last_now_s_ = now_s;
+    const struct {
+        const char* label;
+        Action action;
+        const char* tip;
+    } buttons[] = {{"|<", {K::First, 0}, "First projection (Home)"},
+                   {"<", {K::Step, -1}, "Previous (Left)"},
+                   {playback_.playing() ? "Pause" : "Play", {K::TogglePlay, 0}, "Play at the acquisition's frame rate (Space)"},
+                   {">", {K::Step, +1}, "Next (Right)"},
+                   {">|", {K::Last, 0}, "Last projection (End)"}};
+    for (const auto& b : buttons) {
+        if (ui.button(b.label)) apply(b.action, now_s);
+        ui.tooltip(b.tip);
     }
-    ui.tooltip("Play at the acquisition's frame rate (Space)");
-    if (ui.button(">")) current_ = std::min(n - 1, current_ + 1);
-    ui.tooltip("Next (Right)");
-    if (ui.button(">|")) current_ = n - 1;
-    ui.tooltip("Last projection (End)");
+}
 
+void Workstation::draw_overlay_switches(ui::Context& ui) {
     ui.layout_row({0});
     ui.layout_space(4);
-    ui.label("Overlays", st.text_dim);
+    ui.label("Overlays", ui.style().text_dim);
     // Each overlay's label is written in its own colour: the legend and the switch in one.
     ui.toggle("Matching window (1st search)", toggles.matching_window, palette::kMatchingWindow);
     ui.toggle("Tumour box (2nd search)", toggles.tumour_box, palette::kTumourBox);
@@ -462,15 +325,18 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
         ui.toggle("NCC map, 2nd search (inset)", toggles.ncc_second);
         ui.tooltip("NCC of the tumour template over the intensified region");
     }
-    if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) level_ = auto_level_, window_ = auto_window_;
-    const float range = std::max(1e-6f, image_max_ - image_min_);
-    if (ui.slider("Level", level_, image_min_, image_max_, "%.3f")) toggles.auto_window = false;
-    if (ui.slider("Window", window_, range * 1e-3f, 2.f * range, "%.3f")) toggles.auto_window = false;
+    if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) display_.shown = display_.fit;
+    const float range = std::max(1e-6f, display_.max - display_.min);
+    if (ui.slider("Level", display_.shown.level, display_.min, display_.max, "%.3f")) toggles.auto_window = false;
+    if (ui.slider("Window", display_.shown.window, range * 1e-3f, 2.f * range, "%.3f")) toggles.auto_window = false;
+}
 
+void Workstation::draw_misses(ui::Context& ui) {
+    const ui::Style& st = ui.style();
+    const TrackRow& row = data_.rows()[current_];
     ui.layout_space(4);
     ui.label("Misses", st.text_dim);
-    const bool marked = marks_.is_miss(row.index);
-    if (ui.button(marked ? "Unmark miss (M)" : "Mark miss (M)")) toggle_miss();
+    if (ui.button(marks_.is_miss(row.index) ? "Unmark miss (M)" : "Mark miss (M)")) apply({Action::Kind::ToggleMiss, 0}, 0.0);
     ui.tooltip("Toggle 'miss' on this projection; saved at once to annotations.json");
     if (note_row_ != current_) {
         note_ = marks_.note(row.index);
@@ -498,59 +364,79 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
         ui.label("Marked vs automatic disagree: " + std::to_string(c.disagree));
     }
     ui.layout_row({0, 0});
-    auto jump = [&](int dir) {
-        for (long k = long(current_) + dir; k >= 0 && k < long(n); k += dir)
-            if (marks_.is_miss(data_.rows()[std::size_t(k)].index) || data_.automatic_miss(std::size_t(k))) {
-                current_ = std::size_t(k);
-                return;
-            }
-    };
-    if (ui.button("< Prev miss")) jump(-1);
-    if (ui.button("Next miss >")) jump(+1);
+    if (ui.button("< Prev miss")) apply({Action::Kind::PrevMiss, 0}, 0.0);
+    if (ui.button("Next miss >")) apply({Action::Kind::NextMiss, 0}, 0.0);
     ui.layout_row({0});
-    if (ui.button("Export this projection (E)")) export_ = row.index;
+    if (ui.button("Export this projection (E)")) apply({Action::Kind::Export, 0}, 0.0);
     ui.tooltip("Screenshot PNG and float images (.exr) of this projection into the results' export/ folder");
     if (!export_note_.empty()) ui.label(export_note_, st.text_dim);
     if (!save_error_.empty()) ui.label("NOT SAVED: " + save_error_, palette::kMarkedMiss);
     else ui.label("Marks saved to annotations.json", st.text_dim);
+}
 
-    draw_tracking_controls(ui);
+void Workstation::draw_tracking_controls(ui::Context& ui, double now_s) {
+    if (!tracking_.active) return;
+    const ui::Style& st = ui.style();
+    ui.layout_row({0});
+    ui.layout_space(4);
+    ui.label("Tracking (" + (tracking_.where.empty() ? std::string("background") : tracking_.where) + ")", st.text_dim);
+    ui.slider("Window scale", rerun_settings_.window_scale, 1.2f, 6.0f, "%.2f");
+    ui.tooltip("Matching window side / tumour box side (paper: 2-4)");
+    ui.slider_int("Search radius px", rerun_settings_.search_radius_px, 0, 64);
+    ui.tooltip("First search: +- this around the prediction");
+    if (ui.button("Re-track from here (R)")) apply({Action::Kind::Rerun, 0}, now_s);
+    ui.tooltip("Restart the tracker here with these options (full search first)");
+    if (!tracking_.error.empty()) ui.label("stopped: " + tracking_.error, palette::kMarkedMiss);
+}
+
+void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double now_s) {
+    const ui::Style& st = ui.style();
+    ui.begin_panel(L.panel);
+    ui.push_id("panel");
+    draw_navigation(ui, now_s);
+    draw_overlay_switches(ui);
+    draw_misses(ui);
+    draw_tracking_controls(ui, now_s);
     ui.layout_row({0});
     ui.layout_space(6);
     ui.label("Keys: <- -> step  PgUp/PgDn 10", st.text_dim);
     ui.label("Home/End  Space play  M miss", st.text_dim);
     if (!status_line_.empty()) ui.label(status_line_, st.text_dim);
-    ui.label("UI " + format_double("%.2f", ui_ms_) + " ms  GL draw " + format_double("%.2f", draw_ms_) + " ms (median)", st.text_dim);
+    ui.label("UI " + format_double("%.2f", times_.ui_ms) + " ms  GL draw " + format_double("%.2f", times_.draw_ms) + " ms (median)",
+             st.text_dim);
     ui.pop_id();
     ui.end_panel();
 }
 
+// ------------------------------------------------------------------ plots
+
 void Workstation::draw_plots(ui::Context& ui, const WorkstationLayout& L) {
     const int s = ui.scale();
+    const PlotSeriesSet& P = plots_;
     ui.begin_panel(L.plot_area);
     const int h = (L.plot_area.h - 3 * ui.style().padding * s) / (2 * s);
-    const double cursor = angle_[current_];
-    const std::size_t n = angle_.size();
+    const std::size_t n = P.angle.size();
     auto spec = [&](const char* title, const std::vector<double>& y, const std::vector<double>& ty,
                     const std::vector<double>& my, const std::vector<double>& ay, double lo, double hi) {
         ui::PlotSpec p;
-        p.x_min = a_min_, p.x_max = a_max_, p.y_min = lo, p.y_max = hi;
+        p.x_min = P.a_min, p.x_max = P.a_max, p.y_min = lo, p.y_max = hi;
         p.title = title;
         p.x_label = "gantry angle (deg)";
-        p.cursor_x = cursor;
-        p.series.push_back(ui::PlotSeries{angle_.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false});
-        if (data_.have_truth()) p.series.push_back(ui::PlotSeries{angle_.data(), ty.data(), n, palette::kTruth, false});
-        p.series.push_back(ui::PlotSeries{auto_x_.data(), ay.data(), auto_x_.size(), palette::kAutoMiss, true, 5});
-        p.series.push_back(ui::PlotSeries{marked_x_.data(), my.data(), marked_x_.size(), palette::kMarkedMiss, true, 7});
+        p.cursor_x = P.angle[current_];
+        p.series.push_back(ui::PlotSeries{P.angle.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false});
+        if (data_.have_truth()) p.series.push_back(ui::PlotSeries{P.angle.data(), ty.data(), n, palette::kTruth, false});
+        p.series.push_back(ui::PlotSeries{P.auto_x.data(), ay.data(), P.auto_x.size(), palette::kAutoMiss, true, 5});
+        p.series.push_back(ui::PlotSeries{P.marked_x.data(), my.data(), P.marked_x.size(), palette::kMarkedMiss, true, 7});
         return p;
     };
     const std::string u_title = data_.have_truth() ? "u (px): tracked (blue), truth (green)" : "u (px): tracked (blue)";
     const std::string v_title = data_.have_truth() ? "v (px): misses marked (red), automatic (orange)"
                                                    : "v (px): marked misses (red)";
-    if (auto x = ui.plot("plot_u", spec(u_title.c_str(), u_, tu_, marked_u_, auto_u_, u_min_, u_max_), h))
-        current_ = data_.nearest_row_by_angle(*x);
-    if (auto x = ui.plot("plot_v", spec(v_title.c_str(), v_, tv_, marked_v_, auto_v_, v_min_, v_max_), h))
-        current_ = data_.nearest_row_by_angle(*x);
+    const double no_time = 0.0;  // a plot click only selects: playback time is not involved
+    if (auto x = ui.plot("plot_u", spec(u_title.c_str(), P.u, P.tu, P.marked_u, P.auto_u, P.u_min, P.u_max), h))
+        apply({Action::Kind::Select, long(data_.nearest_row_by_angle(*x))}, no_time);
+    if (auto x = ui.plot("plot_v", spec(v_title.c_str(), P.v, P.tv, P.marked_v, P.auto_v, P.v_min, P.v_max), h))
+        apply({Action::Kind::Select, long(data_.nearest_row_by_angle(*x))}, no_time);
     ui.end_panel();
 }
 

@@ -1,7 +1,9 @@
 // The QA workstation's view, built with the UI core each frame (no GL here): the current
 // projection with window/level and the tracking overlays, the trajectory plots (also
 // scrubbers), scrubbing keys and playback, marking misses with notes (saved at every
-// change), and the live success rate. The GL side (window, backend) lives in cmd_view.cpp.
+// change), and the live success rate. Keys and buttons both produce an Action, carried out by
+// apply(); the overlays are drawn by workstation_overlays. The GL side (window, backend, the
+// frame loop) lives in view_session.cpp.
 #pragma once
 #include <functional>
 #include <memory>
@@ -12,36 +14,12 @@
 #include "app/annotations.h"
 #include "app/ui/ui.h"
 #include "app/workstation_data.h"
+#include "app/workstation_layout.h"
+#include "app/workstation_overlays.h"
+#include "app/workstation_state.h"
 #include "core/image.h"
 
 namespace lt {
-
-inline constexpr int kProjectionTextureId = 1;
-inline constexpr int kDrrWindowTextureId = 2;
-inline constexpr int kIntensifiedTextureId = 3;
-inline constexpr int kNccFirstTextureId = 4;
-inline constexpr int kNccSecondTextureId = 5;
-
-namespace palette {
-inline constexpr ui::Color kMatchingWindow{0, 200, 255, 255};  // first search window (cyan)
-inline constexpr ui::Color kTumourBox{255, 210, 0, 255};      // second search window (yellow)
-inline constexpr ui::Color kTracked{255, 70, 200, 255};       // tracked centroid (magenta)
-inline constexpr ui::Color kTruth{60, 230, 90, 255};          // ground truth (green)
-inline constexpr ui::Color kMarkedMiss{255, 60, 60, 255};     // marked misses (red)
-inline constexpr ui::Color kAutoMiss{255, 150, 0, 255};       // automatic misses (orange)
-}  // namespace palette
-
-// Where things go on a framebuffer of width x height at UI scale s.
-struct WorkstationLayout {
-    ui::Rect header, image_area, panel, plot_area;
-    // Detector (c, r) pixel (c, r) covers [x0 + c*zoom, x0 + (c+1)*zoom) on screen.
-    double x0 = 0, y0 = 0, zoom = 1;
-    ui::Rect image_rect;  // the whole detector on screen
-
-    static WorkstationLayout compute(int width, int height, int scale, int detector_cols, int detector_rows);
-    ui::Rect to_screen(const RectI& det) const;
-    void point_to_screen(double c, double r, int& x, int& y) const;  // pixel centre (c, r)
-};
 
 class Workstation {
 public:
@@ -53,6 +31,8 @@ public:
 
     // One frame: handles keys/clicks/playback, then draws. now_s drives playback.
     void frame(ui::Context& ui, double now_s);
+    // The one place a key's or a button's action is carried out (now_s: for playback).
+    void apply(const Action& action, double now_s);
 
     std::size_t current_row() const { return current_; }
     void set_current_row(std::size_t row);
@@ -68,9 +48,9 @@ public:
     using ImagesLookup = std::function<std::shared_ptr<const TrackImages>(int projection_index)>;
     void set_images_lookup(ImagesLookup f) { images_lookup_ = std::move(f); }
     void set_status_line(std::string s) { status_line_ = std::move(s); }
-    void set_frame_times(double ui_ms, double draw_ms) { ui_ms_ = ui_ms, draw_ms_ = draw_ms; }
+    void set_frame_times(double ui_ms, double draw_ms) { times_.ui_ms = ui_ms, times_.draw_ms = draw_ms; }
     // Time the last frame() spent loading files (projections), so UI time can be told apart.
-    double last_frame_load_ms() const { return load_ms_; }
+    double last_frame_load_ms() const { return times_.load_ms; }
 
     // Background tracking (view with the same inputs as track): progress shown in the header,
     // results arriving through apply_rows, and the panel's re-run controls.
@@ -90,7 +70,7 @@ public:
         int search_radius_px = 10;
     };
     void set_rerun_defaults(double window_scale, int search_radius_px) {
-        rerun_window_scale_ = float(window_scale), rerun_radius_px_ = search_radius_px;
+        rerun_settings_ = RerunSettings{float(window_scale), search_radius_px};
     }
     std::optional<RerunRequest> take_rerun_request();
     // "Export this projection" (E): the projection index to export after this frame is drawn.
@@ -99,22 +79,39 @@ public:
     const ImageF& current_projection() const { return image_; }
     const std::shared_ptr<const TrackImages>& current_track_images() const { return track_images_; }
 
-    struct Toggles {
-        bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
-        bool drr_blend = false, drr_checker = false, intensified = false, ncc_first = false, ncc_second = false;
-    } toggles;
+    using Toggles = OverlayToggles;
+    Toggles toggles;
 
 private:
+    // The plots' series (gantry angle on x) and their ranges.
+    struct PlotSeriesSet {
+        std::vector<double> angle, u, v, tu, tv;
+        std::vector<double> marked_x, marked_u, marked_v, auto_x, auto_u, auto_v;
+        double u_min = 0, u_max = 1, v_min = 0, v_max = 1, a_min = 0, a_max = 1;
+    };
+    struct RerunSettings {
+        float window_scale = 3.0f;
+        int search_radius_px = 10;
+    };
+    struct FrameTimes {
+        double ui_ms = 0.0, draw_ms = 0.0, load_ms = 0.0;
+    };
+
     void load_current_projection();
     void refresh_track_images();
     void toggle_miss();
+    void jump_to_miss(int direction);
     void save_marks();
     void rebuild_marker_series();
     void compute_ranges();
-    void draw_tracking_controls(ui::Context& ui);
     void handle_keys(ui::Context& ui, double now_s);
+    void draw_header(ui::Context& ui, const WorkstationLayout& L);
     void draw_image_view(ui::Context& ui, const WorkstationLayout& L);
     void draw_panel(ui::Context& ui, const WorkstationLayout& L, double now_s);
+    void draw_navigation(ui::Context& ui, double now_s);
+    void draw_overlay_switches(ui::Context& ui);
+    void draw_misses(ui::Context& ui);
+    void draw_tracking_controls(ui::Context& ui, double now_s);
     void draw_plots(ui::Context& ui, const WorkstationLayout& L);
 
     SeriesData data_;
@@ -126,35 +123,26 @@ private:
     std::size_t loaded_ = std::size_t(-1);
     ImageF image_;
     bool image_dirty_ = false;
+    std::string image_error_;
+    ProjectionDisplay display_;
     ImagesLookup images_lookup_;
     std::shared_ptr<const TrackImages> track_images_;
     bool track_images_dirty_ = false;
-    float drr_level_ = 0.f, drr_window_ = 1.f, int_level_ = 0.f, int_window_ = 1.f;
-    float ncc1_level_ = 0.5f, ncc1_window_ = 1.f, ncc2_level_ = 0.5f, ncc2_window_ = 1.f;
-    std::string image_error_;
-    float level_ = 0.f, window_ = 1.f, auto_level_ = 0.f, auto_window_ = 1.f;
-    float image_min_ = 0.f, image_max_ = 1.f;
-
-    bool playing_ = false;
-    double play_clock_s_ = 0.0, last_now_s_ = 0.0;
+    TrackImageFits fits_;
+    PlaybackClock playback_;
 
     std::string note_;
     std::size_t note_row_ = std::size_t(-1);
     std::string save_error_;
     std::string status_line_;
-    double ui_ms_ = 0.0, draw_ms_ = 0.0, load_ms_ = 0.0;
+    FrameTimes times_;
 
-    // Plot series (angle on x).
-    std::vector<double> angle_, u_, v_, tu_, tv_;
-    std::vector<double> marked_x_, marked_u_, marked_v_, auto_x_, auto_u_, auto_v_;
+    PlotSeriesSet plots_;
     TrackingStatus tracking_;
-    float rerun_window_scale_ = 3.0f;
-    int rerun_radius_px_ = 10;
+    RerunSettings rerun_settings_;
     std::optional<RerunRequest> rerun_;
     std::optional<int> export_;
     std::string export_note_;
-
-    double u_min_ = 0, u_max_ = 1, v_min_ = 0, v_max_ = 1, a_min_ = 0, a_max_ = 1;
 };
 
 }  // namespace lt

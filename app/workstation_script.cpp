@@ -17,8 +17,7 @@ const std::map<std::string, ui::Key>& key_names() {
         {"DOWN", ui::Key::Down},   {"PAGEUP", ui::Key::PageUp},       {"PAGEDOWN", ui::Key::PageDown},
         {"HOME", ui::Key::Home},   {"END", ui::Key::End},             {"SPACE", ui::Key::Space},
         {"ENTER", ui::Key::Enter}, {"ESCAPE", ui::Key::Escape},       {"BACKSPACE", ui::Key::Backspace},
-        {"DELETE", ui::Key::Delete}, {"TAB", ui::Key::Tab},           {"M", ui::Key::M},
-        {"N", ui::Key::N},         {"R", ui::Key::R},         {"E", ui::Key::E}};
+        {"DELETE", ui::Key::Delete}, {"TAB", ui::Key::Tab}};
     return names;
 }
 
@@ -59,10 +58,11 @@ std::vector<ScriptStep> parse_script(const std::string& text, const std::string&
             ls >> name;
             for (auto& c : name) c = char(std::toupper(static_cast<unsigned char>(c)));
             auto it = key_names().find(name);
-            if (it == key_names().end()) throw fail("unknown key '" + name + "'");
+            const std::optional<ui::Key> letter = name.size() == 1 ? ui::letter_key(name[0]) : std::nullopt;
+            if (it == key_names().end() && !letter) throw fail("unknown key '" + name + "'");
             if (ls >> extra) throw fail("unexpected '" + extra + "' after the key name");
             s.kind = ScriptStep::Kind::Key;
-            s.key = it->second;
+            s.key = letter ? *letter : it->second;
         } else if (cmd == "click" || cmd == "move") {
             int v[2];
             read_ints(2, -kMaxCoord, kMaxCoord, v);

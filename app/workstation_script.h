@@ -1,7 +1,7 @@
 // `lungtrack view --script FILE`: replays input without a person, one frame at a time.
 // One command per line ('#' starts a comment); coordinates are window coordinates:
 //   key NAME            LEFT RIGHT UP DOWN PAGEUP PAGEDOWN HOME END SPACE ENTER ESCAPE
-//                       BACKSPACE DELETE TAB M N R E    (one frame)
+//                       BACKSPACE DELETE TAB, or a letter A..Z    (one frame)
 //   click X Y           press, next frame release        (two frames)
 //   drag X0 Y0 X1 Y1    press at 0, move to 1, release   (three frames)
 //   move X Y            (one frame)

@@ -25,6 +25,11 @@ void GlObject<GlKind::Framebuffer>::reset() {
     if (id_) glDeleteFramebuffers(1, &id_);
     id_ = 0;
 }
+template <>
+void GlObject<GlKind::VertexArray>::reset() {
+    if (id_) glDeleteVertexArrays(1, &id_);
+    id_ = 0;
+}
 
 GlBuffer make_buffer(std::size_t bytes, const void* data) {
     unsigned id = 0;

@@ -1,10 +1,10 @@
-// Move-only owners of GL objects (buffers, textures, framebuffers), DSA style (GL 4.5).
+// Move-only owners of GL objects (buffers, textures, framebuffers, vertex arrays), DSA style (GL 4.5).
 #pragma once
 #include <cstddef>
 
 namespace lt {
 
-enum class GlKind { Buffer, Texture, Framebuffer };
+enum class GlKind { Buffer, Texture, Framebuffer, VertexArray };
 
 template <GlKind K>
 class GlObject {
@@ -39,6 +39,7 @@ private:
 using GlBuffer = GlObject<GlKind::Buffer>;
 using GlTexture = GlObject<GlKind::Texture>;
 using GlFramebuffer = GlObject<GlKind::Framebuffer>;
+using GlVertexArray = GlObject<GlKind::VertexArray>;
 
 // Immutable-storage buffer of `bytes` (data may be null), usable as SSBO and for readback.
 GlBuffer make_buffer(std::size_t bytes, const void* data = nullptr);

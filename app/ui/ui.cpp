@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 #include "app/ui/font.h"
 
@@ -294,25 +295,34 @@ bool Context::toggle(std::string_view label, bool& value, std::optional<Color> t
     return clicked;
 }
 
-bool Context::slider(std::string_view label, float& value, float lo, float hi, const char* fmt) {
+// The one slider for both value types: drag to a fraction of the track, clamp, draw the fill,
+// the thumb and "label: value". Integers map the fraction in double and round; floats stay float.
+template <class T>
+bool Context::slider_impl(std::string_view label, T& value, T lo, T hi, const char* fmt) {
+    using Frac = std::conditional_t<std::is_integral_v<T>, double, float>;
     const Id id = get_id(label);
     const Rect r = layout_next();
     update_control(id, r);
-    const float before = value;
+    const T before = value;
     if (active_ == id && mouse_down_ && r.w > 1 && hi > lo) {
-        const float t = std::clamp(float(mouse_x_ - r.x) / float(r.w - 1), 0.f, 1.f);
-        value = lo + t * (hi - lo);
+        const Frac t = std::clamp(Frac(mouse_x_ - r.x) / Frac(r.w - 1), Frac(0), Frac(1));
+        if constexpr (std::is_integral_v<T>) value = lo + T(std::lround(t * Frac(hi - lo)));
+        else value = lo + t * (hi - lo);
     }
-    if (!(value >= lo)) value = lo;  // NaN-safe clamp
-    if (value > hi) value = hi;
+    if constexpr (std::is_integral_v<T>) {
+        value = std::clamp(value, lo, std::max(lo, hi));
+    } else {
+        if (!(value >= lo)) value = lo;  // NaN-safe clamp
+        if (value > hi) value = hi;
+    }
     draw_rect(r, active_ == id ? style_.base_active : hot_ == id ? style_.base_hot : style_.base);
-    const float t = hi > lo ? (value - lo) / (hi - lo) : 0.f;
+    const Frac t = hi > lo ? Frac(value - lo) / Frac(hi - lo) : Frac(0);
     const int s = scale_, thumb = 6 * s;
-    const int tx = r.x + int(std::lround(t * float(r.w - thumb)));
+    const int tx = r.x + int(std::lround(t * Frac(r.w - thumb)));
     draw_rect(Rect{r.x, r.y, tx - r.x + thumb / 2, r.h}, Color{style_.accent.r, style_.accent.g, style_.accent.b, 90});
     draw_rect(Rect{tx, r.y, thumb, r.h}, style_.accent);
     char num[64];
-    std::snprintf(num, sizeof num, fmt, double(value));
+    std::snprintf(num, sizeof num, fmt, value);
     std::string text(label);
     text += ": ";
     text += num;
@@ -321,27 +331,12 @@ bool Context::slider(std::string_view label, float& value, float lo, float hi, c
     return value != before;
 }
 
+bool Context::slider(std::string_view label, float& value, float lo, float hi, const char* fmt) {
+    return slider_impl<float>(label, value, lo, hi, fmt);
+}
+
 bool Context::slider_int(std::string_view label, int& value, int lo, int hi) {
-    const Id id = get_id(label);
-    const Rect r = layout_next();
-    update_control(id, r);
-    const int before = value;
-    if (active_ == id && mouse_down_ && r.w > 1 && hi > lo) {
-        const double t = std::clamp(double(mouse_x_ - r.x) / double(r.w - 1), 0.0, 1.0);
-        value = lo + int(std::lround(t * double(hi - lo)));
-    }
-    value = std::clamp(value, lo, std::max(lo, hi));
-    draw_rect(r, active_ == id ? style_.base_active : hot_ == id ? style_.base_hot : style_.base);
-    const double t = hi > lo ? double(value - lo) / double(hi - lo) : 0.0;
-    const int s = scale_, thumb = 6 * s;
-    const int tx = r.x + int(std::lround(t * double(r.w - thumb)));
-    draw_rect(Rect{r.x, r.y, tx - r.x + thumb / 2, r.h}, Color{style_.accent.r, style_.accent.g, style_.accent.b, 90});
-    draw_rect(Rect{tx, r.y, thumb, r.h}, style_.accent);
-    std::string text(label);
-    text += ": " + std::to_string(value);
-    const std::string_view shown = fit_text(text, r.w - 2 * style_.padding * s, s);
-    draw_text(r.x + (r.w - text_width_px(shown, s)) / 2, r.y + (r.h - line_height_px(s)) / 2, shown, style_.text);
-    return value != before;
+    return slider_impl<int>(label, value, lo, hi, "%d");
 }
 
 void Context::label(std::string_view text, std::optional<Color> color) {

@@ -27,9 +27,19 @@ inline std::uint32_t fnv1a(const void* data, std::size_t n, std::uint32_t seed =
     return seed;
 }
 
+// Keys as the keyboard has them (named keys, then the letters A..Z as key codes); what a key
+// means is the application's business (the workstation maps keys to its actions).
 enum class Key : std::uint8_t {
-    Left, Right, Up, Down, PageUp, PageDown, Home, End, Space, Enter, Escape, Backspace, Delete, Tab, M, N, R, E, Count
+    Left, Right, Up, Down, PageUp, PageDown, Home, End, Space, Enter, Escape, Backspace, Delete, Tab,
+    A, B, C, D, E, F, G, H, I, J, K, L, M, N, O, P, Q, R, S, T, U, V, W, X, Y, Z,
+    Count
 };
+// The key of letter 'a'..'z' or 'A'..'Z' (nullopt for anything else).
+inline std::optional<Key> letter_key(char c) {
+    if (c >= 'a' && c <= 'z') c = char(c - 'a' + 'A');
+    if (c < 'A' || c > 'Z') return std::nullopt;
+    return Key(int(Key::A) + (c - 'A'));
+}
 
 enum Result : int { kNone = 0, kChanged = 1, kSubmitted = 2 };
 
@@ -148,6 +158,8 @@ public:
 
 private:
     bool update_control(Id id, Rect r);  // hot/active bookkeeping; true when hovered
+    template <class T>
+    bool slider_impl(std::string_view label, T& value, T lo, T hi, const char* fmt);
     bool mouse_released_inside(Id id, Rect r) const;
     void set_clip_command(Rect r);
 

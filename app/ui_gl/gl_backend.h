@@ -2,16 +2,19 @@
 // font texture, solid rectangles and lines sampling its solid texel so they batch with text,
 // scissor for clip commands, and image commands drawing a registered float texture with
 // window/level (grey) or a heat map. Called after the compute passes, into the default
-// framebuffer (or whatever framebuffer is bound).
+// framebuffer (or whatever framebuffer is bound). A backend of the UI core (app/ui/), as in
+// Dear ImGui's split: it depends on the core and on the renderer's GL wrappers, never the reverse.
 #pragma once
-#include "renderer/gl_program.h"
 #include <cstdint>
 #include <map>
+#include <string_view>
 #include <vector>
 
 #include "app/ui/commands.h"
 #include "app/ui/font.h"
 #include "core/image.h"
+#include "renderer/gl_program.h"
+#include "renderer/gl_resources.h"
 
 namespace lt {
 
@@ -23,7 +26,6 @@ struct UiDrawStats {
 class UiGlBackend {
 public:
     explicit UiGlBackend(const ui::FontAtlas& atlas);  // GlError when shaders fail
-    ~UiGlBackend();
     UiGlBackend(const UiGlBackend&) = delete;
     UiGlBackend& operator=(const UiGlBackend&) = delete;
 
@@ -44,15 +46,22 @@ private:
         std::uint8_t r, g, b, a;
     };
     struct Image {
-        unsigned texture = 0;
-        bool owned = false;
+        GlTexture owned;        // uploaded here
+        unsigned external = 0;  // someone else's texture (when `owned` is empty)
         int width = 0, height = 0;
+        unsigned texture() const { return owned ? owned.id() : external; }
     };
     void flush(int fb_width, int fb_height);
     void push_quad(float x0, float y0, float x1, float y1, float u0, float v0, float u1, float v1, ui::Color c);
+    void push_line(const ui::Command& c);
+    void push_text(const ui::Command& c, std::string_view text);
+    void set_clip(const ui::Rect& r, int fb_width, int fb_height);
+    void draw_image(const ui::Command& c, int fb_width, int fb_height);  // its own draw call
 
     GlProgram ui_program_, image_program_;
-    unsigned vao_ = 0, vbo_ = 0, font_tex_ = 0;
+    GlVertexArray vao_;
+    GlBuffer vbo_;
+    GlTexture font_tex_;
     int atlas_w_ = 0, atlas_h_ = 0, atlas_columns_ = 16;
     float solid_u_ = 0, solid_v_ = 0;
     std::vector<Vertex> verts_;

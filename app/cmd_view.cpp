@@ -19,6 +19,32 @@
 
 namespace lt {
 
+namespace {
+
+// The truth as the written track.csv gets it: matched to the geometry, or none (the view still
+// shows what matches).
+std::vector<TruthPoint> truth_for_csv(const std::string& path, const std::vector<GroundTruthRow>& truth,
+                                      const CbctGeometry& geometry) {
+    if (truth.empty()) return {};
+    try {
+        return match_truth(path, truth, geometry);
+    } catch (const InputError&) {
+        return {};
+    }
+}
+
+WindowOptions window_options(const Args& args, const std::string& results, bool unattended) {
+    WindowOptions wo;
+    wo.width = args.int_or("width", 1600, 320, 8192);
+    wo.height = args.int_or("height", 1000, 240, 8192);
+    wo.title = "lungtrack view - " + results;
+    wo.visible = !args.flag("hidden");
+    wo.vsync = !unattended;
+    return wo;
+}
+
+}  // namespace
+
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
@@ -29,8 +55,7 @@ int cmd_view(const CommandArgs& argv) {
     const std::string results = args.has("results") ? args.str("results") : args.str("out");
     const std::string geometry_path = args.str("geometry");
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
-    const int width = args.int_or("width", 1600, 320, 8192);
-    const int height = args.int_or("height", 1000, 240, 8192);
+    const WindowOptions window = window_options(args, results, args.has("script") || !args.str_or("screenshot", "").empty());
     const int forced_scale = args.int_or("ui-scale", 0, 1, 8);
     const bool with_tracker = args.has("ct");
     if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
@@ -66,38 +91,24 @@ int cmd_view(const CommandArgs& argv) {
         if (!std::filesystem::is_directory(results)) throw UsageError("cannot create results folder '" + results + "'");
     }
 
-    // track.csv as `track` writes it when this view tracked every projection (truth columns
-    // too, when the truth matches the geometry); else the columns the view knows.
-    std::vector<TruthPoint> truth_points;
-    if (!truth.empty()) {
-        try {
-            truth_points = match_truth(args.str("groundtruth"), truth, geometry);
-        } catch (const InputError&) {
-            truth_points.clear();  // the view shows what matches; the file gets no truth columns
-        }
-    }
-    SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
-    Workstation ws(std::move(data), results + "/annotations.json",
-                   [geometry](std::size_t index) { return load_projection(geometry, index); });
-    ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
-    ws.set_rerun_defaults(topt.window_scale, topt.search_radius_px);
-
     ViewSessionOptions so;
     so.results = results;
     so.geometry = &geometry;
-    so.truth = std::move(truth_points);
+    so.truth = truth_for_csv(args.str_or("groundtruth", ""), truth, geometry);
     so.scene = scene.get();
     so.tracker_on_gl = backend_name == "gl";
     so.track_at_start = with_tracker && !have_csv;
     so.tracker = topt;
     so.screenshot_path = screenshot_path;
     so.forced_ui_scale = forced_scale;
-    so.window.width = width;
-    so.window.height = height;
-    so.window.title = "lungtrack view - " + results;
-    so.window.visible = !args.flag("hidden");
-    so.window.vsync = !script && screenshot_path.empty();
+    so.window = window;
     so.script = std::move(script);
+
+    SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
+    Workstation ws(std::move(data), results + "/annotations.json",
+                   [geometry](std::size_t index) { return load_projection(geometry, index); });
+    ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
+    ws.set_rerun_defaults(topt.window_scale, topt.search_radius_px);
     ViewSession session(ws, std::move(so));
     session.run();
     return 0;

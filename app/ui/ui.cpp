@@ -17,6 +17,78 @@ std::string_view fit_text(std::string_view s, int width_px, int scale) {
     const int n = std::max(0, width_px / (kGlyphW * scale));
     return s.substr(0, std::min<std::size_t>(s.size(), std::size_t(n)));
 }
+
+// A plot's data area mapping: data (x, y) to framebuffer pixels.
+struct PlotMap {
+    const PlotSpec& spec;
+    Rect inner;
+    int px(double x) const {
+        return inner.x + int(std::lround((x - spec.x_min) / (spec.x_max - spec.x_min) * double(inner.w - 1)));
+    }
+    int py(double y) const {
+        return inner.y + inner.h - 1 - int(std::lround((y - spec.y_min) / (spec.y_max - spec.y_min) * double(inner.h - 1)));
+    }
+};
+
+// Tick labels at the extremes (inside the data area's height, so they never meet the title)
+// and the x axis label.
+void draw_plot_ticks(Context& ui, const PlotSpec& spec, Rect inner) {
+    const int s = ui.scale(), lh = line_height_px(s);
+    const Color dim = ui.style().text_dim;
+    auto tick = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.0f", v);
+        return std::string(buf);
+    };
+    if (spec.y_max - spec.y_min > 0) {
+        const std::string top = tick(spec.y_max), bottom = tick(spec.y_min);
+        ui.draw_text(inner.x - text_width_px(top, s) - 3 * s, inner.y, top, dim);
+        ui.draw_text(inner.x - text_width_px(bottom, s) - 3 * s, inner.y + inner.h - lh, bottom, dim);
+    }
+    if (spec.x_max - spec.x_min > 0) {
+        const std::string a = tick(spec.x_min), b = tick(spec.x_max);
+        ui.draw_text(inner.x, inner.y + inner.h + 2 * s, a, dim);
+        ui.draw_text(inner.x + inner.w - text_width_px(b, s), inner.y + inner.h + 2 * s, b, dim);
+        if (!spec.x_label.empty()) {
+            const int w = text_width_px(spec.x_label, s);
+            ui.draw_text(inner.x + (inner.w - w) / 2, inner.y + inner.h + 2 * s, spec.x_label, dim);
+        }
+    }
+}
+
+// The series (lines with gaps at non-finite points, or markers) and the cursor, clipped.
+void draw_plot_data(Context& ui, const PlotSpec& spec, Rect inner) {
+    const int s = ui.scale();
+    const PlotMap map{spec, inner};
+    ui.push_clip(inner);
+    for (const PlotSeries& ser : spec.series) {
+        if (!ser.x || !ser.y) continue;
+        bool have_prev = false;
+        int px0 = 0, py0 = 0;
+        for (std::size_t i = 0; i < ser.count; ++i) {
+            const double x = ser.x[i], y = ser.y[i];
+            if (!std::isfinite(x) || !std::isfinite(y)) {
+                have_prev = false;  // a gap, not a line through missing data
+                continue;
+            }
+            const int px = map.px(x), py = map.py(y);
+            if (ser.markers) {
+                const int m = ser.marker_px * s;
+                ui.draw_rect(Rect{px - m / 2, py - m / 2, m, m}, ser.color);
+            } else if (have_prev && (px != px0 || py != py0)) {
+                ui.draw_line(px0, py0, px, py, ser.color, s);
+            }
+            if (!ser.markers && (!have_prev || px != px0 || py != py0)) px0 = px, py0 = py;
+            have_prev = true;
+        }
+    }
+    if (spec.cursor_x) {
+        const int cx = map.px(*spec.cursor_x);
+        ui.draw_rect(Rect{cx, inner.y, s, inner.h}, Color{255, 255, 255, 200});
+    }
+    ui.pop_clip();
+}
+
 }  // namespace
 
 Context::Context(const ContextConfig& cfg) : cmds_(cfg.max_commands, cfg.max_text_bytes), scale_(std::max(1, cfg.scale)) {}
@@ -374,29 +446,7 @@ std::optional<double> Context::plot(std::string_view name, const PlotSpec& spec,
     update_control(id, inner);
 
     const double xr = spec.x_max - spec.x_min, yr = spec.y_max - spec.y_min;
-    auto to_px = [&](double x) { return inner.x + int(std::lround((x - spec.x_min) / xr * double(inner.w - 1))); };
-    auto to_py = [&](double y) { return inner.y + inner.h - 1 - int(std::lround((y - spec.y_min) / yr * double(inner.h - 1))); };
-
-    char buf[32];
-    auto tick = [&](double v) {
-        std::snprintf(buf, sizeof buf, "%.0f", v);
-        return std::string(buf);
-    };
-    if (yr > 0) {
-        // Extremes only, aligned inside the data area's height so they never meet the title.
-        const std::string top = tick(spec.y_max), bottom = tick(spec.y_min);
-        draw_text(inner.x - text_width_px(top, s) - 3 * s, inner.y, top, style_.text_dim);
-        draw_text(inner.x - text_width_px(bottom, s) - 3 * s, inner.y + inner.h - lh, bottom, style_.text_dim);
-    }
-    if (xr > 0) {
-        const std::string a = tick(spec.x_min), b = tick(spec.x_max);
-        draw_text(inner.x, inner.y + inner.h + 2 * s, a, style_.text_dim);
-        draw_text(inner.x + inner.w - text_width_px(b, s), inner.y + inner.h + 2 * s, b, style_.text_dim);
-        if (!spec.x_label.empty()) {
-            const int w = text_width_px(spec.x_label, s);
-            draw_text(inner.x + (inner.w - w) / 2, inner.y + inner.h + 2 * s, spec.x_label, style_.text_dim);
-        }
-    }
+    draw_plot_ticks(*this, spec, inner);
 
     std::optional<double> clicked;
     if (active_ == id && mouse_down_ && xr > 0) {
@@ -404,35 +454,7 @@ std::optional<double> Context::plot(std::string_view name, const PlotSpec& spec,
         clicked = spec.x_min + t * xr;
     }
 
-    if (xr > 0 && yr > 0) {
-        push_clip(inner);
-        for (const PlotSeries& ser : spec.series) {
-            if (!ser.x || !ser.y) continue;
-            bool have_prev = false;
-            int px0 = 0, py0 = 0;
-            for (std::size_t i = 0; i < ser.count; ++i) {
-                const double x = ser.x[i], y = ser.y[i];
-                if (!std::isfinite(x) || !std::isfinite(y)) {
-                    have_prev = false;  // a gap, not a line through missing data
-                    continue;
-                }
-                const int px = to_px(x), py = to_py(y);
-                if (ser.markers) {
-                    const int m = ser.marker_px * s;
-                    draw_rect(Rect{px - m / 2, py - m / 2, m, m}, ser.color);
-                } else if (have_prev && (px != px0 || py != py0)) {
-                    draw_line(px0, py0, px, py, ser.color, s);
-                }
-                if (!ser.markers && (!have_prev || px != px0 || py != py0)) px0 = px, py0 = py;
-                have_prev = true;
-            }
-        }
-        if (spec.cursor_x) {
-            const int cx = to_px(*spec.cursor_x);
-            draw_rect(Rect{cx, inner.y, s, inner.h}, Color{255, 255, 255, 200});
-        }
-        pop_clip();
-    }
+    if (xr > 0 && yr > 0) draw_plot_data(*this, spec, inner);
     last_rect_ = r;
     return clicked;
 }

@@ -397,6 +397,11 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     draw_overlay_switches(ui);
     draw_misses(ui);
     draw_tracking_controls(ui, now_s);
+    for (const PanelSection& section : sections_) {
+        ui.layout_row({0});
+        ui.layout_space(4);
+        section(ui, data_, current_);
+    }
     ui.layout_row({0});
     ui.layout_space(6);
     ui.label("Keys: <- -> step  PgUp/PgDn 10", st.text_dim);

@@ -79,6 +79,11 @@ public:
     const ImageF& current_projection() const { return image_; }
     const std::shared_ptr<const TrackImages>& current_track_images() const { return track_images_; }
 
+    // A section of the side panel that a feature adds (e.g. 3D motion): a function of the UI
+    // context, the series and the current row, drawn after the built-in sections each frame.
+    using PanelSection = std::function<void(ui::Context& ui, const SeriesData& data, std::size_t current_row)>;
+    void add_panel_section(PanelSection section) { sections_.push_back(std::move(section)); }
+
     using Toggles = OverlayToggles;
     Toggles toggles;
 
@@ -143,6 +148,7 @@ private:
     std::optional<RerunRequest> rerun_;
     std::optional<int> export_;
     std::string export_note_;
+    std::vector<PanelSection> sections_;
 };
 
 }  // namespace lt

@@ -134,6 +134,31 @@ TEST(WorkstationActions, ApplyClampsStepsAndSelectsAndRerunsOnlyWithATracker) {
     EXPECT_EQ(ws.current_row(), 1u);
 }
 
+TEST(WorkstationPanels, AnAddedSectionIsDrawnInThePanelWithTheCurrentRow) {
+    const std::string dir = test::scratch_dir("ws_sections");
+    std::vector<TrackRow> rows(3);
+    for (int k = 0; k < 3; ++k) rows[k].index = k, rows[k].angle_deg = 90.0 - k, rows[k].status = "ok";
+    Workstation ws(SeriesData(test::stack_geometry(64, 48, 3, "p.mha"), rows, {}, 2.0), dir + "/annotations.json",
+                   [](std::size_t) { return ImageF(64, 48); });
+    std::size_t seen = 99;
+    ws.add_panel_section([&](ui::Context& ui, const SeriesData& data, std::size_t row) {
+        seen = row;
+        ui.label("extra section of " + std::to_string(data.size()));
+    });
+    ui::Context ui;
+    ws.apply({Action::Kind::Last, 0}, 0.0);
+    ui.begin_frame(1000, 1400);  // tall enough for the whole panel
+    ws.frame(ui, 0.0);
+    ui.end_frame();
+    EXPECT_EQ(seen, 2u);
+    const WorkstationLayout L = WorkstationLayout::compute(1000, 1400, 1, 64, 48);
+    bool found = false;
+    for (const auto& c : ui.commands().commands)
+        if (c.type == ui::CommandType::Text && ui.commands().text_of(c) == "extra section of 3")
+            found = L.panel.contains(c.rect.x, c.rect.y);
+    EXPECT_TRUE(found);
+}
+
 // Dear ImGui's split: the UI core knows no GL and no window; only its backend does.
 TEST(UiLayering, TheUiCoreIncludesNoGlAndNothingOfTheAppOutsideIt) {
     const std::filesystem::path ui_dir = std::filesystem::path(LT_SOURCE_DIR) / "app" / "ui";

@@ -310,7 +310,7 @@ void Workstation::draw_overlay_switches(ui::Context& ui) {
     ui.label("Overlays", ui.style().text_dim);
     // Each overlay's label is written in its own colour: the legend and the switch in one.
     ui.toggle("Matching window (1st search)", toggles.matching_window, palette::kMatchingWindow);
-    ui.toggle("Tumour box (2nd search)", toggles.tumour_box, palette::kTumourBox);
+    ui.toggle("Tumour box (2nd search)", toggles.tumor_box, palette::kTumorBox);
     ui.toggle("Tracked centroid (+)", toggles.centroid, palette::kTracked);
     if (data_.have_truth()) ui.toggle("Ground truth (x)", toggles.truth, palette::kTruth);
     if (images_lookup_) {

@@ -14,7 +14,7 @@ inline constexpr int kNccSecondTextureId = 5;
 
 namespace palette {
 inline constexpr ui::Color kMatchingWindow{0, 200, 255, 255};  // first search window (cyan)
-inline constexpr ui::Color kTumourBox{255, 210, 0, 255};      // second search window (yellow)
+inline constexpr ui::Color kTumorBox{255, 210, 0, 255};        // second search window (yellow)
 inline constexpr ui::Color kTracked{255, 70, 200, 255};       // tracked centroid (magenta)
 inline constexpr ui::Color kTruth{60, 230, 90, 255};          // ground truth (green)
 inline constexpr ui::Color kMarkedMiss{255, 60, 60, 255};     // marked misses (red)

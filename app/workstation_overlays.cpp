@@ -50,10 +50,10 @@ void draw_marks(ui::Context& ui, const WorkstationLayout& L, const OverlayScene&
         ui.draw_box(r, palette::kMatchingWindow, thick);
         draw_tag(ui, r.x, r.y - ui::line_height_px(s) - s, "matching window", palette::kMatchingWindow);
     }
-    if (t.tumour_box && !row.second.empty()) {
+    if (t.tumor_box && !row.second.empty()) {
         const ui::Rect r = L.to_screen(row.second);
-        ui.draw_box(r, palette::kTumourBox, thick);
-        draw_tag(ui, r.x, r.y + r.h + s, "tumour", palette::kTumourBox);
+        ui.draw_box(r, palette::kTumorBox, thick);
+        draw_tag(ui, r.x, r.y + r.h + s, "tumour", palette::kTumorBox);
     }
     const int arm = 7 * s;
     if (t.truth && sc.have_truth && std::isfinite(sc.truth_u)) {

@@ -13,7 +13,7 @@
 namespace lt {
 
 struct OverlayToggles {
-    bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
+    bool matching_window = true, tumor_box = true, centroid = true, truth = true, auto_window = true;
     bool drr_blend = false, drr_checker = false, intensified = false, ncc_first = false, ncc_second = false;
 };
 

@@ -105,50 +105,50 @@ void Workstation::set_current_row(std::size_t row) { current_ = std::min(row, da
 
 std::vector<std::pair<int, const ImageF*>> Workstation::take_image_updates() {
     std::vector<std::pair<int, const ImageF*>> out;
-    if (image_dirty_ && !image_.empty()) out.emplace_back(kProjectionTextureId, &image_);
-    image_dirty_ = false;
-    if (track_images_dirty_ && track_images_) {
-        if (!track_images_->drr_window.empty()) out.emplace_back(kDrrWindowTextureId, &track_images_->drr_window);
-        if (!track_images_->intensified.empty()) out.emplace_back(kIntensifiedTextureId, &track_images_->intensified);
-        if (!track_images_->ncc_first.empty()) out.emplace_back(kNccFirstTextureId, &track_images_->ncc_first);
-        if (!track_images_->ncc_second.empty()) out.emplace_back(kNccSecondTextureId, &track_images_->ncc_second);
+    if (shown_.dirty && !shown_.image.empty()) out.emplace_back(kProjectionTextureId, &shown_.image);
+    shown_.dirty = false;
+    if (track_.dirty && track_.images) {
+        if (!track_.images->drr_window.empty()) out.emplace_back(kDrrWindowTextureId, &track_.images->drr_window);
+        if (!track_.images->intensified.empty()) out.emplace_back(kIntensifiedTextureId, &track_.images->intensified);
+        if (!track_.images->ncc_first.empty()) out.emplace_back(kNccFirstTextureId, &track_.images->ncc_first);
+        if (!track_.images->ncc_second.empty()) out.emplace_back(kNccSecondTextureId, &track_.images->ncc_second);
     }
-    track_images_dirty_ = false;
+    track_.dirty = false;
     return out;
 }
 
 void Workstation::refresh_track_images() {
     if (!images_lookup_) return;
     auto imgs = images_lookup_(data_.rows()[current_].index);
-    if (imgs == track_images_) return;
-    track_images_ = std::move(imgs);
-    track_images_dirty_ = true;
-    if (!track_images_) return;
-    fits_.drr = fit_window_level(track_images_->drr_window);
-    if (!track_images_->intensified.empty()) fits_.intensified = fit_window_level(track_images_->intensified);
-    fits_.ncc_first = fit_ncc_range(track_images_->ncc_first);
-    fits_.ncc_second = fit_ncc_range(track_images_->ncc_second);
+    if (imgs == track_.images) return;
+    track_.images = std::move(imgs);
+    track_.dirty = true;
+    if (!track_.images) return;
+    track_.fits.drr = fit_window_level(track_.images->drr_window);
+    if (!track_.images->intensified.empty()) track_.fits.intensified = fit_window_level(track_.images->intensified);
+    track_.fits.ncc_first = fit_ncc_range(track_.images->ncc_first);
+    track_.fits.ncc_second = fit_ncc_range(track_.images->ncc_second);
 }
 
 void Workstation::load_current_projection() {
-    if (loaded_ == current_) return;
+    if (shown_.row == current_) return;
     const auto t0 = std::chrono::steady_clock::now();
     struct AddTime {  // counted however the load ends
         std::chrono::steady_clock::time_point t0;
         double& ms;
         ~AddTime() { ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(); }
     } add_time{t0, times_.load_ms};
-    loaded_ = current_;
-    image_error_.clear();
+    shown_.row = current_;
+    shown_.error.clear();
     try {
-        image_ = loader_(std::size_t(data_.rows()[current_].index));
-        display_.fit_to(image_);
-        if (toggles.auto_window) display_.shown = display_.fit;
-        image_dirty_ = true;
+        shown_.image = loader_(std::size_t(data_.rows()[current_].index));
+        shown_.display.fit_to(shown_.image);
+        if (toggles.auto_window) shown_.display.shown = shown_.display.fit;
+        shown_.dirty = true;
     } catch (const InputError& e) {
         // A bad projection file must not close the workstation: say so where the image would be.
-        image_error_ = e.what();
-        image_ = ImageF();
+        shown_.error = e.what();
+        shown_.image = ImageF();
     }
 }
 
@@ -258,18 +258,18 @@ void Workstation::draw_header(ui::Context& ui, const WorkstationLayout& L) {
 void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
     const int s = ui.scale();
     ui.push_clip(L.image_area);
-    if (!image_.empty()) {
-        ui.draw_image(L.image_rect, kProjectionTextureId, display_.shown.level, display_.shown.window);
+    if (!shown_.image.empty()) {
+        ui.draw_image(L.image_rect, kProjectionTextureId, shown_.display.shown.level, shown_.display.shown.window);
     } else {
         ui.draw_rect(L.image_rect, ui::Color{0, 0, 0, 255});
-        if (!image_error_.empty())
-            ui.draw_text(L.image_rect.x + 8 * s, L.image_rect.y + 8 * s, "cannot show this projection:\n" + image_error_,
+        if (!shown_.error.empty())
+            ui.draw_text(L.image_rect.x + 8 * s, L.image_rect.y + 8 * s, "cannot show this projection:\n" + shown_.error,
                          palette::kMarkedMiss);
     }
     const TrackRow& row = data_.rows()[current_];
     OverlayScene scene{row, data_.truth_u(current_), data_.truth_v(current_), data_.have_truth(),
                        marks_.is_miss(row.index), data_.automatic_miss(current_), data_.tolerance_mm(),
-                       track_images_.get(), fits_};
+                       track_.images.get(), track_.fits};
     draw_overlays(ui, L, scene, toggles);
     ui.pop_clip();
 }
@@ -325,10 +325,10 @@ void Workstation::draw_overlay_switches(ui::Context& ui) {
         ui.toggle("NCC map, 2nd search (inset)", toggles.ncc_second);
         ui.tooltip("NCC of the tumour template over the intensified region");
     }
-    if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) display_.shown = display_.fit;
-    const float range = std::max(1e-6f, display_.max - display_.min);
-    if (ui.slider("Level", display_.shown.level, display_.min, display_.max, "%.3f")) toggles.auto_window = false;
-    if (ui.slider("Window", display_.shown.window, range * 1e-3f, 2.f * range, "%.3f")) toggles.auto_window = false;
+    if (ui.toggle("Auto window/level", toggles.auto_window) && toggles.auto_window) shown_.display.shown = shown_.display.fit;
+    const float range = std::max(1e-6f, shown_.display.max - shown_.display.min);
+    if (ui.slider("Level", shown_.display.shown.level, shown_.display.min, shown_.display.max, "%.3f")) toggles.auto_window = false;
+    if (ui.slider("Window", shown_.display.shown.window, range * 1e-3f, 2.f * range, "%.3f")) toggles.auto_window = false;
 }
 
 void Workstation::draw_misses(ui::Context& ui) {

@@ -76,8 +76,8 @@ public:
     // "Export this projection" (E): the projection index to export after this frame is drawn.
     std::optional<int> take_export_request();
     void set_export_note(std::string s) { export_note_ = std::move(s); }  // shown under the button
-    const ImageF& current_projection() const { return image_; }
-    const std::shared_ptr<const TrackImages>& current_track_images() const { return track_images_; }
+    const ImageF& current_projection() const { return shown_.image; }
+    const std::shared_ptr<const TrackImages>& current_track_images() const { return track_.images; }
 
     // A section of the side panel that a feature adds (e.g. 3D motion): a function of the UI
     // context, the series and the current row, drawn after the built-in sections each frame.
@@ -100,6 +100,20 @@ private:
     };
     struct FrameTimes {
         double ui_ms = 0.0, draw_ms = 0.0, load_ms = 0.0;
+    };
+    // The projection on screen: its pixels (or why they could not be read) and how they are shown.
+    struct ShownProjection {
+        std::size_t row = std::size_t(-1);  // the row loaded
+        ImageF image;
+        bool dirty = false;                 // not uploaded yet
+        std::string error;
+        ProjectionDisplay display;
+    };
+    // The tracker's images of the current projection and their window/level.
+    struct ShownTrackImages {
+        std::shared_ptr<const TrackImages> images;
+        bool dirty = false;  // not uploaded yet
+        TrackImageFits fits;
     };
 
     void load_current_projection();
@@ -125,15 +139,9 @@ private:
     Annotations marks_;
 
     std::size_t current_ = 0;
-    std::size_t loaded_ = std::size_t(-1);
-    ImageF image_;
-    bool image_dirty_ = false;
-    std::string image_error_;
-    ProjectionDisplay display_;
+    ShownProjection shown_;
     ImagesLookup images_lookup_;
-    std::shared_ptr<const TrackImages> track_images_;
-    bool track_images_dirty_ = false;
-    TrackImageFits fits_;
+    ShownTrackImages track_;
     PlaybackClock playback_;
 
     std::string note_;

@@ -27,10 +27,10 @@ std::string companion_dir(const std::string& name);
 
 // The body every target shares: a reader either returns or throws InputError; anything else
 // (another exception, a crash, a sanitizer report) is a finding.
-#define LT_FUZZ_READER(body)                                                \
+#define LT_FUZZ_READER(...)                                                 \
     extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) { \
         try {                                                               \
-            body;                                                           \
+            __VA_ARGS__;                                                    \
         } catch (const lt::InputError&) {                                   \
         }                                                                   \
         return 0;                                                           \

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/args.h"
+#include "app/backend_args.h"
 #include "app/commands.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
@@ -32,19 +33,6 @@ DrrMode parse_mode(const std::string& s) {
     throw UsageError("--mode: expected full, tumor-free or tumor-only, got '" + s + "'");
 }
 
-// "slices" (the paper's two-directional rendering) exists as a GL pass only.
-DrrMethod parse_method(const std::string& s, bool gl, bool& slices) {
-    slices = false;
-    if (s == "exact") return DrrMethod::Exact;
-    if (s == "trilinear") return DrrMethod::Trilinear;
-    if (s == "slices") {
-        if (!gl) throw UsageError("--method slices: the two-directional slice rendering needs --backend gl");
-        slices = true;
-        return DrrMethod::Trilinear;
-    }
-    throw UsageError("--method: expected exact, trilinear or slices, got '" + s + "'");
-}
-
 std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
     char name[64];
     std::snprintf(name, sizeof name, "drr_%04zu.%s", i, ext);
@@ -55,15 +43,14 @@ std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
 
 int cmd_drr(const CommandArgs& argv) {
     const Args a(argv, {"ct", "geometry", "out", "tumor", "mode", "method", "step-vox", "roi", "mu-water", "backend"});
-    const std::string backend = a.str_or("backend", "cpu");
-    if (backend != "cpu" && backend != "gl") throw UsageError("--backend: expected cpu or gl, got '" + backend + "'");
+    const BackendKind backend = parse_backend(a, BackendKind::Cpu);
     const std::string ct_path = a.str("ct"), geometry_path = a.str("geometry"), out_dir = a.str("out");
     const DrrMode mode = parse_mode(a.str_or("mode", "full"));
     DrrOptions opts;
-    const bool use_gl = backend == "gl";
-    bool slices = false;
-    opts.method = parse_method(a.str_or("method", "exact"), use_gl, slices);
-    if (a.has("step-vox") && (opts.method != DrrMethod::Trilinear || slices))
+    const bool use_gl = backend == BackendKind::Gl;
+    // "slices" (the paper's two-directional rendering) exists as a GL pass only.
+    opts.method = *parse_drr_method(a, "method", "exact", backend, false);
+    if (a.has("step-vox") && opts.method != DrrMethod::Trilinear)
         throw UsageError("--step-vox applies to --method trilinear only");
     opts.step_vox = a.number_or("step-vox", 1.0, 1e-3, 8.0);
     opts.roi = a.rect_or_empty("roi");
@@ -96,7 +83,6 @@ int cmd_drr(const CommandArgs& argv) {
     }
     auto render = [&](const ViewGeometry& view) {
         if (!use_gl) return render_drr_cpu(vol, view, opts);
-        if (slices) return gl_drr->slices(*gl_vol, view, opts.roi);
         return gl_drr->render(*gl_vol, view, opts);
     };
 
@@ -138,7 +124,7 @@ int cmd_drr(const CommandArgs& argv) {
     const double median_s = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
     const RectI roi = opts.roi.empty() ? detector : opts.roi;
     std::printf("drr: wrote %zu DRRs (%dx%d, %s %s, %s) to %s; render median %.4f s/DRR, total %.2f s\n", n, roi.w,
-                roi.h, backend.c_str(), slices ? "slices" : opts.method == DrrMethod::Exact ? "exact" : "trilinear",
+                roi.h, to_string(backend).c_str(), to_string(opts.method).c_str(),
                 mode == DrrMode::Full ? "full" : mode == DrrMode::TumorFree ? "tumor-free" : "tumor-only", out_dir.c_str(),
                 median_s, total_s);
     return 0;

@@ -9,12 +9,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "app/args.h"
+#include "app/backend_args.h"
 #include "app/commands.h"
 #include "app/report.h"
 #include "app/track_csv.h"
@@ -25,8 +27,7 @@
 #include "io/metaimage.h"
 #include "io/projection_io.h"
 #include "renderer/scene.h"
-#include "tracking/cpu_backend.h"
-#include "tracking/gl_backend.h"
+#include "tracking/backend_factory.h"
 #include "tracking/metrics.h"
 #include "tracking/tracker.h"
 
@@ -73,8 +74,8 @@ int cmd_track(const CommandArgs& argv) {
     const std::string ct_path = a.str("ct"), tumor_path = a.str("tumor"), geometry_path = a.str("geometry");
     const std::string out = a.str("out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
-    const std::string backend_name = a.str_or("backend", "cpu");
-    if (backend_name != "cpu" && backend_name != "gl") throw UsageError("option --backend: '" + backend_name + "' is not cpu or gl");
+    BackendChoice choice;
+    choice.kind = parse_backend(a, BackendKind::Cpu);
 
     TrackerOptions topt;
     topt.window_scale = a.number_or("window-scale", topt.window_scale, 1.2, 6.0);
@@ -82,28 +83,10 @@ int cmd_track(const CommandArgs& argv) {
     topt.recover_below_cc = a.number_or("recover-below-cc", topt.recover_below_cc, -1.0, 1.0);
     topt.motion_margin_mm = a.number_or("motion-margin-mm", topt.motion_margin_mm, 0.0, 100.0);
     if (a.has("intensification")) topt.intensification = parse_intensification(a.str("intensification"));
-    CpuBackendOptions bopt;
-    // "auto": default_tracking_drr_method (tracking/tracker.h), as the view's tracker.
-    std::string method = a.str_or("drr-method", "auto");
-    if (method != "auto" && method != "exact" && method != "trilinear" && !(method == "slices" && backend_name == "gl"))
-        throw UsageError("option --drr-method: '" + method + "' is not auto, exact or trilinear" +
-                         (backend_name == "gl" ? " or slices" : " (slices needs --backend gl)"));
-    bopt.drr.step_vox = a.number_or("step-vox", 1.0, 0.05, 4.0);
-    // NCC: ours (SAT + direct/Fourier numerator) or OpenCV on the CPU; direct or tiled on GL.
-    const std::string ncc = a.str_or("ncc", backend_name == "gl" ? "direct" : "ours");
-    GlBackendOptions gopt;
-    gopt.step_vox = bopt.drr.step_vox;
-    if (backend_name == "cpu" && ncc == "ours")
-        bopt.ncc = NccMethod::Auto;
-    else if (backend_name == "cpu" && ncc == "opencv")
-        bopt.ncc = NccMethod::OpenCv;
-    else if (backend_name == "gl" && ncc == "direct")
-        gopt.ncc = GlNccStrategy::Direct;
-    else if (backend_name == "gl" && ncc == "tiled")
-        gopt.ncc = GlNccStrategy::Tiled;
-    else
-        throw UsageError("option --ncc: '" + ncc + "' is not " +
-                         (backend_name == "gl" ? "direct or tiled (GL)" : "ours or opencv (CPU)"));
+    // "auto" (nullopt): default_tracking_drr_method (tracking/tracker.h), as the view's tracker.
+    const std::optional<DrrMethod> method = parse_drr_method(a, "drr-method", "auto", choice.kind, true);
+    choice.step_vox = a.number_or("step-vox", 1.0, 0.05, 4.0);
+    parse_ncc(a, choice);
     const bool report = a.flag("report"), quiet = a.flag("quiet");
 
     // Inputs: everything is read and checked before anything is written.
@@ -115,9 +98,7 @@ int cmd_track(const CommandArgs& argv) {
     if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
     std::size_t n = geometry.projections.size();
     if (a.has("max-projections")) n = std::min(n, std::size_t(a.int_or("max-projections", int(n), 1, 1 << 20)));
-    if (method == "auto") method = default_tracking_drr_method(ct.grid) == DrrMethod::Exact ? "exact" : "trilinear";
-    bopt.drr.method = method == "exact" ? DrrMethod::Exact : DrrMethod::Trilinear;
-    gopt.drr_method = method == "exact" ? GlDrrMethod::Exact : method == "slices" ? GlDrrMethod::Slices : GlDrrMethod::Raymarch;
+    choice.drr_method = method ? *method : default_tracking_drr_method(ct.grid);
     const Scene scene = make_scene(ct, label);
     const double setup_s = seconds_since(t_setup);
 
@@ -126,11 +107,7 @@ int cmd_track(const CommandArgs& argv) {
     if (ec || !fs::is_directory(out)) throw UsageError("cannot create output folder '" + out + "': " + ec.message());
 
     // One tracker, two compute backends: the CPU one is the reference the GL one is tested against.
-    std::unique_ptr<ComputeBackend> backend_ptr;
-    if (backend_name == "gl")
-        backend_ptr = make_gl_backend(scene, gopt);
-    else
-        backend_ptr = std::make_unique<CpuBackend>(scene, bopt);
+    const std::unique_ptr<ComputeBackend> backend_ptr = make_backend(scene, choice);
     ComputeBackend& backend = *backend_ptr;
     Tracker tracker(backend, scene, geometry, topt);
     std::vector<TrackResult> results;
@@ -174,9 +151,9 @@ int cmd_track(const CommandArgs& argv) {
                     {"intensification", to_string(topt.intensification)},
                     {"recover_below_cc", topt.recover_below_cc},
                     {"motion_margin_mm", topt.motion_margin_mm},
-                    {"drr_method", method},
-                    {"step_vox", bopt.drr.step_vox},
-                    {"ncc", ncc}};
+                    {"drr_method", to_string(choice.drr_method)},
+                    {"step_vox", choice.step_vox},
+                    {"ncc", ncc_name(choice)}};
     s["timings_s"] = {{"setup", setup_s},          {"load_projections", load_s},
                       {"drr", sum.drr_s},          {"first_search", sum.first_search_s},
                       {"intensify", sum.intensify_s}, {"second_search", sum.second_search_s},

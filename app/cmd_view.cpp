@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "app/args.h"
+#include "app/backend_args.h"
 #include "app/commands.h"
 #include "app/track_csv.h"
 #include "app/ui/font.h"
@@ -71,9 +72,7 @@ int cmd_view(const CommandArgs& argv) {
     if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
     // gl: the window's own context runs the tracker's compute passes between frames (one context
     // for compute and UI); cpu: the tracker runs on a background thread.
-    const std::string backend_name = args.str_or("backend", "gl");
-    if (backend_name != "cpu" && backend_name != "gl")
-        throw UsageError("option --backend: '" + backend_name + "' is not cpu or gl");
+    const BackendKind backend_kind = parse_backend(args, BackendKind::Gl);
     TrackerOptions topt;
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
@@ -136,7 +135,7 @@ int cmd_view(const CommandArgs& argv) {
     std::printf("view: %s\n", gl->describe().c_str());
     std::unique_ptr<BackgroundTracker> tracker;
     if (with_tracker) {
-        tracker = std::make_unique<BackgroundTracker>(*scene, geometry, backend_name == "gl" ? gl.get() : nullptr);
+        tracker = std::make_unique<BackgroundTracker>(*scene, geometry, backend_kind == BackendKind::Gl ? gl.get() : nullptr);
         ws.set_images_lookup([t = tracker.get()](int index) { return t->images(index); });
         if (!have_csv) tracker->start(0, topt);
     }

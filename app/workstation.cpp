@@ -359,10 +359,10 @@ void Workstation::draw_image_view(ui::Context& ui, const WorkstationLayout& L) {
         ui.draw_box(r, palette::kMatchingWindow, t);
         tag(r.x, r.y - ui::line_height_px(s) - s, "matching window", palette::kMatchingWindow);
     }
-    if (toggles.tumour_box && !row.second.empty()) {
+    if (toggles.tumor_box && !row.second.empty()) {
         const ui::Rect r = L.to_screen(row.second);
-        ui.draw_box(r, palette::kTumourBox, t);
-        tag(r.x, r.y + r.h + s, "tumour", palette::kTumourBox);
+        ui.draw_box(r, palette::kTumorBox, t);
+        tag(r.x, r.y + r.h + s, "tumour", palette::kTumorBox);
     }
     const int arm = 7 * s;
     if (toggles.truth && data_.have_truth() && std::isfinite(data_.truth_u(i))) {
@@ -447,7 +447,7 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     ui.label("Overlays", st.text_dim);
     // Each overlay's label is written in its own colour: the legend and the switch in one.
     ui.toggle("Matching window (1st search)", toggles.matching_window, palette::kMatchingWindow);
-    ui.toggle("Tumour box (2nd search)", toggles.tumour_box, palette::kTumourBox);
+    ui.toggle("Tumour box (2nd search)", toggles.tumor_box, palette::kTumorBox);
     ui.toggle("Tracked centroid (+)", toggles.centroid, palette::kTracked);
     if (data_.have_truth()) ui.toggle("Ground truth (x)", toggles.truth, palette::kTruth);
     if (images_lookup_) {

@@ -24,7 +24,7 @@ inline constexpr int kNccSecondTextureId = 5;
 
 namespace palette {
 inline constexpr ui::Color kMatchingWindow{0, 200, 255, 255};  // first search window (cyan)
-inline constexpr ui::Color kTumourBox{255, 210, 0, 255};      // second search window (yellow)
+inline constexpr ui::Color kTumorBox{255, 210, 0, 255};      // second search window (yellow)
 inline constexpr ui::Color kTracked{255, 70, 200, 255};       // tracked centroid (magenta)
 inline constexpr ui::Color kTruth{60, 230, 90, 255};          // ground truth (green)
 inline constexpr ui::Color kMarkedMiss{255, 60, 60, 255};     // marked misses (red)
@@ -100,7 +100,7 @@ public:
     const std::shared_ptr<const TrackImages>& current_track_images() const { return track_images_; }
 
     struct Toggles {
-        bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
+        bool matching_window = true, tumor_box = true, centroid = true, truth = true, auto_window = true;
         bool drr_blend = false, drr_checker = false, intensified = false, ncc_first = false, ncc_second = false;
     } toggles;
 

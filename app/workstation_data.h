@@ -1,4 +1,4 @@
-// What the workstation shows: the tracker's per-projection results (track.csv), optional
+// What the workstation shows: the tracker's per-projection results (track.csv, app/track_csv.h), optional
 // ground truth, the marks, and the numbers derived from them (errors at the isocentre,
 // automatic misses, success rates).
 #pragma once
@@ -8,22 +8,12 @@
 #include <vector>
 
 #include "app/annotations.h"
+#include "app/track_csv.h"
 #include "core/geometry.h"
 #include "core/image.h"
 #include "io/groundtruth.h"
 
 namespace lt {
-
-struct TrackRow {
-    int index = 0;
-    double angle_deg = 0.0;
-    double u_px = 0.0, v_px = 0.0;  // NaN when the tracker found no tumour
-    double cc_first = 0.0, cc_second = 0.0;
-    std::string status;             // the tracker's; "pending" while a background run has not reached it
-    RectI first, second;            // matching window and tumour box as found (detector pixels)
-    bool tracked() const;           // finite centroid
-    bool pending() const { return status == "pending"; }
-};
 
 // What the tracker saw for one projection (TrackerOptions::keep_images).
 struct TrackImages {
@@ -35,11 +25,6 @@ struct TrackImages {
     RectI ncc_first_at;
     ImageF ncc_second;   // NCC of the tumour template over the intensified region (every position)
 };
-
-// Strict reader of `lungtrack track`'s track.csv: a header naming at least the DESIGN.md
-// columns (any order, extra columns ignored), one row per projection, indices unique.
-// u/v/cc may be "nan" (no tumour); everything else must be finite. InputError otherwise.
-std::vector<TrackRow> read_track_csv(const std::string& path);
 
 struct MissCounts {
     std::size_t projections = 0;

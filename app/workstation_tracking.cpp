@@ -11,38 +11,9 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/projection_io.h"
-#include "tracking/cpu_backend.h"
-#include "tracking/gl_backend.h"
+#include "tracking/backend_factory.h"
 
 namespace lt {
-
-TrackRow to_track_row(const TrackResult& r) {
-    TrackRow t;
-    t.index = int(r.index);
-    t.angle_deg = r.angle_deg;
-    t.u_px = r.u_px;
-    t.v_px = r.v_px;
-    t.cc_first = r.cc_first;
-    t.cc_second = r.cc_second;
-    t.status = r.status;
-    t.first = r.first;
-    t.second = r.second;
-    return t;
-}
-
-TrackResult to_track_result(const TrackRow& r) {
-    TrackResult t;
-    t.index = std::size_t(r.index);
-    t.angle_deg = r.angle_deg;
-    t.u_px = r.u_px;
-    t.v_px = r.v_px;
-    t.cc_first = r.cc_first;
-    t.cc_second = r.cc_second;
-    t.status = r.status;
-    t.first = r.first;
-    t.second = r.second;
-    return t;
-}
 
 std::vector<TrackRow> pending_rows(const CbctGeometry& g) {
     std::vector<TrackRow> rows;
@@ -94,16 +65,10 @@ void BackgroundTracker::start(std::size_t first, const TrackerOptions& opts) {
 std::unique_ptr<BackgroundTracker::Run> BackgroundTracker::make_run(std::size_t first, TrackerOptions opts) const {
     auto run = std::make_unique<Run>();
     // The same DRR method as `lungtrack track` chooses by default.
-    const DrrMethod method = default_tracking_drr_method(scene_.full.mu.grid);
-    if (gl_) {
-        GlBackendOptions o;
-        o.drr_method = method == DrrMethod::Exact ? GlDrrMethod::Exact : GlDrrMethod::Raymarch;
-        run->backend = make_gl_backend(scene_, *gl_, o);
-    } else {
-        CpuBackendOptions o;
-        o.drr.method = method;
-        run->backend = std::make_unique<CpuBackend>(scene_, o);
-    }
+    BackendChoice choice;
+    choice.kind = gl_ ? BackendKind::Gl : BackendKind::Cpu;
+    choice.drr_method = default_tracking_drr_method(scene_.full.mu.grid);
+    run->backend = make_backend(scene_, choice, gl_);
     opts.keep_images = true;  // the view shows the DRR window and the intensified region
     run->opts = opts;
     run->tracker = std::make_unique<Tracker>(*run->backend, scene_, geometry_, opts);
@@ -216,19 +181,4 @@ std::string BackgroundTracker::error() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return error_;
 }
-
-void write_track_csv_minimal(const std::string& path, const std::vector<TrackRow>& rows) {
-    std::ostringstream o;
-    o << "index,angle_deg,u_px,v_px,cc_first,cc_second,status,first_x,first_y,first_w,first_h,second_x,second_y,"
-         "second_w,second_h\n";
-    auto num = [](double v, int digits) { return csv_number(v, digits); };
-    for (const TrackRow& r : rows) {
-        o << r.index << ',' << num(r.angle_deg, 4) << ',' << num(r.u_px, 4) << ',' << num(r.v_px, 4) << ','
-          << num(r.cc_first, 6) << ',' << num(r.cc_second, 6) << ',' << r.status << ',' << r.first.x << ',' << r.first.y
-          << ',' << r.first.w << ',' << r.first.h << ',' << r.second.x << ',' << r.second.y << ',' << r.second.w << ','
-          << r.second.h << '\n';
-    }
-    write_text_atomically(path, o.str());
-}
-
 }  // namespace lt

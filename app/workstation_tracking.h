@@ -23,9 +23,6 @@
 
 namespace lt {
 
-// A tracker result in the view's terms, and back (the fields track.csv holds).
-TrackRow to_track_row(const TrackResult& r);
-TrackResult to_track_result(const TrackRow& r);
 
 
 class BackgroundTracker {
@@ -93,7 +90,5 @@ private:
 // All rows of a geometry as "pending" (no result yet), for a view that fills in.
 std::vector<TrackRow> pending_rows(const CbctGeometry& g);
 
-// track.csv with the DESIGN.md columns (what the view knows of rows read from a track.csv), atomic.
-void write_track_csv_minimal(const std::string& path, const std::vector<TrackRow>& rows);
 
 }  // namespace lt

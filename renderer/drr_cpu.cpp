@@ -1,4 +1,5 @@
-// CPU reference DRR: Siddon/Jacobs exact path and trilinear ray march (conventions in the header).
+// CPU reference DRR: Siddon/Jacobs exact path and trilinear ray march (conventions in the header
+// and in renderer/drr.h).
 #include "renderer/drr_cpu.h"
 
 #include <algorithm>
@@ -34,14 +35,15 @@ struct Prepared {
             nz_max[a] = v.nz_max[a];
             exact_lo[a] = nz_min[a] - 0.5;
             exact_hi[a] = nz_max[a] + 0.5;
-            // Beyond one voxel outside the non-zero box the interpolant only mixes zeros.
-            tri_lo[a] = std::max(-0.5, nz_min[a] - 1.0);
-            tri_hi[a] = std::min(n[a] - 0.5, nz_max[a] + 1.0);
+        }
+        const IndexBox tri = trilinear_clip_box(v.mu.grid.size, v.nz_min, v.nz_max);
+        for (int a = 0; a < 3; ++a) {
+            tri_lo[a] = tri.lo[a];
+            tri_hi[a] = tri.hi[a];
         }
         stride[1] = n[0];
         stride[2] = std::ptrdiff_t(n[0]) * n[1];
-        const glm::dvec3& s = v.mu.grid.spacing_mm;
-        min_spacing_mm = std::min(s.x, std::min(s.y, s.z));
+        min_spacing_mm = lt::min_spacing_mm(v.mu.grid);
     }
 };
 
@@ -192,11 +194,6 @@ inline double march_trilinear(const Prepared& P, const glm::dvec3& a, const glm:
     return sum;
 }
 
-void check_step(double step_vox) {
-    if (!(step_vox >= 1e-3 && step_vox <= 8.0))
-        throw UsageError("trilinear DRR step " + std::to_string(step_vox) + " voxels: must be in [0.001, 8]");
-}
-
 double integrate(const Prepared& P, DrrMethod method, const glm::dvec3& a, const glm::dvec3& d, double length_mm,
                  double step_mm) {
     double t0, t1;
@@ -221,78 +218,21 @@ double integrate_segment(const MuVolume& vol, const glm::dvec3& from_mm, const g
 
 }  // namespace
 
-MuVolume make_mu_volume(VolumeF mu) {
-    MuVolume out;
-    const auto& sz = mu.grid.size;
-    if (sz[0] < 1 || sz[1] < 1 || sz[2] < 1 || mu.voxels.size() != mu.grid.voxel_count())
-        throw UsageError("attenuation volume: size does not match its voxel data");
-    std::array<int, 3> lo{sz[0], sz[1], sz[2]}, hi{-1, -1, -1};
-    std::size_t v = 0;
-    for (int k = 0; k < sz[2]; ++k)
-        for (int j = 0; j < sz[1]; ++j) {
-            int row_lo = sz[0], row_hi = -1;
-            for (int i = 0; i < sz[0]; ++i, ++v) {
-                const float m = mu.voxels[v];
-                if (!(m >= 0.0f) || !std::isfinite(m))
-                    throw UsageError("attenuation volume: negative or non-finite mu at voxel " + std::to_string(i) +
-                                     "," + std::to_string(j) + "," + std::to_string(k));
-                if (m > 0.0f) {
-                    row_lo = std::min(row_lo, i);
-                    row_hi = i;
-                }
-            }
-            if (row_hi >= 0) {
-                lo[0] = std::min(lo[0], row_lo);
-                hi[0] = std::max(hi[0], row_hi);
-                lo[1] = std::min(lo[1], j);
-                hi[1] = std::max(hi[1], j);
-                lo[2] = std::min(lo[2], k);
-                hi[2] = std::max(hi[2], k);
-            }
-        }
-    out.mu = std::move(mu);
-    if (hi[0] >= 0) {
-        out.nz_min = lo;
-        out.nz_max = hi;
-    }
-    return out;
-}
-
-void check_source_outside(const GridGeometry& grid, const ViewGeometry& view) {
-    const glm::dvec3 s = grid.world_to_index(view.source_mm);
-    for (int a = 0; a < 3; ++a)
-        if (!(s[a] > -0.5 && s[a] < grid.size[a] - 0.5)) return;
-    char msg[200];
-    std::snprintf(msg, sizeof msg,
-                  "the X-ray source (%.1f, %.1f, %.1f) mm is inside the CT volume: check sad_mm and the isocentre",
-                  view.source_mm.x, view.source_mm.y, view.source_mm.z);
-    throw UsageError(msg);
-}
-
 ImageF render_drr_cpu(const MuVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
+    if (opts.method == DrrMethod::Slices)
+        throw UsageError("the CPU DRR has no slices method: the two-directional slice rendering is a GL pass");
     check_source_outside(vol.mu.grid, view);
-    const RectI detector{0, 0, view.cols, view.rows};
-    const RectI roi = opts.roi.empty() ? detector : opts.roi;
-    if (!detector.contains(roi))
-        throw UsageError("DRR ROI " + std::to_string(roi.x) + "," + std::to_string(roi.y) + "," + std::to_string(roi.w) +
-                         "," + std::to_string(roi.h) + " is not inside the " + std::to_string(view.cols) + "x" +
-                         std::to_string(view.rows) + " detector");
-    if (opts.method == DrrMethod::Trilinear) check_step(opts.step_vox);
+    const RectI roi = checked_drr_roi(view, opts.roi);
+    if (opts.method == DrrMethod::Trilinear) check_drr_step(opts.step_vox);
     ImageF out(roi.w, roi.h, 0.0f);
     if (vol.empty() || roi.empty()) return out;
 
     const Prepared P(vol);
     const double step_mm = opts.step_vox * P.min_spacing_mm;
-    const GridGeometry& grid = vol.mu.grid;
-    // Pixel centres are affine in (c, r), in world and in index space alike.
+    const ViewInIndex v = view_in_index(vol.mu.grid, view, 0, 0);
     const glm::dvec3 src_w = view.source_mm;
-    const glm::dvec3 p00_w = view.pixel_to_world(0.0, 0.0);
-    const glm::dvec3 du_w = view.pixel_u_mm * view.u_axis, dv_w = view.pixel_v_mm * view.v_axis;
-    const glm::dmat3 to_index_linear = glm::transpose(grid.direction);
-    const glm::dvec3 src_i = grid.world_to_index(src_w);
-    const glm::dvec3 p00_i = grid.world_to_index(p00_w);
-    const glm::dvec3 du_i = (to_index_linear * du_w) / grid.spacing_mm;
-    const glm::dvec3 dv_i = (to_index_linear * dv_w) / grid.spacing_mm;
+    const glm::dvec3 &p00_w = v.p00_w, &du_w = v.du_w, &dv_w = v.dv_w;
+    const glm::dvec3 &src_i = v.src_i, &p00_i = v.p00_i, &du_i = v.du_i, &dv_i = v.dv_i;
 
     // Tiles keep neighbouring rays (which read neighbouring voxels) on one thread.
     constexpr int kTileW = 32, kTileH = 8;
@@ -325,7 +265,7 @@ double integrate_ray_exact(const MuVolume& vol, const glm::dvec3& from_mm, const
 
 double integrate_ray_trilinear(const MuVolume& vol, const glm::dvec3& from_mm, const glm::dvec3& to_mm,
                                double step_vox) {
-    check_step(step_vox);
+    check_drr_step(step_vox);
     return integrate_segment(vol, from_mm, to_mm, DrrMethod::Trilinear, step_vox);
 }
 

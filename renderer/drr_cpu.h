@@ -1,12 +1,6 @@
 // CPU reference DRR: the reference every other projector is tested against.
 //
-// Conventions (the GL passes must match them):
-// - A ray is the segment from the source to the centre of a detector pixel; the DRR value
-//   is ∫ mu dl along it (mu in 1/mm, l in mm): a line integral, −ln(I/I0).
-// - Voxel (i, j, k) is the box centred on grid.index_to_world(i, j, k) reaching half a
-//   spacing each way along the grid's axes; the volume box is [-0.5, n-0.5] in index space.
-//   Rays are transformed into index space (world_to_index is affine, so the ray parameter
-//   and hence lengths carry over), which supports any direction matrix.
+// Conventions: those of renderer/drr.h (the contract the GL passes share), and:
 // - Exact: Siddon/Jacobs radiological path, mu constant per voxel, every voxel crossing
 //   found by an incremental DDA. Rays are clipped exactly to the box of non-zero voxels
 //   (the integral elsewhere is 0). Boundaries are half-open: a point exactly on the plane
@@ -24,43 +18,14 @@
 // - Multithreaded over tiles of pixels (core/parallel.h); the result does not depend on
 //   the thread count or on the ROI (each pixel is computed the same way).
 #pragma once
-#include <array>
-
-#include "core/geometry.h"
-#include "core/image.h"
-#include "core/volume.h"
+#include "renderer/drr.h"
 
 namespace lt {
 
-enum class DrrMethod { Exact, Trilinear };
-
-// An attenuation volume ready to project: mu in 1/mm plus the tight box of its non-zero
-// voxels, so rays are clipped to what contributes (the integral elsewhere is exactly 0).
-struct MuVolume {
-    VolumeF mu;
-    std::array<int, 3> nz_min{0, 0, 0};  // inclusive voxel bounds of mu > 0
-    std::array<int, 3> nz_max{-1, -1, -1};
-    bool empty() const { return nz_max[0] < nz_min[0]; }
-};
-// Takes mu (1/mm, finite, >= 0: negative or non-finite voxels are a UsageError since they
-// can only come from a bug upstream) and computes the non-zero box.
-MuVolume make_mu_volume(VolumeF mu);
-
-struct DrrOptions {
-    DrrMethod method = DrrMethod::Exact;
-    double step_vox = 1.0;  // trilinear: step as a fraction of the smallest voxel spacing, [0.001, 8]
-    RectI roi;              // empty: the whole detector; else only these pixels are rendered
-    int threads = 0;        // 0: all cores
-};
-
 // Line integrals (mu·mm) for every detector pixel of `view` (or of opts.roi: the result
 // then has the ROI's size, pixel (0,0) being detector pixel (roi.x, roi.y)).
-// UsageError when the ROI is not inside the detector or step_vox is out of range.
+// UsageError when a check of renderer/drr.h fails or the method is Slices (a GL pass only).
 ImageF render_drr_cpu(const MuVolume& vol, const ViewGeometry& view, const DrrOptions& opts = {});
-
-// A DRR projects the patient from outside: throws UsageError when the source of `view` lies
-// inside the voxel grid's box (every projector, CPU and GL, calls this first).
-void check_source_outside(const GridGeometry& grid, const ViewGeometry& view);
 
 // One ray's integral, for tests and tools: the segment from_mm -> to_mm.
 double integrate_ray_exact(const MuVolume& vol, const glm::dvec3& from_mm, const glm::dvec3& to_mm);

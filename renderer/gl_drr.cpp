@@ -37,26 +37,6 @@ GlVolume::GlVolume(const MuVolume& vol) {
 
 namespace {
 
-// Pixel centres are affine in (c, r) in world and in index space; everything a pass needs.
-struct ViewInIndex {
-    glm::dvec3 src_i, p00_i, du_i, dv_i;  // p00: pixel (c0, r0)
-    glm::dvec3 rel00_w, du_w, dv_w;
-};
-
-ViewInIndex view_in_index(const GridGeometry& grid, const ViewGeometry& view, int c0, int r0) {
-    ViewInIndex v;
-    const glm::dmat3 to_index_linear = glm::transpose(grid.direction);
-    v.du_w = view.pixel_u_mm * view.u_axis;
-    v.dv_w = view.pixel_v_mm * view.v_axis;
-    const glm::dvec3 p00_w = view.pixel_to_world(double(c0), double(r0));
-    v.rel00_w = p00_w - view.source_mm;
-    v.src_i = grid.world_to_index(view.source_mm);
-    v.p00_i = grid.world_to_index(p00_w);
-    v.du_i = (to_index_linear * v.du_w) / grid.spacing_mm;
-    v.dv_i = (to_index_linear * v.dv_w) / grid.spacing_mm;
-    return v;
-}
-
 void set3(const GlProgram& p, const char* name, const glm::dvec3& v) {
     glProgramUniform3f(p.id(), p.uniform(name), float(v.x), float(v.y), float(v.z));
 }
@@ -64,15 +44,7 @@ void set3i(const GlProgram& p, const char* name, const std::array<int, 3>& v) {
     glProgramUniform3i(p.id(), p.uniform(name), v[0], v[1], v[2]);
 }
 
-RectI checked_roi(const ViewGeometry& view, const RectI& roi_in) {
-    const RectI detector{0, 0, view.cols, view.rows};
-    const RectI roi = roi_in.empty() ? detector : roi_in;
-    if (!detector.contains(roi))
-        throw UsageError("GL DRR ROI " + std::to_string(roi.x) + "," + std::to_string(roi.y) + "," +
-                         std::to_string(roi.w) + "," + std::to_string(roi.h) + " is not inside the " +
-                         std::to_string(view.cols) + "x" + std::to_string(view.rows) + " detector");
-    return roi;
-}
+RectI checked_roi(const ViewGeometry& view, const RectI& roi) { return checked_drr_roi(view, roi, "GL DRR"); }
 
 unsigned groups(int n, int size) { return unsigned((n + size - 1) / size); }
 
@@ -171,8 +143,7 @@ const GlBuffer& GlDrr::zero_out() {
 const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts) {
     check_source_outside(vol.grid(), view);
     const RectI roi = checked_roi(view, opts.roi);
-    if (!(opts.step_vox >= 1e-3 && opts.step_vox <= 8.0))
-        throw UsageError("trilinear DRR step " + std::to_string(opts.step_vox) + " voxels: must be in [0.001, 8]");
+    check_drr_step(opts.step_vox);
     const std::size_t n = std::size_t(roi.w) * std::size_t(roi.h);
     ensure_out(n);
     if (vol.empty() || n == 0) return zero_out();
@@ -180,16 +151,11 @@ const GlBuffer& GlDrr::raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& 
     const ViewInIndex v = view_in_index(g, view, roi.x, roi.y);
     const GlProgram& p = raymarch_prog_;
     set_view_uniforms(p, v, roi);
-    glm::dvec3 lo, hi;
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = std::max(-0.5, vol.nz_min[a] - 1.0);
-        hi[a] = std::min(g.size[a] - 0.5, vol.nz_max[a] + 1.0);
-    }
-    set3(p, "clip_lo", lo);
-    set3(p, "clip_hi", hi);
+    const IndexBox clip = trilinear_clip_box(g.size, vol.nz_min, vol.nz_max);
+    set3(p, "clip_lo", clip.lo);
+    set3(p, "clip_hi", clip.hi);
     set_volume_uniforms(p, vol);
-    const double min_spacing = std::min(g.spacing_mm.x, std::min(g.spacing_mm.y, g.spacing_mm.z));
-    glProgramUniform1f(p.id(), p.uniform("step_mm"), float(opts.step_vox * min_spacing));
+    glProgramUniform1f(p.id(), p.uniform("step_mm"), float(opts.step_vox * min_spacing_mm(g)));
     p.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, out_.id());
     glDispatchCompute(groups(roi.w, 16), groups(roi.h, 16), 1);
@@ -204,6 +170,7 @@ ImageF GlDrr::raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRa
 
 ImageF GlDrr::render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
     if (opts.method == DrrMethod::Exact) return exact(vol, view, opts.roi);
+    if (opts.method == DrrMethod::Slices) return slices(vol, view, opts.roi);
     GlRaymarchOptions o;
     o.step_vox = opts.step_vox;
     o.roi = opts.roi;

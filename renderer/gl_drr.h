@@ -1,4 +1,5 @@
 // DRR passes on the GPU (one GL 4.5 context, see gl_context.h):
+// The contract (methods, checks, ray set-up) is renderer/drr.h, shared with the CPU reference.
 //  - exact: Siddon/Jacobs radiological path as a per-pixel DDA (the CPU Exact rule);
 //  - ray march: a compute shader with the CPU trilinear rule of renderer/drr_cpu.h (so the two
 //    agree to float rounding at the same step), over any detector ROI;
@@ -10,7 +11,7 @@
 
 #include "core/geometry.h"
 #include "core/image.h"
-#include "renderer/drr_cpu.h"
+#include "renderer/drr.h"
 #include "renderer/gl_program.h"
 #include "renderer/gl_resources.h"
 
@@ -50,8 +51,9 @@ public:
     explicit GlDrr(GlContext& ctx);
     ~GlDrr();
 
-    // The pass matching the CPU method of `opts` (Exact -> exact, Trilinear -> raymarch at
-    // opts.step_vox) over opts.roi: what `lungtrack drr --backend gl` needs. opts.threads is unused.
+    // The pass of `opts.method` (Exact -> exact, Trilinear -> raymarch at opts.step_vox,
+    // Slices -> slices, balanced split) over opts.roi: what `lungtrack drr --backend gl` needs.
+    // opts.threads is unused.
     ImageF render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts);
 
     // Trilinear ray march; ROI-sized result (UsageError for a bad ROI or step).

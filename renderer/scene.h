@@ -3,7 +3,7 @@
 #pragma once
 #include <array>
 
-#include "renderer/drr_cpu.h"
+#include "renderer/drr.h"
 
 namespace lt {
 

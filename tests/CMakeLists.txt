@@ -6,11 +6,21 @@ include(GoogleTest)
 set(LT_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${LT_TEST_TMP})
 
+# Each area links the libraries it tests (the app area drives commands in-process: lt_app).
+set(LT_TEST_LIBS_core lt_core)
+set(LT_TEST_LIBS_io lt_io)
+set(LT_TEST_LIBS_renderer lt_scene lt_io)
+set(LT_TEST_LIBS_sim lt_sim lt_scene lt_io)
+set(LT_TEST_LIBS_tracking lt_tracking lt_io)
+set(LT_TEST_LIBS_gl lt_tracking_gl lt_sim lt_io)
+set(LT_TEST_LIBS_numerics lt_tracking_gl lt_io)
+set(LT_TEST_LIBS_app lt_app)
+
 foreach(area core io renderer sim tracking gl app numerics)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(srcs)
     add_executable(test_${area} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
-    target_link_libraries(test_${area} PRIVATE lt_app GTest::gtest_main)
+    target_link_libraries(test_${area} PRIVATE ${LT_TEST_LIBS_${area}} GTest::gtest_main)
     target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(test_${area} PRIVATE
       LT_BINARY="$<TARGET_FILE:lungtrack>" LT_TEST_TMP="${LT_TEST_TMP}" LT_SOURCE_DIR="${LT_ROOT}")

@@ -12,18 +12,9 @@
 #include "renderer/scene.h"
 #include "tracking/image_ops.h"
 #include "tracking/intensify.h"
+#include "tracking/ncc.h"
 
 namespace lt {
-
-struct NccPeak {
-    bool valid = false;          // false: no candidate position, or every candidate flat
-    bool flat_template = false;  // template has no variance: CC reported as 0, never NaN / 1
-    int x = 0, y = 0;            // best top-left position, in target pixels
-    double cc = 0.0;             // NCC at (x, y)
-    glm::dvec2 subpixel{0.0};    // refined top-left position (sub-pixel peak fit)
-    double second_cc = 0.0;      // best CC outside `exclusion_px` of the peak (ambiguity)
-    int second_x = 0, second_y = 0;  // where (target pixels; meaningful when second_cc > -1)
-};
 
 // An image owned by a backend (CPU memory or a GPU buffer). Valid until the backend's next
 // release_images(); ids are never reused, so a stale handle is refused, not misread.
@@ -75,5 +66,11 @@ public:
         return search(upload(templ), upload(target), candidates, exclusion_px, map_out);
     }
 };
+
+// Intensification (tracking/intensify.h) composed of the backend's operations, on its images:
+// proj and drr have the same size (the matching window); the result too. `exclude` is left out
+// of the fits. The one composition of the variants (the ImageF form runs it on a CpuBackend).
+BackendImage intensify(ComputeBackend& backend, const BackendImage& proj, const BackendImage& drr,
+                       Intensification variant, const RectI& exclude = {});
 
 }  // namespace lt

@@ -46,9 +46,9 @@ public:
     BackendImage render_drr(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
         const GlVolume& v = mode == DrrMode::Full ? full_ : mode == DrrMode::TumorFree ? tumor_free_ : tumor_only_;
         const GlBuffer* out = nullptr;
-        if (opts_.drr_method == GlDrrMethod::Slices) {
+        if (opts_.drr_method == DrrMethod::Slices) {
             out = &drr_.slices_to_gpu(v, view, roi);
-        } else if (opts_.drr_method == GlDrrMethod::Exact) {
+        } else if (opts_.drr_method == DrrMethod::Exact) {
             out = &drr_.exact_to_gpu(v, view, roi);
         } else {
             GlRaymarchOptions o;
@@ -184,16 +184,14 @@ private:
 }  // namespace
 
 std::unique_ptr<ComputeBackend> make_gl_backend(const Scene& scene, GlContext& ctx, const GlBackendOptions& opts) {
-    if (!(opts.step_vox >= 1e-3 && opts.step_vox <= 8.0))
-        throw UsageError("GL DRR step " + std::to_string(opts.step_vox) + " voxels: must be in [0.001, 8]");
+    check_drr_step(opts.step_vox);
     return std::make_unique<GlBackend>(scene, ctx, opts, nullptr);
 }
 
 std::unique_ptr<ComputeBackend> make_gl_backend(const Scene& scene, const GlBackendOptions& opts) {
     auto ctx = GlContext::create_headless();
     GlContext& ref = *ctx;
-    if (!(opts.step_vox >= 1e-3 && opts.step_vox <= 8.0))
-        throw UsageError("GL DRR step " + std::to_string(opts.step_vox) + " voxels: must be in [0.001, 8]");
+    check_drr_step(opts.step_vox);
     return std::make_unique<GlBackend>(scene, ref, opts, std::move(ctx));
 }
 

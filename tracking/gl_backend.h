@@ -5,6 +5,7 @@
 #pragma once
 #include <memory>
 
+#include "renderer/drr.h"
 #include "renderer/gl_context.h"
 #include "renderer/scene.h"
 #include "tracking/backend.h"
@@ -12,14 +13,10 @@
 
 namespace lt {
 
-enum class GlDrrMethod {
-    Exact,     // per-pixel DDA, the CPU Exact rule (the CPU backend's default)
-    Raymarch,  // trilinear, the CPU Trilinear rule at step_vox
-    Slices,    // the paper's two-directional slice rendering
-};
-
 struct GlBackendOptions {
-    GlDrrMethod drr_method = GlDrrMethod::Exact;
+    // Exact: per-pixel DDA (the CPU Exact rule); Trilinear: the ray-march pass (the CPU rule at
+    // step_vox); Slices: the paper's two-directional slice rendering.
+    DrrMethod drr_method = DrrMethod::Exact;
     double step_vox = 1.0;  // ray march step (as DrrOptions::step_vox)
     GlNccStrategy ncc = GlNccStrategy::Direct;
 };

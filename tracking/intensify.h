@@ -62,12 +62,7 @@ Intensification parse_intensification(const std::string& name);  // UsageError w
 std::string to_string(Intensification v);
 
 // proj and drr have the same size (the matching window); the result too. `exclude` is
-// left out of the fits. The steps run on `backend` where the images are (the one composition of
-// the variants); the ImageF form runs them on the CPU.
-struct BackendImage;
-class ComputeBackend;
-BackendImage intensify(ComputeBackend& backend, const BackendImage& proj, const BackendImage& drr,
-                       Intensification variant, const RectI& exclude = {});
+// left out of the fits. The steps are those of the backend form (tracking/backend.h), run on the CPU.
 ImageF intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude = {});
 
 }  // namespace lt

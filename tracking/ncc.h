@@ -11,8 +11,9 @@
 #include <cstdint>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "core/image.h"
-#include "tracking/backend.h"
 
 namespace lt {
 
@@ -26,6 +27,17 @@ enum class NccMethod {
 // Standard deviation at or below this fraction of |mean| counts as flat (float data carries
 // ~6e-8 relative precision: variation below that is rounding, not structure).
 inline constexpr double kNccFlatRelative = 1e-7;
+
+// A search's result: the best position and its rival (what a ComputeBackend's search returns).
+struct NccPeak {
+    bool valid = false;          // false: no candidate position, or every candidate flat
+    bool flat_template = false;  // template has no variance: CC reported as 0, never NaN / 1
+    int x = 0, y = 0;            // best top-left position, in target pixels
+    double cc = 0.0;             // NCC at (x, y)
+    glm::dvec2 subpixel{0.0};    // refined top-left position (sub-pixel peak fit)
+    double second_cc = 0.0;      // best CC outside `exclusion_px` of the peak (ambiguity)
+    int second_x = 0, second_y = 0;  // where (target pixels; meaningful when second_cc > -1)
+};
 
 struct NccMap {
     int width = 0, height = 0;         // positions: (target.w - templ.w + 1) x (...h...) or the candidates

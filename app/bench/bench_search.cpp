@@ -9,7 +9,7 @@
 #include "app/format.h"
 #include "io/projection_io.h"
 #include "renderer/gl_context.h"
-#include "tracking/cpu_backend.h"
+#include "tracking/backend_factory.h"
 #include "tracking/gl_ncc.h"
 #include "tracking/ncc.h"
 
@@ -55,10 +55,10 @@ BenchRow search_row(const std::string& variant, const std::string& engine, const
 void bench_search(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep) {
     // The real problem: the tracker's matching window of projection 0 and that projection.
     const ImageF target = load_projection(in.geometry, 0);
-    CpuBackend probe_backend(in.scene);
+    const auto probe_backend = make_backend(in.scene, BackendChoice{});
     TrackerOptions topt;
     topt.keep_images = true;
-    Tracker probe(probe_backend, in.scene, in.geometry, topt);
+    Tracker probe(*probe_backend, in.scene, in.geometry, topt);
     const TrackResult tr = probe.track(0, target);
     const ImageF& templ = tr.window_image;
     if (templ.empty()) {

@@ -5,18 +5,17 @@
 #include "app/bench/bench_sections.h"
 #include "app/format.h"
 #include "renderer/gl_context.h"
-#include "tracking/cpu_backend.h"
-#include "tracking/gl_backend.h"
+#include "tracking/backend_factory.h"
 
 namespace lt::bench {
 namespace {
 
 // The bench's baseline: the tracker's default options with trilinear DRRs at step 1 (track's
 // "auto" picks exact for fine CTs; the "DRR exact" sweep row measures that choice).
-CpuBackendOptions track_defaults() {
-    CpuBackendOptions o;
-    o.drr.method = DrrMethod::Trilinear;
-    o.drr.step_vox = 1.0;
+BackendChoice track_defaults() {
+    BackendChoice o;
+    o.drr_method = DrrMethod::Trilinear;
+    o.step_vox = 1.0;
     return o;
 }
 
@@ -47,8 +46,8 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
 
     say("cpu, defaults", n);
     {
-        CpuBackend b(in.scene, track_defaults());
-        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu", run_series(b, in, {}, n, cfg.log), n);
+        const auto b = make_backend(in.scene, track_defaults());
+        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu", run_series(*b, in, {}, n, cfg.log), n);
         r.peer = "cpu+opencv: two-stage tracker, defaults";
         r.note += "; window scale " + format_double("%g", TrackerOptions{}.window_scale) + ", radius " +
                   std::to_string(TrackerOptions{}.search_radius_px) + " px, trilinear DRR step 1";
@@ -56,22 +55,23 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
     }
     say("cpu with OpenCV NCC", n);
     {
-        CpuBackendOptions o = track_defaults();
-        o.ncc = NccMethod::OpenCv;
-        CpuBackend b(in.scene, o);
-        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu+opencv", run_series(b, in, {}, n, cfg.log), n);
+        BackendChoice o = track_defaults();
+        o.cpu_ncc = NccMethod::OpenCv;
+        const auto b = make_backend(in.scene, o);
+        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu+opencv", run_series(*b, in, {}, n, cfg.log), n);
         r.note += "; every search by cv::matchTemplate";
         rep.rows.push_back(r);
     }
     if (cfg.gl) {
         const std::size_t ng = cfg.gl_series_projections;
         cfg.gl->make_current();
-        for (const auto& [name, method] : {std::pair{"exact DRR", GlDrrMethod::Exact},
-                                            std::pair{"two-directional DRR", GlDrrMethod::Slices}}) {
+        for (const auto& [name, method] : {std::pair{"exact DRR", DrrMethod::Exact},
+                                            std::pair{"two-directional DRR", DrrMethod::Slices}}) {
             say(std::string("gl, ") + name, ng);
-            GlBackendOptions o;
+            BackendChoice o;
+            o.kind = BackendKind::Gl;
             o.drr_method = method;
-            auto b = make_gl_backend(in.scene, *cfg.gl, o);
+            auto b = make_backend(in.scene, o, cfg.gl);
             BenchRow r = series_row("series", std::string("two-stage tracker, ") + name, cfg.gl_engine,
                                     run_series(*b, in, {}, ng, cfg.log), ng);
             rep.rows.push_back(r);
@@ -80,10 +80,10 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
 
     // Sweeps: one knob at a time around the defaults, on the first `ns` projections.
     auto sweep = [&](const std::string& variant, const std::string& knob, double value, const TrackerOptions& topt,
-                     const CpuBackendOptions& bopt) {
+                     const BackendChoice& bopt) {
         say("sweep " + variant, ns);
-        CpuBackend b(in.scene, bopt);
-        BenchRow r = series_row("sweep-track", variant, "cpu", run_series(b, in, topt, ns, cfg.log), ns);
+        const auto b = make_backend(in.scene, bopt);
+        BenchRow r = series_row("sweep-track", variant, "cpu", run_series(*b, in, topt, ns, cfg.log), ns);
         r.knob_name = knob;
         r.knob = value;
         rep.rows.push_back(r);
@@ -105,9 +105,9 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
                                              std::tuple{"DRR trilinear step 2", DrrMethod::Trilinear, 2.0},
                                              std::tuple{"DRR trilinear step 0.5", DrrMethod::Trilinear, 0.5}}) {
         if (cfg.quick && step == 0.5) continue;
-        CpuBackendOptions o = track_defaults();
-        o.drr.method = method;
-        o.drr.step_vox = step;
+        BackendChoice o = track_defaults();
+        o.drr_method = method;
+        o.step_vox = step;
         sweep(name, "step_vox", step, def, o);
     }
     rep.notes.push_back("pyramid level: the tracker exposes no image pyramid (its second search is coarse-to-fine "

@@ -123,12 +123,12 @@ TEST(ViewWindow, ScriptMarksMissesAndScreenshotsShowTheOverlays) {
     const ui::Rect t0 = L.to_screen(RectI{Fixture::second_x(0), 16, 10, 8});
     const ui::Rect t2 = L.to_screen(RectI{Fixture::second_x(2), 16, 10, 8});
     const ui::Rect w0 = L.to_screen(RectI{8, 6, 40, 30});
-    EXPECT_TRUE(sa.is(t0.x + t0.w / 2, t0.y, palette::kTumourBox));
-    EXPECT_TRUE(sa.is(t0.x + t0.w / 2, t0.y + 1, palette::kTumourBox));
+    EXPECT_TRUE(sa.is(t0.x + t0.w / 2, t0.y, palette::kTumorBox));
+    EXPECT_TRUE(sa.is(t0.x + t0.w / 2, t0.y + 1, palette::kTumorBox));
     EXPECT_TRUE(sa.is(w0.x, w0.y + w0.h / 2, palette::kMatchingWindow));
-    EXPECT_FALSE(sa.is(t2.x + t2.w - 3, t2.y, palette::kTumourBox));
+    EXPECT_FALSE(sa.is(t2.x + t2.w - 3, t2.y, palette::kTumorBox));
     // Row 2 after two RIGHTs: its box moved, and the image has the red "marked" frame.
-    EXPECT_TRUE(sb.is(t2.x + t2.w - 3, t2.y, palette::kTumourBox));
+    EXPECT_TRUE(sb.is(t2.x + t2.w - 3, t2.y, palette::kTumorBox));
     const ui::Rect ir = L.image_rect;
     EXPECT_FALSE(sa.is(ir.x + 1, ir.y + ir.h / 2, palette::kMarkedMiss));
     EXPECT_TRUE(sb.is(ir.x + 1, ir.y + ir.h / 2, palette::kMarkedMiss));
@@ -182,8 +182,8 @@ TEST(ViewWindow, UiScaleTwoDoublesTheChromeAndKeepsOverlaysOnTheDetector) {
     const WorkstationLayout L = WorkstationLayout::compute(kWinW, kWinH, 2, kCols, kDetRows);
     EXPECT_EQ(L.header.h, 52);
     const ui::Rect t0 = L.to_screen(RectI{Fixture::second_x(0), 16, 10, 8});
-    for (int dy = 0; dy < 4; ++dy) EXPECT_TRUE(s.is(t0.x + t0.w / 2, t0.y + dy, palette::kTumourBox)) << dy;  // 2 px x 2
-    EXPECT_FALSE(s.is(t0.x + t0.w / 2, t0.y + 4, palette::kTumourBox));
+    for (int dy = 0; dy < 4; ++dy) EXPECT_TRUE(s.is(t0.x + t0.w / 2, t0.y + dy, palette::kTumorBox)) << dy;  // 2 px x 2
+    EXPECT_FALSE(s.is(t0.x + t0.w / 2, t0.y + 4, palette::kTumorBox));
 }
 
 TEST(ViewWindow, ScreenshotOptionSavesAFrameWithoutAScript) {

@@ -234,12 +234,12 @@ TEST(ViewWorkstation, OverlaysAreDrawnWhereTheDetectorSaysAndToggleOff) {
     const ui::Rect want = L.to_screen(RectI{20, 16, 10, 8});
     auto has_yellow_edge = [&] {
         for (const auto& c : h.ui.commands().commands)
-            if (c.type == ui::CommandType::Rect && c.color == palette::kTumourBox && c.rect == (ui::Rect{want.x, want.y, want.w, 2}))
+            if (c.type == ui::CommandType::Rect && c.color == palette::kTumorBox && c.rect == (ui::Rect{want.x, want.y, want.w, 2}))
                 return true;
         return false;
     };
     EXPECT_TRUE(has_yellow_edge());
-    h.ws.toggles.tumour_box = false;
+    h.ws.toggles.tumor_box = false;
     h.frame();
     EXPECT_FALSE(has_yellow_edge());
 }

@@ -48,7 +48,7 @@ TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
     co.drr.method = DrrMethod::Trilinear;
     CpuBackend cpu(c.scene, co);
     GlBackendOptions go;
-    go.drr_method = GlDrrMethod::Raymarch;
+    go.drr_method = DrrMethod::Trilinear;
     auto gl = make_gl_backend(c.scene, test::gl(), go);
     auto gl_exact = make_gl_backend(c.scene, test::gl());
     EXPECT_NE(gl->name().find("gl"), std::string::npos);
@@ -93,7 +93,7 @@ TEST(GlBackend, TrackedPositionsWithinQuarterPixelOfCpu) {
     CpuBackend cpu(c.scene, co);
     CpuBackend cpu_exact(c.scene, CpuBackendOptions{});
     GlBackendOptions go;
-    go.drr_method = GlDrrMethod::Raymarch;
+    go.drr_method = DrrMethod::Trilinear;
     auto gl = make_gl_backend(c.scene, test::gl(), go);
     auto gl_exact = make_gl_backend(c.scene, test::gl());  // the default: exact, as the CPU's
     Tracker tc(cpu, c.scene, c.geometry), tg(*gl, c.scene, c.geometry), te(cpu_exact, c.scene, c.geometry),

@@ -19,8 +19,8 @@ using test::centred_grid;
 struct Phantom {
     VolumeF hu;
     VolumeU8 label;
-    glm::dvec3 tumour_centre{2.0, -1.0, 1.5};
-    double tumour_r = 6.0;
+    glm::dvec3 tumor_centre{2.0, -1.0, 1.5};
+    double tumor_r = 6.0;
 };
 
 Phantom make_phantom() {
@@ -36,7 +36,7 @@ Phantom make_phantom() {
                 if (std::abs(x.x) < 15 && std::abs(x.y) < 14 && std::abs(x.z) < 18) v = (i + j + k) % 2 ? -850.0f : -750.0f;
                 if (std::abs(x.y - 7.5) < 1.0 && std::abs(x.z - 1.5) < 3) v = 700.0f;  // rib across the lung
                 if (i == 0) v = -1000.0f;                                              // air column far away
-                if (glm::length(x - p.tumour_centre) < p.tumour_r) {
+                if (glm::length(x - p.tumor_centre) < p.tumor_r) {
                     v = 30.0f;
                     p.label.at(i, j, k) = 1;
                 }
@@ -48,11 +48,11 @@ Phantom make_phantom() {
 // Brute-force shell mean: label-free voxels within 5 mm of a label voxel, HU in [-950, -400].
 double brute_force_fill(const Phantom& p) {
     const GridGeometry& g = p.hu.grid;
-    std::vector<glm::dvec3> tumour_voxels;
+    std::vector<glm::dvec3> tumor_voxels;
     for (int k = 0; k < g.size[2]; ++k)
         for (int j = 0; j < g.size[1]; ++j)
             for (int i = 0; i < g.size[0]; ++i)
-                if (p.label.at(i, j, k)) tumour_voxels.push_back(g.index_to_world(glm::dvec3(i, j, k)));
+                if (p.label.at(i, j, k)) tumor_voxels.push_back(g.index_to_world(glm::dvec3(i, j, k)));
     double sum = 0.0;
     int n = 0;
     for (int k = 0; k < g.size[2]; ++k)
@@ -63,7 +63,7 @@ double brute_force_fill(const Phantom& p) {
                 if (v < -950.0f || v > -400.0f) continue;
                 const glm::dvec3 x = g.index_to_world(glm::dvec3(i, j, k));
                 bool near = false;
-                for (const glm::dvec3& t : tumour_voxels)
+                for (const glm::dvec3& t : tumor_voxels)
                     if (glm::length(t - x) <= 5.0) {
                         near = true;
                         break;
@@ -113,12 +113,12 @@ TEST(Scene, BoxCentroidAndVolumes) {
     const Phantom p = make_phantom();
     const Scene s = make_scene(p.hu, p.label, 0.02);
     // Centroid of a voxelised sphere: close to its centre (symmetric up to voxel quantisation).
-    EXPECT_LT(glm::length(s.tumor_centroid_mm - p.tumour_centre), 0.3);
+    EXPECT_LT(glm::length(s.tumor_centroid_mm - p.tumor_centre), 0.3);
     // Box: voxels whose centres lie within the radius.
     const GridGeometry& g = p.hu.grid;
     for (int a = 0; a < 3; ++a) {
-        const double lo = g.world_to_index(p.tumour_centre - glm::dvec3(p.tumour_r))[a];
-        const double hi = g.world_to_index(p.tumour_centre + glm::dvec3(p.tumour_r))[a];
+        const double lo = g.world_to_index(p.tumor_centre - glm::dvec3(p.tumor_r))[a];
+        const double hi = g.world_to_index(p.tumor_centre + glm::dvec3(p.tumor_r))[a];
         EXPECT_EQ(s.tumor_min[a], int(std::ceil(lo)));
         EXPECT_EQ(s.tumor_max[a], int(std::floor(hi)));
     }

@@ -46,6 +46,13 @@ int main(int argc, char** argv) {
     } catch (const lt::UsageError& e) {
         std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
         return 2;
+    } catch (const lt::OutputError& e) {
+        // One line even when a library's reason spans several.
+        std::string msg = e.what();
+        for (char& c : msg)
+            if (c == '\n' || c == '\r') c = ' ';
+        std::fprintf(stderr, "lungtrack %s: error: cannot write %s\n", cmd.c_str(), msg.c_str());
+        return 3;
     } catch (const lt::GlError& e) {
         std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());
         return 3;

@@ -3,9 +3,12 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include "core/errors.h"
 
 namespace lt {
 
@@ -24,7 +27,9 @@ void write_atomically(const std::string& path, const std::function<void(const st
     const std::string tmp = temporary_path_for(path);
     try {
         write(tmp);
-        fs::rename(tmp, path);
+        std::error_code ec;
+        fs::rename(tmp, path, ec);
+        if (ec) throw OutputError(path, "cannot put the file in place (" + ec.message() + ")");
     } catch (...) {
         std::error_code ec;
         fs::remove(tmp, ec);
@@ -34,11 +39,12 @@ void write_atomically(const std::string& path, const std::function<void(const st
 
 void write_text_atomically(const std::string& path, const std::string& contents) {
     write_atomically(path, [&](const std::string& tmp) {
+        errno = 0;
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
+        if (!out) throw OutputError(path, "cannot open for writing (" + last_system_error() + ")");
         out.write(contents.data(), std::streamsize(contents.size()));
         out.flush();
-        if (!out) throw std::runtime_error(tmp + ": write failed");
+        if (!out) throw OutputError(path, "write failed (" + last_system_error() + ")");
     });
 }
 

@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <array>
 #include <bit>
 #include <charconv>
@@ -17,6 +18,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/errors.h"
 
 namespace lt {
 
@@ -499,13 +501,16 @@ std::vector<unsigned char> maybe_compress(std::vector<unsigned char> raw, bool c
     return out;
 }
 
-void write_bytes_file(const std::string& tmp, const std::string* header, const std::vector<unsigned char>& data) {
+// `path`: the file the temporary `tmp` becomes (what an OutputError names).
+void write_bytes_file(const std::string& path, const std::string& tmp, const std::string* header,
+                      const std::vector<unsigned char>& data) {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
+    if (!out) throw OutputError(path, "cannot open for writing (" + last_system_error() + ")");
     if (header) out << *header;
     out.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
     out.flush();
-    if (!out) throw std::runtime_error(tmp + ": write failed");
+    if (!out) throw OutputError(path, "write failed (" + last_system_error() + ")");
 }
 
 void write_any(const std::string& path, const GridGeometry& g, MetaElementType t, std::vector<unsigned char> raw,
@@ -517,7 +522,7 @@ void write_any(const std::string& path, const GridGeometry& g, MetaElementType t
         std::ostringstream hdr;
         write_header(hdr, g, t, compress, data.size(), "LOCAL");
         const std::string h = hdr.str();
-        write_atomically(path, [&](const std::string& tmp) { write_bytes_file(tmp, &h, data); });
+        write_atomically(path, [&](const std::string& tmp) { write_bytes_file(path, tmp, &h, data); });
     } else {
         const std::string data_name = fs::path(path).stem().string() + (compress ? ".zraw" : ".raw");
         const std::string data_path = (fs::path(path).parent_path() / data_name).string();
@@ -527,11 +532,14 @@ void write_any(const std::string& path, const GridGeometry& g, MetaElementType t
         // Both files complete under temporary names before either replaces anything.
         const std::string tmp_data = temporary_path_for(data_path), tmp_hdr = temporary_path_for(path);
         try {
-            write_bytes_file(tmp_data, nullptr, data);
+            write_bytes_file(data_path, tmp_data, nullptr, data);
             std::vector<unsigned char> hb(h.begin(), h.end());
-            write_bytes_file(tmp_hdr, nullptr, hb);
-            fs::rename(tmp_data, data_path);
-            fs::rename(tmp_hdr, path);
+            write_bytes_file(path, tmp_hdr, nullptr, hb);
+            std::error_code ec;
+            fs::rename(tmp_data, data_path, ec);
+            if (ec) throw OutputError(data_path, "cannot put the file in place (" + ec.message() + ")");
+            fs::rename(tmp_hdr, path, ec);
+            if (ec) throw OutputError(path, "cannot put the file in place (" + ec.message() + ")");
         } catch (...) {
             std::error_code ec;
             fs::remove(tmp_data, ec);

@@ -11,6 +11,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "core/atomic_file.h"
+#include "core/errors.h"
 #include "io/metaimage.h"
 
 namespace lt {
@@ -189,17 +190,17 @@ void write_exr(const std::string& path, const ImageF& img) {
         throw std::invalid_argument(path + ": write_exr of an empty or inconsistent image");
     write_atomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
-        if (!out) throw std::runtime_error(tmp + ": cannot create EXR writer: " + OIIO::geterror());
+        if (!out) throw OutputError(path, "cannot create EXR writer: " + OIIO::geterror());
         OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::FLOAT);
         spec.channelnames = {"Y"};
         // Float DRR mantissas hardly compress: zip saved 4% at 2.6x the write time (512², measured).
         spec.attribute("compression", "none");
         // OIIO stamps the current time (capDate) otherwise: the same image must give the same bytes.
         spec.attribute("DateTime", "");
-        if (!out->open(tmp, spec)) throw std::runtime_error(tmp + ": cannot open for writing: " + out->geterror());
+        if (!out->open(tmp, spec)) throw OutputError(path, "cannot open for writing: " + out->geterror());
         if (!out->write_image(OIIO::TypeDesc::FLOAT, img.px.data()))
-            throw std::runtime_error(tmp + ": write failed: " + out->geterror());
-        if (!out->close()) throw std::runtime_error(tmp + ": close failed: " + out->geterror());
+            throw OutputError(path, "write failed: " + out->geterror());
+        if (!out->close()) throw OutputError(path, "close failed: " + out->geterror());
     });
 }
 
@@ -215,12 +216,12 @@ void write_png_preview(const std::string& path, const ImageF& img, float level, 
     }
     write_atomically(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
-        if (!out) throw std::runtime_error(tmp + ": cannot create PNG writer: " + OIIO::geterror());
+        if (!out) throw OutputError(path, "cannot create PNG writer: " + OIIO::geterror());
         OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::UINT8);
-        if (!out->open(tmp, spec)) throw std::runtime_error(tmp + ": cannot open for writing: " + out->geterror());
+        if (!out->open(tmp, spec)) throw OutputError(path, "cannot open for writing: " + out->geterror());
         if (!out->write_image(OIIO::TypeDesc::UINT8, px.data()))
-            throw std::runtime_error(tmp + ": write failed: " + out->geterror());
-        if (!out->close()) throw std::runtime_error(tmp + ": close failed: " + out->geterror());
+            throw OutputError(path, "write failed: " + out->geterror());
+        if (!out->close()) throw OutputError(path, "close failed: " + out->geterror());
     });
 }
 

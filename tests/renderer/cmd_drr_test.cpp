@@ -189,5 +189,27 @@ TEST(CmdDrr, BadRequestsExit2AndWriteNothing) {
     }
 }
 
+// A write that fails (here a folder sits where the first DRR goes, or the folder is /proc, which
+// refuses new files even to root) is an OutputError: exit status 3 and one line naming the file,
+// not an internal error.
+TEST(CmdDrr, WriteFailureIsOneLineNamingTheFileWithStatus3) {
+    const Case c = make_case("cmd_drr_write_failure");
+    const std::string out = c.dir + "/out";
+    fs::create_directories(out + "/drr_0000.exr");
+    for (const std::string& dir : {out, std::string("/proc/self")}) {
+        SCOPED_TRACE(dir);
+        const auto r = test::run_lungtrack("drr --ct " + c.ct + " --geometry " + c.geometry + " --out " + dir);
+        EXPECT_EQ(r.exit_status, 3) << r.output;
+        EXPECT_NE(r.output.find(dir + "/drr_0000.exr"), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("cannot write"), std::string::npos) << r.output;
+        EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+        EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one line: " << r.output;
+    }
+    // Nothing half-written: the folder in the way holds nothing, no temporary is left beside it.
+    EXPECT_TRUE(fs::is_empty(out + "/drr_0000.exr"));
+    for (const auto& e : fs::directory_iterator(out))
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
 }  // namespace
 }  // namespace lt

@@ -6,6 +6,7 @@
 
 #include "app/commands.h"
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace {
 
@@ -38,20 +39,16 @@ int main(int argc, char** argv) {
         if (cmd == "report") return lt::cmd_report(args);
         if (cmd == "bench") return lt::cmd_bench(args);
         if (cmd == "demo") return lt::cmd_demo(args);
-        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", lt::printable(cmd, 60).c_str(), kUsage);
         return 2;
     } catch (const lt::InputError& e) {
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), e.what());
         return 2;
-    } catch (const lt::UsageError& e) {
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+    } catch (const lt::UsageError& e) {  // may quote what the user typed: escaped too
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), lt::printable(e.what()).c_str());
         return 2;
-    } catch (const lt::OutputError& e) {
-        // One line even when a library's reason spans several.
-        std::string msg = e.what();
-        for (char& c : msg)
-            if (c == '\n' || c == '\r') c = ' ';
-        std::fprintf(stderr, "lungtrack %s: error: cannot write %s\n", cmd.c_str(), msg.c_str());
+    } catch (const lt::OutputError& e) {  // escaped, hence one line, like InputError
+        std::fprintf(stderr, "lungtrack %s: error: cannot write %s\n", lt::printable(cmd).c_str(), e.what());
         return 3;
     } catch (const lt::GlError& e) {
         std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());

@@ -7,7 +7,7 @@ set(LT_TEST_TMP ${CMAKE_BINARY_DIR}/test-tmp)
 file(MAKE_DIRECTORY ${LT_TEST_TMP})
 
 # Each area links the libraries it tests (the app area drives commands in-process: lt_app).
-set(LT_TEST_LIBS_core lt_core)
+set(LT_TEST_LIBS_core lt_core lt_io)  # lt_io: fixtures for CLI runs
 set(LT_TEST_LIBS_io lt_io)
 set(LT_TEST_LIBS_renderer lt_scene lt_io)
 set(LT_TEST_LIBS_sim lt_sim lt_scene lt_io)

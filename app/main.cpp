@@ -14,7 +14,7 @@ const char* kUsage =
     "usage: lungtrack <command> [options]\n"
     "  synth  --out DIR [--preset small|clinical] [--variant NAME] [--seed N] ...\n"
     "  drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
-    "         [--method exact|trilinear] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n"
+    "         [--method exact|trilinear|slices] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n"
     "  track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
     "         [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report]\n"
     "  view   [same inputs as track] [--results DIR]\n"

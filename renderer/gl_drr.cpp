@@ -168,13 +168,17 @@ ImageF GlDrr::raymarch(const GlVolume& vol, const ViewGeometry& view, const GlRa
     return read_roi(raymarch_to_gpu(vol, view, opts), checked_roi(view, opts.roi));
 }
 
-ImageF GlDrr::render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
-    if (opts.method == DrrMethod::Exact) return exact(vol, view, opts.roi);
-    if (opts.method == DrrMethod::Slices) return slices(vol, view, opts.roi);
+const GlBuffer& GlDrr::render_to_gpu(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
+    if (opts.method == DrrMethod::Exact) return exact_to_gpu(vol, view, opts.roi);
+    if (opts.method == DrrMethod::Slices) return slices_to_gpu(vol, view, opts.roi);
     GlRaymarchOptions o;
     o.step_vox = opts.step_vox;
     o.roi = opts.roi;
-    return raymarch(vol, view, o);
+    return raymarch_to_gpu(vol, view, o);
+}
+
+ImageF GlDrr::render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
+    return read_roi(render_to_gpu(vol, view, opts), checked_roi(view, opts.roi));
 }
 
 const GlBuffer& GlDrr::exact_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi_in) {

@@ -65,9 +65,10 @@ public:
     ImageF slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {},
                   SliceSplit split = SliceSplit::Balanced);
 
-    // Same passes, result left on the GPU: an SSBO of roi.w*roi.h floats (row-major) that
+    // Same passes, result left on the GPU (render_to_gpu: the pass of opts.method, as render): an SSBO of roi.w*roi.h floats (row-major) that
     // the NCC passes can read without a round trip. The buffer belongs to this GlDrr and is
     // overwritten by its next pass.
+    const GlBuffer& render_to_gpu(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts);
     const GlBuffer& raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts);
     const GlBuffer& exact_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
     const GlBuffer& slices_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {},

@@ -45,17 +45,11 @@ public:
 
     BackendImage render_drr(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
         const GlVolume& v = mode == DrrMode::Full ? full_ : mode == DrrMode::TumorFree ? tumor_free_ : tumor_only_;
-        const GlBuffer* out = nullptr;
-        if (opts_.drr_method == DrrMethod::Slices) {
-            out = &drr_.slices_to_gpu(v, view, roi);
-        } else if (opts_.drr_method == DrrMethod::Exact) {
-            out = &drr_.exact_to_gpu(v, view, roi);
-        } else {
-            GlRaymarchOptions o;
-            o.step_vox = opts_.step_vox;
-            o.roi = roi;
-            out = &drr_.raymarch_to_gpu(v, view, o);
-        }
+        DrrOptions o;
+        o.method = opts_.drr_method;
+        o.step_vox = opts_.step_vox;
+        o.roi = roi;
+        const GlBuffer* out = &drr_.render_to_gpu(v, view, o);
         // The pass's buffer is reused by the next pass: the image gets its own copy (on the GPU).
         const RectI r = roi.empty() ? RectI{0, 0, view.cols, view.rows} : roi;
         const BackendImage h = make(r.w, r.h);

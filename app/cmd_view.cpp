@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "app/backend_args.h"
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/track_csv.h"
@@ -61,9 +62,7 @@ int cmd_view(const CommandArgs& argv) {
     if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
     // gl: the window's own context runs the tracker's compute passes between frames (one context
     // for compute and UI); cpu: the tracker runs on a background thread.
-    const std::string backend_name = args.str_or("backend", "gl");
-    if (backend_name != "cpu" && backend_name != "gl")
-        throw UsageError("option --backend: '" + backend_name + "' is not cpu or gl");
+    const BackendKind backend_kind = parse_backend(args, BackendKind::Gl);
     TrackerOptions topt;
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
@@ -96,7 +95,7 @@ int cmd_view(const CommandArgs& argv) {
     so.geometry = &geometry;
     so.truth = truth_for_csv(args.str_or("groundtruth", ""), truth, geometry);
     so.scene = scene.get();
-    so.tracker_on_gl = backend_name == "gl";
+    so.tracker_on_gl = backend_kind == BackendKind::Gl;
     so.track_at_start = with_tracker && !have_csv;
     so.tracker = topt;
     so.screenshot_path = screenshot_path;

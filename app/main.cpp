@@ -14,7 +14,7 @@ const char* kUsage =
     "usage: lungtrack <command> [options]\n"
     "  synth  --out DIR [--preset small|clinical] [--variant NAME] [--seed N] ...\n"
     "  drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
-    "         [--method exact|trilinear] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n"
+    "         [--method exact|trilinear|slices] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n"
     "  track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
     "         [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report]\n"
     "  view   [same inputs as track] [--results DIR]\n"
@@ -47,6 +47,9 @@ int main(int argc, char** argv) {
     } catch (const lt::UsageError& e) {  // may quote what the user typed: escaped too
         std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), lt::printable(e.what()).c_str());
         return 2;
+    } catch (const lt::OutputError& e) {  // escaped, hence one line, like InputError
+        std::fprintf(stderr, "lungtrack %s: error: cannot write %s\n", lt::printable(cmd).c_str(), e.what());
+        return 3;
     } catch (const lt::GlError& e) {
         std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());
         return 3;

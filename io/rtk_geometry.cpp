@@ -302,11 +302,7 @@ void write_rtk_geometry(const std::string& path, const CbctGeometry& g) {
     }
     out << "</" << kRoot << ">\n";
     const std::string text = out.str();
-    write_atomically(path, [&](const std::string& tmp) {
-        std::ofstream f(tmp, std::ios::binary);
-        f << text;
-        if (!f.flush()) throw std::runtime_error(tmp + ": write failed");
-    });
+    write_text_atomically(path, text);
 }
 
 }  // namespace lt

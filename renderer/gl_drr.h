@@ -1,4 +1,5 @@
 // DRR passes on the GPU (one GL 4.5 context, see gl_context.h):
+// The contract (methods, checks, ray set-up) is renderer/drr.h, shared with the CPU reference.
 //  - exact: Siddon/Jacobs radiological path as a per-pixel DDA (the CPU Exact rule);
 //  - ray march: a compute shader with the CPU trilinear rule of renderer/drr_cpu.h (so the two
 //    agree to float rounding at the same step), over any detector ROI;
@@ -10,7 +11,7 @@
 
 #include "core/geometry.h"
 #include "core/image.h"
-#include "renderer/drr_cpu.h"
+#include "renderer/drr.h"
 #include "renderer/gl_program.h"
 #include "renderer/gl_resources.h"
 
@@ -50,8 +51,9 @@ public:
     explicit GlDrr(GlContext& ctx);
     ~GlDrr();
 
-    // The pass matching the CPU method of `opts` (Exact -> exact, Trilinear -> raymarch at
-    // opts.step_vox) over opts.roi: what `lungtrack drr --backend gl` needs. opts.threads is unused.
+    // The pass of `opts.method` (Exact -> exact, Trilinear -> raymarch at opts.step_vox,
+    // Slices -> slices, balanced split) over opts.roi: what `lungtrack drr --backend gl` needs.
+    // opts.threads is unused.
     ImageF render(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts);
 
     // Trilinear ray march; ROI-sized result (UsageError for a bad ROI or step).
@@ -63,9 +65,10 @@ public:
     ImageF slices(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {},
                   SliceSplit split = SliceSplit::Balanced);
 
-    // Same passes, result left on the GPU: an SSBO of roi.w*roi.h floats (row-major) that
+    // Same passes, result left on the GPU (render_to_gpu: the pass of opts.method, as render): an SSBO of roi.w*roi.h floats (row-major) that
     // the NCC passes can read without a round trip. The buffer belongs to this GlDrr and is
     // overwritten by its next pass.
+    const GlBuffer& render_to_gpu(const GlVolume& vol, const ViewGeometry& view, const DrrOptions& opts);
     const GlBuffer& raymarch_to_gpu(const GlVolume& vol, const ViewGeometry& view, const GlRaymarchOptions& opts);
     const GlBuffer& exact_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {});
     const GlBuffer& slices_to_gpu(const GlVolume& vol, const ViewGeometry& view, const RectI& roi = {},

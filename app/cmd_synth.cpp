@@ -51,8 +51,9 @@ int cmd_synth(const CommandArgs& argv) {
                  {"out", "preset", "variant", "seed", "tumor-diameter-mm", "tumor-lobe", "tumor-center-mm",
                   "amplitude-si-mm", "amplitude-ap-mm", "amplitude-lr-mm", "period-s", "drift-mm-per-min", "trace",
                   "photons", "spr", "blur-px", "bone-scale", "projections", "arc-deg", "start-deg", "duration-s",
-                  "detector-offset-mm", "isocenter-mm"},
-                 {"no-noise", "no-motion", "preview"});
+                  "detector-offset-mm", "isocenter-mm", "setup-shift-mm", "setup-rotation-deg",
+                  "tumor-volume-change", "heartbeat-mm", "diaphragm-gain", "anatomy-lag-s"},
+                 {"no-noise", "no-motion", "preview", "ct-rescan", "setup-error", "anatomy-motion", "tumor-change"});
     const std::string out = a.str("out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     sim::SynthConfig c = sim::preset_config(a.str_or("preset", "clinical"));
@@ -102,6 +103,27 @@ int cmd_synth(const CommandArgs& argv) {
     if (a.has("isocenter-mm")) c.isocenter_mm = vec3_option(a, "isocenter-mm", 300.0);
     c.preview = a.flag("preview");
 
+    // Patient changes (issue #12): each on by its flag, by an option that sets it, or by
+    // --variant realistic.
+    sim::PatientChanges& ch = c.changes;
+    ch.ct_rescan = ch.ct_rescan || a.flag("ct-rescan");
+    ch.setup_error = ch.setup_error || a.flag("setup-error") || a.has("setup-shift-mm") || a.has("setup-rotation-deg");
+    if (a.has("setup-shift-mm")) ch.setup_shift_mm = vec3_option(a, "setup-shift-mm", 20.0);
+    if (a.has("setup-rotation-deg")) {
+        const auto v = a.numbers("setup-rotation-deg", 3);
+        for (double x : v)
+            if (std::abs(x) > 10.0) throw UsageError("option --setup-rotation-deg: components must lie within ±10 degrees");
+        ch.setup_rotation_deg = glm::dvec3(v[0], v[1], v[2]);
+    }
+    ch.tumor_change = ch.tumor_change || a.flag("tumor-change") || a.has("tumor-volume-change");
+    if (a.has("tumor-volume-change"))
+        ch.tumor_volume_factor = 1.0 + a.number_or("tumor-volume-change", 0.0, -50.0, 100.0) / 100.0;
+    ch.anatomy_motion = ch.anatomy_motion || a.flag("anatomy-motion") || a.has("heartbeat-mm") ||
+                        a.has("diaphragm-gain") || a.has("anatomy-lag-s");
+    ch.anatomy.heart_amplitude_mm = a.number_or("heartbeat-mm", ch.anatomy.heart_amplitude_mm, 0.0, 10.0);
+    ch.anatomy.diaphragm_gain = a.number_or("diaphragm-gain", ch.anatomy.diaphragm_gain, 0.0, 4.0);
+    ch.anatomy.lag_s = a.number_or("anatomy-lag-s", ch.anatomy.lag_s, -2.0, 2.0);
+
     ProgressBar bar;
     const sim::SynthReport r = sim::run_synth(c, out, [&](int d, int t) { bar(d, t); });
     std::printf("synth: %s preset%s, %d projections -> %s\n", c.preset.c_str(),
@@ -109,6 +131,15 @@ int cmd_synth(const CommandArgs& argv) {
     std::printf("synth: tumour centroid (%.1f, %.1f, %.1f) mm, %.2f cm3; isocentre (%.1f, %.1f, %.1f) mm\n",
                 r.tumor_centroid_mm.x, r.tumor_centroid_mm.y, r.tumor_centroid_mm.z, r.tumor_volume_mm3 / 1000.0,
                 r.isocenter_mm.x, r.isocenter_mm.y, r.isocenter_mm.z);
+    if (c.changes.tumor_change)
+        std::printf("synth: true tumour centroid (%.1f, %.1f, %.1f) mm, %.2f cm3 (%+.1f %%)\n", r.true_tumor_centroid_mm.x,
+                    r.true_tumor_centroid_mm.y, r.true_tumor_centroid_mm.z, r.true_tumor_volume_mm3 / 1000.0,
+                    100.0 * (r.true_tumor_volume_mm3 / r.tumor_volume_mm3 - 1.0));
+    if (c.changes.setup_error)
+        std::printf("synth: setup error shift (%.2f, %.2f, %.2f) mm, rotation (%.2f, %.2f, %.2f) deg (truth.json)\n",
+                    r.setup.shift_mm.x, r.setup.shift_mm.y, r.setup.shift_mm.z, r.setup.rotation_deg.x,
+                    r.setup.rotation_deg.y, r.setup.rotation_deg.z);
+    if (c.changes.anatomy_motion) std::printf("synth: breathing anatomy in %d phase volumes\n", r.phase_volumes);
     std::printf("synth: phantom %.1f s, projections %.1f s, total %.1f s\n", r.phantom_s, r.projections_s, r.total_s);
     return 0;
 }

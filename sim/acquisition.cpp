@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <mutex>
 
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/parallel.h"
 #include "io/geometry_json.h"
@@ -29,6 +30,71 @@ std::string projection_name(int i) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "projections/proj_%04d.exr", i);
     return buf;
+}
+
+std::string json_vec(const glm::dvec3& v) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "[%.17g, %.17g, %.17g]", v.x, v.y, v.z);
+    return buf;
+}
+
+std::string json_num(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+// truth.json: every patient change as drawn (what geometry.json and ct.mha do not say), and
+// anatomy.csv: the breathing anatomy's state per projection.
+void write_truth(const std::string& dir, const SynthConfig& c, const Tumor& planned, const Tumor& real,
+                 const std::optional<SetupError>& setup, const std::vector<double>& state_mm,
+                 const CbctGeometry& geom) {
+    const PatientChanges& ch = c.changes;
+    std::string j = "{\n  \"format\": \"lungtrack-synth-truth\", \"version\": 1,\n";
+    j += "  \"seed\": " + std::to_string(c.seed) + ", \"preset\": \"" + c.preset + "\", \"variant\": \"" + c.variant + "\",\n";
+    j += "  \"groundtruth_frame\": \"x_mm,y_mm,z_mm: the true tumour centroid in the planning CT's coordinates as "
+         "geometry.json places them (setup error included); dx_mm..dz_mm: minus the planned centroid; u_px,v_px: the "
+         "true tumour's projected centroid\",\n";
+    if (ch.ct_rescan)
+        j += "  \"ct_rescan\": {\"soft_gain\": " + json_num(ch.scan.soft_gain) + ", \"bone_gain\": " +
+             json_num(ch.scan.bone_gain) + ", \"bone_threshold_hu\": " + json_num(ch.scan.bone_threshold_hu) +
+             ", \"kernel_sigma_mm\": " + json_num(ch.scan.kernel_sigma_mm) + ", \"noise_hu\": " +
+             json_num(ch.scan.noise_hu) + "},\n";
+    else
+        j += "  \"ct_rescan\": null,\n";
+    if (setup)
+        j += "  \"setup_error\": {\"shift_mm\": " + json_vec(setup->shift_mm) + ", \"rotation_deg\": " +
+             json_vec(setup->rotation_deg) + ", \"isocenter_mm\": " + json_vec(setup->isocenter_mm) +
+             ", \"convention\": \"room = iso + Rz*Ry*Rx*(planned - iso) + shift\"},\n";
+    else
+        j += "  \"setup_error\": null,\n";
+    j += "  \"tumor\": {\"changed\": " + std::string(ch.tumor_change ? "true" : "false") +
+         ", \"planned_centroid_mm\": " + json_vec(planned.centroid_mm) + ", \"planned_volume_mm3\": " +
+         json_num(planned.volume_mm3) + ", \"true_centroid_mm\": " + json_vec(real.centroid_mm) +
+         ", \"true_volume_mm3\": " + json_num(real.volume_mm3) + "},\n";
+    if (ch.anatomy_motion) {
+        const AnatomyMotionParams& m = ch.anatomy;
+        j += "  \"anatomy_motion\": {\"diaphragm_gain\": " + json_num(m.diaphragm_gain) + ", \"lung_ap_gain\": " +
+             json_num(m.lung_ap_gain) + ", \"chest_gain\": " + json_num(m.chest_gain) + ", \"lag_s\": " +
+             json_num(m.lag_s) + ", \"heart_amplitude_mm\": " + json_num(m.heart_amplitude_mm) +
+             ", \"heart_period_s\": " + json_num(m.heart_period_s) + ", \"diaphragm_dome_mm\": " +
+             json_vec(diaphragm_dome_mm()) + ", \"per_projection\": \"anatomy.csv\"}\n";
+    } else {
+        j += "  \"anatomy_motion\": null\n";
+    }
+    j += "}\n";
+    write_text_atomically(dir + "/truth.json", j);
+    if (!ch.anatomy_motion) return;
+    std::string csv = "index,time_s,breathing_state_mm,diaphragm_dz_mm,heart_shrink_mm\n";
+    for (std::size_t i = 0; i < state_mm.size(); ++i) {
+        const double t = geom.projections[i].time_s;
+        const double dz = anatomy_displacement_mm(diaphragm_dome_mm(), state_mm[i], ch.anatomy).z;
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%zu,%.17g,%.17g,%.17g,%.17g\n", i, t, state_mm[i], dz,
+                      ch.anatomy.heart_amplitude_mm * heart_contraction(t, ch.anatomy));
+        csv += buf;
+    }
+    write_text_atomically(dir + "/anatomy.csv", csv);
 }
 
 }  // namespace
@@ -78,7 +144,12 @@ void apply_variant(SynthConfig& c, const std::string& v) {
         c.phantom.tumor_lobe = "near-spine";
         return;
     }
-    throw UsageError("unknown variant '" + v + "' (expected fast-breathing, small-tumor-low-dose or near-spine)");
+    if (v == "realistic") {
+        c.changes.ct_rescan = c.changes.setup_error = c.changes.anatomy_motion = c.changes.tumor_change = true;
+        return;
+    }
+    throw UsageError("unknown variant '" + v +
+                     "' (expected fast-breathing, small-tumor-low-dose, near-spine or realistic)");
 }
 
 double projection_angle_deg(const SynthConfig& c, int i) {
@@ -163,27 +234,46 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
         trace = BreathingTrace::lujan(bp, c.duration_s);
     }
 
+    const PatientChanges& ch = c.changes;
     PhantomParams pp = c.phantom;
     pp.seed = c.seed;
+    pp.keep_true_ct = ch.ct_rescan;
     Phantom ph = build_phantom(pp, grid);
     rep.tumor_centroid_mm = ph.tumor.centroid_mm;
     rep.tumor_volume_mm3 = ph.tumor.volume_mm3;
+    if (ch.ct_rescan) {
+        // The CT written is another scan of the true anatomy; the projections see static_hu.
+        ph.ct_hu = planning_ct(ph.true_ct_hu, ch.scan, c.seed);
+        ph.true_ct_hu = VolumeF();
+    }
+    // The patient on the couch: the tumour as it is today, where the anatomy really lies.
+    Tumor tumor = ph.tumor;
+    if (ch.tumor_change) {
+        double factor = 1.0;
+        if (ch.tumor_volume_factor) {
+            factor = *ch.tumor_volume_factor;
+        } else {
+            Rng rng(hash_combine(c.seed, 0x7C5u));
+            factor = 1.0 + (rng.uniform() < 0.5 ? -1.0 : 1.0) * rng.uniform(0.05, 0.15);
+        }
+        tumor = changed_tumor(ph.tumor, factor, ch.tumor_reshape, c.seed);
+    }
+    rep.true_tumor_centroid_mm = tumor.centroid_mm;
+    rep.true_tumor_volume_mm3 = tumor.volume_mm3;
+    std::optional<SetupError> setup;
+    if (ch.setup_error) {
+        setup = random_setup_error(c.seed, ch.max_setup_shift_mm, ch.max_setup_rotation_deg, iso);
+        if (ch.setup_shift_mm) setup->shift_mm = *ch.setup_shift_mm;
+        if (ch.setup_rotation_deg) setup->rotation_deg = *ch.setup_rotation_deg;
+        rep.setup = *setup;
+    }
+    auto in_patient = [&](const ViewGeometry& v) { return setup ? setup->view_in_patient(v) : v; };
 
     // The folder only once the inputs proved good (a bad trace or tumour leaves nothing).
     fs::create_directories(fs::path(out_dir) / "projections", ec);
     if (ec) throw UsageError("--out " + out_dir + ": cannot create the folder (" + ec.message() + ")");
     write_metaimage((fs::path(out_dir) / "ct.mha").string(), ph.ct_hu, MetaElementType::Short, true);
     write_metaimage((fs::path(out_dir) / "tumor.mha").string(), ph.label, true);
-
-    // The static anatomy at the CBCT's effective energy, coarse copy for projection.
-    VolumeF mu = std::move(ph.static_hu);
-    for (auto& v : mu.voxels) v = c.energy.mu(v);
-    const StaticProjector projector(c.project_downsample_xy > 1 || c.project_downsample_z > 1
-                                        ? downsample_mean(mu, c.project_downsample_xy, c.project_downsample_z)
-                                        : mu,
-                                    c.step_vox);
-    mu = VolumeF();
-    rep.phantom_s = seconds_since(t_start);
 
     CbctGeometry geom;
     geom.sad_mm = c.sad_mm;
@@ -203,42 +293,114 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     geom_binned.detector.pixel_u_mm *= bin;
     geom_binned.detector.pixel_v_mm *= bin;
 
+    // Breathing state of the anatomy per projection (its lag behind the tumour included).
+    std::vector<double> state_mm(std::size_t(c.projections), 0.0);
+    if (ch.anatomy_motion)
+        for (int i = 0; i < c.projections; ++i)
+            state_mm[std::size_t(i)] = breathing_state_mm(trace, geom.projections[i].time_s, ch.anatomy);
+
+    // The static anatomy at the CBCT's effective energy, coarse copy for projection.
+    VolumeF mu = std::move(ph.static_hu);
+    for (auto& v : mu.voxels) v = c.energy.mu(v);
+    if (c.project_downsample_xy > 1 || c.project_downsample_z > 1)
+        mu = downsample_mean(mu, c.project_downsample_xy, c.project_downsample_z);
+    std::unique_ptr<StaticProjector> projector;
+    std::unique_ptr<BreathingAnatomy> anatomy;
+    if (ch.anatomy_motion) {
+        const auto [lo, hi] = std::minmax_element(state_mm.begin(), state_mm.end());
+        anatomy = std::make_unique<BreathingAnatomy>(mu, ch.anatomy, std::min(0.0, *lo), std::max(0.0, *hi), c.step_vox);
+        rep.phase_volumes = anatomy->states();
+    } else {
+        projector = std::make_unique<StaticProjector>(mu, c.step_vox);
+    }
+    mu = VolumeF();
+    rep.phantom_s = seconds_since(t_start);
+
     const DetectorModel detector(c.physics, c.detector.cols, c.detector.rows, c.detector.pixel_u_mm, c.seed);
-    const double delta_mu = c.energy.mu(ph.tumor.hu) - c.energy.mu(ph.lung_hu_at_tumor);
+    const double delta_mu = c.energy.mu(tumor.hu) - c.energy.mu(ph.lung_hu_at_tumor);
+    const float heart_delta_mu = c.energy.mu(40.0) - c.energy.mu(ph.lung_hu_at_tumor);
 
     std::vector<GroundTruthRow> gt(c.projections);
     std::mutex progress_mutex;
     int done = 0;
-    const auto t_proj = std::chrono::steady_clock::now();
-    parallel_for(c.projections, [&](int b, int e) {
-        for (int i = b; i < e; ++i) {
-            const ViewGeometry view = ViewGeometry::make(geom, std::size_t(i));
-            ImageF p = projector.project(ViewGeometry::make(geom_binned, std::size_t(i)));
-            if (bin > 1) p = upsample_binned(p, bin, c.detector.cols, c.detector.rows);
-            const glm::dvec3 disp = trace.displacement_mm(geom.projections[i].time_s);
-            glm::dvec2 cr;
-            if (!add_tumor_projection(ph.tumor, disp, delta_mu, view, p, cr))
-                throw UsageError("the tumour is not on the detector at projection " + std::to_string(i) +
-                                 " (check --isocenter-mm and --detector-offset-mm)");
-            Rng rng(hash_combine(c.seed, 0xD37u, std::uint64_t(i)));
-            const ImageF measured = detector.measure(p, rng);
-            write_exr((fs::path(out_dir) / geom.projections[i].file).string(), measured);
-            GroundTruthRow& row = gt[i];
-            row.index = i;
-            row.angle_deg = geom.projections[i].angle_deg;
-            row.time_s = geom.projections[i].time_s;
-            row.u_px = cr.x;
-            row.v_px = cr.y;
-            row.tumor_mm = ph.tumor.centroid_mm + disp;
-            row.displacement_mm = disp;
-            if (progress) {
-                std::lock_guard<std::mutex> lock(progress_mutex);
-                progress(++done, c.projections);
-            }
+    // One projection; with breathing anatomy, between phase volumes a (weight 1 − w) and b.
+    auto render = [&](int i, const StaticProjector* a, const StaticProjector* b, double w) {
+        const ViewGeometry view = in_patient(ViewGeometry::make(geom, std::size_t(i)));
+        const ViewGeometry view_binned = in_patient(ViewGeometry::make(geom_binned, std::size_t(i)));
+        ImageF p;
+        if (anatomy) {
+            p = anatomy->rest().project(view_binned);
+            const ImageF pa = a->project(view_binned), pb = b->project(view_binned);
+            for (std::size_t q = 0; q < p.px.size(); ++q) p.px[q] += float((1.0 - w) * pa.px[q] + w * pb.px[q]);
+            anatomy->add_heartbeat(view_binned, state_mm[std::size_t(i)], geom.projections[i].time_s, heart_delta_mu, p);
+        } else {
+            p = projector->project(view_binned);
         }
-    }, 1);
+        if (bin > 1) p = upsample_binned(p, bin, c.detector.cols, c.detector.rows);
+        const glm::dvec3 disp = trace.displacement_mm(geom.projections[i].time_s);
+        glm::dvec2 cr;
+        if (!add_tumor_projection(tumor, disp, delta_mu, view, p, cr))
+            throw UsageError("the tumour is not on the detector at projection " + std::to_string(i) +
+                             " (check --isocenter-mm and --detector-offset-mm)");
+        Rng rng(hash_combine(c.seed, 0xD37u, std::uint64_t(i)));
+        const ImageF measured = detector.measure(p, rng);
+        write_exr((fs::path(out_dir) / geom.projections[i].file).string(), measured);
+        GroundTruthRow& row = gt[i];
+        row.index = i;
+        row.angle_deg = geom.projections[i].angle_deg;
+        row.time_s = geom.projections[i].time_s;
+        row.u_px = cr.x;
+        row.v_px = cr.y;
+        // Where the tumour really is, in the planning CT's coordinates as geometry.json places
+        // them (the setup error included); the displacement is from the planned centroid.
+        row.tumor_mm = tumor.centroid_mm + disp;
+        if (setup) row.tumor_mm = setup->to_room(row.tumor_mm);
+        row.displacement_mm = ch.any() ? row.tumor_mm - ph.tumor.centroid_mm : disp;
+        if (progress) {
+            std::lock_guard<std::mutex> lock(progress_mutex);
+            progress(++done, c.projections);
+        }
+    };
+    const auto t_proj = std::chrono::steady_clock::now();
+    if (!anatomy) {
+        parallel_for(c.projections, [&](int b, int e) {
+            for (int i = b; i < e; ++i) render(i, nullptr, nullptr, 0.0);
+        }, 1);
+    } else {
+        // Projections grouped by their pair of phase volumes, in state order: two phase
+        // volumes live at a time, each warped once.
+        std::vector<std::pair<int, double>> where(std::size_t(c.projections));
+        std::vector<int> order(std::size_t(c.projections));
+        for (int i = 0; i < c.projections; ++i) {
+            anatomy->bracket(state_mm[std::size_t(i)], where[std::size_t(i)].first, where[std::size_t(i)].second);
+            order[std::size_t(i)] = i;
+        }
+        std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return where[x].first < where[y].first; });
+        std::unique_ptr<StaticProjector> lower, upper;
+        int lower_k = -1;
+        for (std::size_t g0 = 0; g0 < order.size();) {
+            const int k = where[order[g0]].first;
+            std::size_t g1 = g0;
+            while (g1 < order.size() && where[order[g1]].first == k) ++g1;
+            if (lower_k + 1 == k && upper) {
+                lower = std::move(upper);
+            } else if (lower_k != k) {
+                lower = anatomy->moving(k);
+            }
+            upper = anatomy->moving(k + 1);
+            lower_k = k;
+            parallel_for(int(g1 - g0), [&](int b, int e) {
+                for (int q = b; q < e; ++q) {
+                    const int i = order[g0 + std::size_t(q)];
+                    render(i, lower.get(), upper.get(), where[std::size_t(i)].second);
+                }
+            }, 1);
+            g0 = g1;
+        }
+    }
     rep.projections_s = seconds_since(t_proj);
 
+    if (ch.any()) write_truth(fs::path(out_dir).string(), c, ph.tumor, tumor, setup, state_mm, geom);
     write_groundtruth_csv((fs::path(out_dir) / "groundtruth.csv").string(), gt);
     write_geometry_json((fs::path(out_dir) / "geometry.json").string(), geom);
 

@@ -11,11 +11,30 @@
 #include <glm/glm.hpp>
 
 #include "core/geometry.h"
+#include "sim/anatomy_motion.h"
 #include "sim/breathing.h"
 #include "sim/detector_physics.h"
 #include "sim/phantom_thorax.h"
+#include "sim/planning_scan.h"
+#include "sim/setup_error.h"
 
 namespace lt::sim {
+
+// How the patient on the couch differs from the planning CT (issue #12); all off by default,
+// which leaves the series byte-identical to the ones before these existed.
+struct PatientChanges {
+    bool ct_rescan = false;             // the planning CT is another scan (planning_scan.h)
+    PlanningScanParams scan;
+    bool setup_error = false;           // the patient lies off the plan (setup_error.h)
+    std::optional<glm::dvec3> setup_shift_mm, setup_rotation_deg;  // unset: random from the seed
+    double max_setup_shift_mm = 5.0, max_setup_rotation_deg = 2.0;
+    bool anatomy_motion = false;        // breathing moves the anatomy, the heart beats
+    AnatomyMotionParams anatomy;
+    bool tumor_change = false;          // the tumour has grown or shrunk, slightly reshaped
+    std::optional<double> tumor_volume_factor;  // unset: random, 5-15 % up or down
+    double tumor_reshape = 0.06;
+    bool any() const { return ct_rescan || setup_error || anatomy_motion || tumor_change; }
+};
 
 struct SynthConfig {
     std::string preset = "clinical";
@@ -41,12 +60,14 @@ struct SynthConfig {
     bool motion = true;
     EnergyModel energy;
     DetectorParams physics;
+    PatientChanges changes;
     bool preview = false;  // also write preview PNGs of projection 0 and the DRR there
 };
 
 // "small" or "clinical"; UsageError otherwise.
 SynthConfig preset_config(const std::string& preset);
-// "none", "fast-breathing", "small-tumor-low-dose", "near-spine"; UsageError otherwise.
+// "none", "fast-breathing", "small-tumor-low-dose", "near-spine", "realistic" (every patient
+// change on); UsageError otherwise.
 void apply_variant(SynthConfig& c, const std::string& variant);
 
 struct SynthReport {
@@ -54,6 +75,11 @@ struct SynthReport {
     glm::dvec3 isocenter_mm{0.0};
     glm::dvec3 tumor_centroid_mm{0.0};
     double tumor_volume_mm3 = 0.0;
+    // With patient changes (else as planned / zero).
+    glm::dvec3 true_tumor_centroid_mm{0.0};
+    double true_tumor_volume_mm3 = 0.0;
+    SetupError setup;
+    int phase_volumes = 0;
 };
 
 // Progress: (done, total) after each projection; may be called from worker threads

@@ -130,6 +130,30 @@ void add_ribs(std::vector<Layer>& out, std::uint64_t seed) {
     }
 }
 
+// Bounds, volume centroid and volume of the union (no closed form: a fine grid).
+void measure_tumor(Tumor& t) {
+    t.bounds = {dvec3(1e30), dvec3(-1e30)};
+    for (const auto& s : t.spheres) {
+        t.bounds.lo = glm::min(t.bounds.lo, s.centre_mm - s.radius_mm);
+        t.bounds.hi = glm::max(t.bounds.hi, s.centre_mm + s.radius_mm);
+    }
+    const int n = 160;
+    const dvec3 step = (t.bounds.hi - t.bounds.lo) / double(n);
+    dvec3 sum(0.0);
+    double count = 0.0;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const dvec3 p = t.bounds.lo + (dvec3(i, j, k) + 0.5) * step;
+                if (t.inside(p)) {
+                    sum += p;
+                    count += 1.0;
+                }
+            }
+    t.centroid_mm = sum / count;
+    t.volume_mm3 = count * step.x * step.y * step.z;
+}
+
 }  // namespace
 
 glm::dvec3 lobe_centre_mm(const std::string& lobe) {
@@ -187,27 +211,28 @@ Tumor make_tumor(const glm::dvec3& centre, double diameter_mm, double hu, std::u
         const dvec3 d(std::sqrt(1 - zc * zc) * std::cos(ph), std::sqrt(1 - zc * zc) * std::sin(ph), zc);
         t.spheres.push_back({centre + d * (0.5 * diameter_mm - r), r});
     }
-    t.bounds = {dvec3(1e30), dvec3(-1e30)};
-    for (const auto& s : t.spheres) {
-        t.bounds.lo = glm::min(t.bounds.lo, s.centre_mm - s.radius_mm);
-        t.bounds.hi = glm::max(t.bounds.hi, s.centre_mm + s.radius_mm);
+    measure_tumor(t);
+    return t;
+}
+
+Tumor changed_tumor(const Tumor& planned, double volume_factor, double reshape, std::uint64_t seed) {
+    if (!(volume_factor > 0.0)) throw UsageError("the tumour's volume factor must be positive");
+    Rng rng(hash_combine(seed, 0x7C4u));
+    Tumor t = planned;
+    // Reshape: each lobe's radius and offset from the centroid change by a random fraction.
+    for (auto& s : t.spheres) {
+        s.radius_mm *= std::clamp(1.0 + reshape * rng.gaussian(), 1.0 - 3.0 * reshape, 1.0 + 3.0 * reshape);
+        s.centre_mm = planned.centroid_mm + (s.centre_mm - planned.centroid_mm) *
+                                                 std::clamp(1.0 + reshape * rng.gaussian(), 0.5, 1.5);
     }
-    // Volume centroid on a fine grid (the union has no closed form).
-    const int n = 160;
-    const dvec3 step = (t.bounds.hi - t.bounds.lo) / double(n);
-    dvec3 sum(0.0);
-    double count = 0.0;
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i) {
-                const dvec3 p = t.bounds.lo + (dvec3(i, j, k) + 0.5) * step;
-                if (t.inside(p)) {
-                    sum += p;
-                    count += 1.0;
-                }
-            }
-    t.centroid_mm = sum / count;
-    t.volume_mm3 = count * step.x * step.y * step.z;
+    measure_tumor(t);
+    // Then scale about the planned centroid to the asked volume (measured again: exact on the grid).
+    const double k = std::cbrt(volume_factor * planned.volume_mm3 / t.volume_mm3);
+    for (auto& s : t.spheres) {
+        s.centre_mm = planned.centroid_mm + (s.centre_mm - planned.centroid_mm) * k;
+        s.radius_mm *= k;
+    }
+    measure_tumor(t);
     return t;
 }
 
@@ -310,6 +335,7 @@ Phantom build_phantom(const PhantomParams& p, const GridGeometry& grid) {
             }
     if (lung_w > 0.0) ph.lung_hu_at_tumor = lung_sum / lung_w;
 
+    if (p.keep_true_ct) ph.true_ct_hu = ph.ct_hu;  // before the noise: another scan gets its own
     const std::uint64_t noise_seed = hash_combine(seed, 0x9u);
     const double sigma = p.ct_noise_hu;
     parallel_for(grid.size[2], [&](int kb, int ke) {
@@ -320,11 +346,7 @@ Phantom build_phantom(const PhantomParams& p, const GridGeometry& grid) {
                     float& s = ph.static_hu.voxels[idx];
                     float& c = ph.ct_hu.voxels[idx];
                     if (s <= -999.0f && c <= -999.0f) continue;  // no noise in air: keeps the volume compressible
-                    // Irwin-Hall(4) from one hash: cheap, near-Gaussian, unit variance.
-                    const std::uint64_t h = hash_combine(noise_seed, idx);
-                    double u = 0.0;
-                    for (int q = 0; q < 4; ++q) u += double((h >> (16 * q)) & 0xFFFF) / 65535.0;
-                    const float n = float((u - 2.0) * std::sqrt(3.0) * sigma);
+                    const float n = float(hashed_unit_noise(hash_combine(noise_seed, idx)) * sigma);
                     s = std::round(s + n);
                     c = std::round(c + n);
                 }

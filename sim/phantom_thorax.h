@@ -21,6 +21,7 @@ struct PhantomParams {
     double tumor_diameter_mm = 25.0;
     double tumor_hu = 30.0;
     double ct_noise_hu = 8.0;                    // CT image noise (sigma)
+    bool keep_true_ct = false;                   // also return the noise-free planning anatomy
 };
 
 // Nominal tumour centre of a lobe; UsageError for an unknown name.
@@ -47,10 +48,16 @@ struct Tumor {
 // Lobulated tumour: a central sphere and a few lobes reaching about diameter/2.
 Tumor make_tumor(const glm::dvec3& centre_mm, double diameter_mm, double hu, std::uint64_t seed);
 
+// The tumour as it has changed since the planning CT: each lobe's radius and distance from
+// the centroid perturbed by a relative sigma `reshape`, then scaled about the planned
+// centroid to volume_factor times the planned volume. Deterministic from the seed.
+Tumor changed_tumor(const Tumor& planned, double volume_factor, double reshape, std::uint64_t seed);
+
 struct Phantom {
     VolumeF static_hu;  // anatomy without the tumour (lung where the tumour would be)
     VolumeF ct_hu;      // planning CT: tumour at the reference position, integer HU
     VolumeU8 label;     // 1 where the tumour covers at least half a voxel
+    VolumeF true_ct_hu; // with keep_true_ct: ct_hu before its noise and rounding
     Tumor tumor;
     double lung_hu_at_tumor = -850.0;  // mean static HU over the tumour: what it displaces
 };

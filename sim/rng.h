@@ -83,6 +83,13 @@ private:
     bool has_spare_ = false;
 };
 
+// Near-Gaussian noise of unit variance from one hash: Irwin-Hall(4) of its 16-bit quarters.
+inline double hashed_unit_noise(std::uint64_t h) {
+    double u = 0.0;
+    for (int q = 0; q < 4; ++q) u += double((h >> (16 * q)) & 0xFFFF) / 65535.0;
+    return (u - 2.0) * std::sqrt(3.0);
+}
+
 // Smooth value noise in [-1, 1] on a lattice of `cell_mm`, C1 (smoothstep) interpolated.
 inline double value_noise(std::uint64_t seed, double x_mm, double y_mm, double z_mm, double cell_mm) {
     const double fx = x_mm / cell_mm, fy = y_mm / cell_mm, fz = z_mm / cell_mm;

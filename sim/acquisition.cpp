@@ -47,8 +47,8 @@ std::string json_num(double v) {
 // truth.json: every patient change as drawn (what geometry.json and ct.mha do not say), and
 // anatomy.csv: the breathing anatomy's state per projection.
 void write_truth(const std::string& dir, const SynthConfig& c, const Tumor& planned, const Tumor& real,
-                 const std::optional<SetupError>& setup, const std::vector<double>& state_mm,
-                 const CbctGeometry& geom) {
+                 const std::optional<SetupError>& setup, const AnatomyMotionParams& m,
+                 const std::vector<double>& state_mm, const CbctGeometry& geom) {
     const PatientChanges& ch = c.changes;
     std::string j = "{\n  \"format\": \"lungtrack-synth-truth\", \"version\": 1,\n";
     j += "  \"seed\": " + std::to_string(c.seed) + ", \"preset\": \"" + c.preset + "\", \"variant\": \"" + c.variant + "\",\n";
@@ -73,8 +73,8 @@ void write_truth(const std::string& dir, const SynthConfig& c, const Tumor& plan
          json_num(planned.volume_mm3) + ", \"true_centroid_mm\": " + json_vec(real.centroid_mm) +
          ", \"true_volume_mm3\": " + json_num(real.volume_mm3) + "},\n";
     if (ch.anatomy_motion) {
-        const AnatomyMotionParams& m = ch.anatomy;
-        j += "  \"anatomy_motion\": {\"diaphragm_gain\": " + json_num(m.diaphragm_gain) + ", \"lung_ap_gain\": " +
+        j += "  \"anatomy_motion\": {\"diaphragm_gain\": " + json_num(m.diaphragm_gain) + ", \"reference_z_mm\": " +
+             json_num(m.reference_z_mm) + ", \"lung_ap_gain\": " +
              json_num(m.lung_ap_gain) + ", \"chest_gain\": " + json_num(m.chest_gain) + ", \"lag_s\": " +
              json_num(m.lag_s) + ", \"heart_amplitude_mm\": " + json_num(m.heart_amplitude_mm) +
              ", \"heart_period_s\": " + json_num(m.heart_period_s) + ", \"diaphragm_dome_mm\": " +
@@ -88,10 +88,10 @@ void write_truth(const std::string& dir, const SynthConfig& c, const Tumor& plan
     std::string csv = "index,time_s,breathing_state_mm,diaphragm_dz_mm,heart_shrink_mm\n";
     for (std::size_t i = 0; i < state_mm.size(); ++i) {
         const double t = geom.projections[i].time_s;
-        const double dz = anatomy_displacement_mm(diaphragm_dome_mm(), state_mm[i], ch.anatomy).z;
+        const double dz = anatomy_displacement_mm(diaphragm_dome_mm(), state_mm[i], m).z;
         char buf[160];
         std::snprintf(buf, sizeof buf, "%zu,%.17g,%.17g,%.17g,%.17g\n", i, t, state_mm[i], dz,
-                      ch.anatomy.heart_amplitude_mm * heart_contraction(t, ch.anatomy));
+                      m.heart_amplitude_mm * heart_contraction(t, m));
         csv += buf;
     }
     write_text_atomically(dir + "/anatomy.csv", csv);
@@ -293,11 +293,14 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     geom_binned.detector.pixel_u_mm *= bin;
     geom_binned.detector.pixel_v_mm *= bin;
 
+    // The lung around the tumour moves as the tumour (the trace); below it more, up to the diaphragm.
+    AnatomyMotionParams anatomy_params = ch.anatomy;
+    anatomy_params.reference_z_mm = ph.tumor.centroid_mm.z;
     // Breathing state of the anatomy per projection (its lag behind the tumour included).
     std::vector<double> state_mm(std::size_t(c.projections), 0.0);
     if (ch.anatomy_motion)
         for (int i = 0; i < c.projections; ++i)
-            state_mm[std::size_t(i)] = breathing_state_mm(trace, geom.projections[i].time_s, ch.anatomy);
+            state_mm[std::size_t(i)] = breathing_state_mm(trace, geom.projections[i].time_s, anatomy_params);
 
     // The static anatomy at the CBCT's effective energy, coarse copy for projection.
     VolumeF mu = std::move(ph.static_hu);
@@ -308,7 +311,7 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     std::unique_ptr<BreathingAnatomy> anatomy;
     if (ch.anatomy_motion) {
         const auto [lo, hi] = std::minmax_element(state_mm.begin(), state_mm.end());
-        anatomy = std::make_unique<BreathingAnatomy>(mu, ch.anatomy, std::min(0.0, *lo), std::max(0.0, *hi), c.step_vox);
+        anatomy = std::make_unique<BreathingAnatomy>(mu, anatomy_params, std::min(0.0, *lo), std::max(0.0, *hi), c.step_vox);
         rep.phase_volumes = anatomy->states();
     } else {
         projector = std::make_unique<StaticProjector>(mu, c.step_vox);
@@ -400,7 +403,7 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     }
     rep.projections_s = seconds_since(t_proj);
 
-    if (ch.any()) write_truth(fs::path(out_dir).string(), c, ph.tumor, tumor, setup, state_mm, geom);
+    if (ch.any()) write_truth(fs::path(out_dir).string(), c, ph.tumor, tumor, setup, anatomy_params, state_mm, geom);
     write_groundtruth_csv((fs::path(out_dir) / "groundtruth.csv").string(), gt);
     write_geometry_json((fs::path(out_dir) / "geometry.json").string(), geom);
 

@@ -11,10 +11,11 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Landmarks of the thorax (sim/phantom_thorax.cpp): inner thoracic wall, spine, lung apex.
+// Landmarks of the thorax (sim/phantom_thorax.cpp): inner thoracic wall, an ellipse holding
+// the vertebrae with their processes, the liver dome and the lung apex.
 constexpr double kWallCy = 5.0, kWallA = 146.0, kWallB = 92.0;
-constexpr double kSpineCy = 55.0, kSpineR = 48.0;
-constexpr double kDomeZ = -60.0, kApexZ = 150.0;  // full excursion from the liver dome down
+constexpr double kSpineCy = 60.0, kSpineA = 34.0, kSpineB = 50.0, kRibNeckY = 66.0;
+constexpr double kDomeZ = -60.0, kApexZ = 150.0;
 
 double smoothstep(double e0, double e1, double x) {
     const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
@@ -54,17 +55,29 @@ glm::dvec3 diaphragm_dome_mm() { return {-45.0, 10.0, -60.0}; }
 glm::dvec3 heart_centre_mm() { return {15.0, -35.0, -25.0}; }
 glm::dvec3 heart_radii_mm() { return {62.0, 48.0, 55.0}; }
 
+double si_gain(double z, const AnatomyMotionParams& m) {
+    // Piecewise linear: none at the apex, the trace's own excursion at the reference level
+    // (the lung around the tumour moves as the tumour does), diaphragm_gain at the dome and below.
+    const double ref = std::clamp(m.reference_z_mm, kDomeZ + 20.0, kApexZ - 20.0);
+    if (z >= kApexZ) return 0.0;
+    if (z >= ref) return (kApexZ - z) / (kApexZ - ref);
+    if (z >= kDomeZ) return 1.0 + (m.diaphragm_gain - 1.0) * (ref - z) / (ref - kDomeZ);
+    return m.diaphragm_gain;
+}
+
 glm::dvec3 anatomy_displacement_mm(const glm::dvec3& p, double s, const AnatomyMotionParams& m) {
-    // Inside the thoracic wall (ribs and wall stay), away from the spine, fading from the
-    // diaphragm (full excursion) to the apex (none): lung, vessels, heart, liver, abdomen.
+    // Inside the thoracic wall (ribs and wall stay) and away from the spine: lung with its
+    // vessels, heart, liver and abdomen, by the superior-inferior profile.
     const double rho_w = std::hypot(p.x / kWallA, (p.y - kWallCy) / kWallB);
-    const double rho_s = std::hypot(p.x / kSpineR, (p.y - kSpineCy) / kSpineR);
-    const double inner = (1.0 - smoothstep(0.86, 0.97, rho_w)) * smoothstep(1.0, 1.35, rho_s);
-    const double g = std::clamp((kApexZ - p.z) / (kApexZ - kDomeZ), 0.0, 1.0);
+    const double rho_s = std::hypot(p.x / kSpineA, (p.y - kSpineCy) / kSpineB);
+    // The posterior band behind y = 66 mm holds the ribs' necks where they leave the spine.
+    const double inner = (1.0 - smoothstep(0.86, 0.97, rho_w)) * smoothstep(1.0, 1.3, rho_s) *
+                         (1.0 - smoothstep(kRibNeckY - 18.0, kRibNeckY, p.y));
+    const double g = si_gain(p.z, m);
     // The anterior chest wall rises (moves anteriorly) with inhale, below the clavicles.
     const double anterior = smoothstep(-45.0, -95.0, p.y) * (1.0 - smoothstep(110.0, 160.0, p.z));
     glm::dvec3 d(0.0);
-    d.z = -m.diaphragm_gain * g * inner * s;
+    d.z = -g * inner * s;
     d.y = -(m.lung_ap_gain * g * inner + m.chest_gain * anterior) * s;
     return d;
 }

@@ -25,7 +25,8 @@ namespace lt::sim {
 
 struct AnatomyMotionParams {
     double diaphragm_gain = 1.5;    // diaphragm SI excursion per mm of the tumour's
-    double lung_ap_gain = 0.25;     // lung AP (anterior on inhale) per mm
+    double reference_z_mm = -25.0;  // level where the lung moves as the trace (the tumour's)
+    double lung_ap_gain = 0.4;      // lung AP (anterior on inhale) per mm, as the default trace
     double chest_gain = 0.4;        // anterior chest wall AP per mm
     double lag_s = 0.3;             // the anatomy follows the trace this much later
     double heart_amplitude_mm = 3.0;  // systolic shrink of the heart's radii

@@ -17,6 +17,7 @@
 #include "renderer/attenuation.h"
 #include "renderer/drr_cpu.h"
 #include "sim/detector_physics.h"
+#include "sim/setup_error.h"
 #include "support/test_support.h"
 
 using namespace lt;
@@ -169,7 +170,10 @@ TEST(SynthCli, SameSeedSameBytesOtherSeedOtherPhantom) {
 TEST(SynthCli, GroundTruthIsTheProjectedTumourCentroid) {
     // Still and noise-free, and then moving: u, v equal the 3D centroid projected through the
     // geometry contract (ViewGeometry), within 0.1 px.
-    for (const char* opts : {"--no-motion --no-noise", "--variant fast-breathing --detector-offset-mm 20,-8"}) {
+    // The realistic patient too: u, v are the true tumour's, projected through the real
+    // (shifted, rotated) patient, x, y, z where geometry.json's frame puts it.
+    for (const char* opts : {"--no-motion --no-noise", "--variant fast-breathing --detector-offset-mm 20,-8",
+                             "--variant realistic"}) {
         const std::string dir = synth("synth_gt", std::string("--projections 36 --arc-deg 200 --start-deg -20 ") + opts);
         const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
         const auto gt = read_groundtruth_csv(dir + "/groundtruth.csv");
@@ -286,6 +290,12 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
         {"--preset small --trace x.csv --amplitude-si-mm 5 --out " + out, "--trace"},
         {"--preset small --no-motion --amplitude-si-mm 5 --out " + out, "no-motion"},
         {"--preset small --detector-offset-mm 900,0 --out " + out, "detector-offset-mm"},
+        {"--preset small --setup-shift-mm 0,30,0 --out " + out, "setup-shift-mm"},
+        {"--preset small --setup-rotation-deg 0,12,0 --out " + out, "setup-rotation-deg"},
+        {"--preset small --setup-rotation-deg 1,2 --out " + out, "setup-rotation-deg"},
+        {"--preset small --tumor-volume-change -80 --out " + out, "tumor-volume-change"},
+        {"--preset small --heartbeat-mm 40 --out " + out, "heartbeat-mm"},
+        {"--preset small --ct-rescan=yes --out " + out, "ct-rescan"},
         {"--preset small --colour red --out " + out, "colour"},
         {"--preset small --no-noise=1 --out " + out, "no-noise"},
         {"--preset small --out /dev/null/x", "cannot create"},
@@ -298,4 +308,62 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
         EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
     }
     EXPECT_FALSE(fs::exists(out));  // nothing written for bad input
+}
+
+TEST(SynthCli, RealisticVariantRecordsEveryChange) {
+    // Each change on by its own option, with truth: the CT is another scan, the patient is
+    // off the plan by what truth.json says (not geometry.json), the tumour has the asked
+    // volume, the anatomy's state is in anatomy.csv; and the variant turns all of them on.
+    const std::string plain = synth("synth_real_plain", "--projections 6 --no-noise");
+    const std::string dir = synth("synth_real_each", "--projections 6 --no-noise --ct-rescan --setup-shift-mm 1,-2,3 "
+                                                     "--setup-rotation-deg 0.5,0,-1 --tumor-volume-change 12 --anatomy-motion");
+    EXPECT_EQ(slurp(fs::path(plain) / "geometry.json"), slurp(fs::path(dir) / "geometry.json"));
+    EXPECT_EQ(slurp(fs::path(plain) / "tumor.mha"), slurp(fs::path(dir) / "tumor.mha"));  // the planning label
+    const VolumeF ct0 = read_ct_hu(plain + "/ct.mha"), ct1 = read_ct_hu(dir + "/ct.mha");
+    ASSERT_EQ(ct0.voxels.size(), ct1.voxels.size());
+    double diff2 = 0.0;
+    for (std::size_t q = 0; q < ct0.voxels.size(); ++q) diff2 += (ct1.voxels[q] - ct0.voxels[q]) * (ct1.voxels[q] - ct0.voxels[q]);
+    EXPECT_GT(std::sqrt(diff2 / double(ct0.voxels.size())), 5.0);  // another noise realisation, kernel, calibration
+    const std::string truth = slurp(fs::path(dir) / "truth.json");
+    EXPECT_NE(truth.find("\"shift_mm\": [1, -2, 3]"), std::string::npos) << truth;
+    EXPECT_NE(truth.find("\"rotation_deg\": [0.5, 0, -1]"), std::string::npos) << truth;
+    EXPECT_NE(truth.find("\"kernel_sigma_mm\""), std::string::npos) << truth;
+    const auto volume = [&](const std::string& key) {
+        const std::size_t at = truth.find("\"" + key + "\": ");
+        return at == std::string::npos ? 0.0 : std::stod(truth.substr(at + key.size() + 4));
+    };
+    EXPECT_NEAR(volume("true_volume_mm3") / volume("planned_volume_mm3"), 1.12, 0.012);
+    // The tumour's truth: the true (changed) tumour's centroid, breathing as in the plain
+    // series, moved into the room by the setup error; the displacement is from the plan.
+    const auto vec = [&](const std::string& key) {
+        const std::size_t at = truth.find("\"" + key + "\": [");
+        glm::dvec3 v(1e30);
+        if (at != std::string::npos)
+            std::sscanf(truth.c_str() + at + key.size() + 4, "[%lf, %lf, %lf]", &v.x, &v.y, &v.z);
+        return v;
+    };
+    const glm::dvec3 true_centroid = vec("true_centroid_mm");
+    const auto gt0 = read_groundtruth_csv(plain + "/groundtruth.csv"), gt1 = read_groundtruth_csv(dir + "/groundtruth.csv");
+    sim::SetupError e;
+    e.isocenter_mm = read_geometry_json(dir + "/geometry.json").isocenter_mm;
+    e.shift_mm = {1, -2, 3};
+    e.rotation_deg = {0.5, 0, -1};
+    for (std::size_t i = 0; i < gt0.size(); ++i) {
+        const glm::dvec3 expect = e.to_room(true_centroid + gt0[i].displacement_mm);  // the same breathing
+        EXPECT_LT(glm::length(gt1[i].tumor_mm - expect), 1e-9) << i;
+        EXPECT_LT(glm::length(gt1[i].tumor_mm - gt1[i].displacement_mm - (gt0[i].tumor_mm - gt0[i].displacement_mm)), 1e-9);
+    }
+    std::ifstream anatomy(fs::path(dir) / "anatomy.csv");
+    std::string line;
+    std::getline(anatomy, line);
+    EXPECT_EQ(line, "index,time_s,breathing_state_mm,diaphragm_dz_mm,heart_shrink_mm");
+    int rows = 0;
+    while (std::getline(anatomy, line)) ++rows;
+    EXPECT_EQ(rows, 6);
+
+    const std::string real = synth("synth_real_variant", "--projections 4 --variant realistic");
+    const std::string t2 = slurp(fs::path(real) / "truth.json");
+    for (const char* key : {"\"ct_rescan\": {", "\"setup_error\": {", "\"changed\": true", "\"anatomy_motion\": {"})
+        EXPECT_NE(t2.find(key), std::string::npos) << key << "\n" << t2;
+    EXPECT_FALSE(fs::exists(fs::path(plain) / "truth.json"));  // the old series are as they were
 }

@@ -12,6 +12,8 @@ namespace {
 const char* kUsage =
     "usage: lungtrack <command> [options]\n"
     "  synth  --out DIR [--preset small|clinical] [--variant NAME] [--seed N] ...\n"
+    "         [--ct-rescan] [--setup-error | --setup-shift-mm X,Y,Z --setup-rotation-deg RX,RY,RZ]\n"
+    "         [--anatomy-motion] [--tumor-change | --tumor-volume-change PCT]   (--variant realistic: all)\n"
     "  drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
     "         [--method exact|trilinear] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n"
     "  track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"

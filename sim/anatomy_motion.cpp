@@ -135,12 +135,21 @@ BreathingAnatomy::BreathingAnatomy(const VolumeF& mu, const AnatomyMotionParams&
         crop_ = mu.grid;
         crop_.size = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
         crop_.origin_mm = mu.grid.index_to_world(glm::dvec3(lo[0], lo[1], lo[2]));
-        moves_.resize(crop_.voxel_count());
+        crop_lo_ = glm::ivec3(lo[0], lo[1], lo[2]);
+        const std::size_t n_crop = crop_.voxel_count();
+        moves_.assign(n_crop, 0);
+        unit_dj_.assign(n_crop, 0.0f);
+        unit_dk_.assign(n_crop, 0.0f);
         for (int k = 0; k < crop_.size[2]; ++k)
             for (int j = 0; j < crop_.size[1]; ++j)
-                for (int i = 0; i < crop_.size[0]; ++i)
-                    moves_[(std::size_t(k) * crop_.size[1] + j) * crop_.size[0] + i] =
-                        moves[mu.index(i + lo[0], j + lo[1], k + lo[2])];
+                for (int i = 0; i < crop_.size[0]; ++i) {
+                    const std::size_t q = (std::size_t(k) * crop_.size[1] + j) * crop_.size[0] + i;
+                    moves_[q] = moves[mu.index(i + lo[0], j + lo[1], k + lo[2])];
+                    if (!moves_[q]) continue;
+                    const glm::dvec3 d = anatomy_displacement_mm(crop_.index_to_world(glm::dvec3(i, j, k)), 1.0, m);
+                    unit_dj_[q] = float(d.y / mu.grid.spacing_mm.y);
+                    unit_dk_[q] = float(d.z / mu.grid.spacing_mm.z);
+                }
     }
     // States: s_min .. s_max in steps that move no voxel more than max_step_mm.
     const double span = std::max(0.0, s_max - s_min);
@@ -159,14 +168,26 @@ void BreathingAnatomy::bracket(double s, int& k, double& w) const {
 std::unique_ptr<StaticProjector> BreathingAnatomy::moving(int k) const {
     VolumeF v(crop_, 0.0f);
     const double s = state_mm(k);
+    const auto& n = mu_.grid.size;
     parallel_for(crop_.size[2], [&](int kb, int ke) {
         for (int kk = kb; kk < ke; ++kk)
             for (int j = 0; j < crop_.size[1]; ++j)
                 for (int i = 0; i < crop_.size[0]; ++i) {
                     const std::size_t q = v.index(i, j, kk);
                     if (!moves_[q]) continue;
-                    const glm::dvec3 p = crop_.index_to_world(glm::dvec3(i, j, kk));
-                    v.voxels[q] = sample(mu_, mu_.grid.world_to_index(p - anatomy_displacement_mm(p, s, m_)));
+                    // The field has no x component: bilinear in (j, k) of the source column.
+                    const int ii = i + crop_lo_.x;
+                    const double y = j + crop_lo_.y - s * unit_dj_[q], z = kk + crop_lo_.z - s * unit_dk_[q];
+                    const double fy0 = std::floor(y), fz0 = std::floor(z);
+                    const int j0 = int(fy0), k0 = int(fz0);
+                    const double fy = y - fy0, fz = z - fz0;
+                    double acc = 0.0;
+                    for (int c = 0; c < 4; ++c) {
+                        const int jj = j0 + (c & 1), k1 = k0 + (c >> 1);
+                        if (jj < 0 || k1 < 0 || jj >= n[1] || k1 >= n[2]) continue;
+                        acc += ((c & 1) ? fy : 1.0 - fy) * ((c >> 1) ? fz : 1.0 - fz) * mu_.at(ii, jj, k1);
+                    }
+                    v.voxels[q] = float(acc);
                 }
     });
     return std::make_unique<StaticProjector>(v, step_vox_);

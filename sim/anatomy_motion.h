@@ -71,7 +71,11 @@ private:
     double step_vox_;
     VolumeF mu_;          // the whole anatomy (warps sample it)
     GridGeometry crop_;   // box of the voxels the field moves
-    std::vector<std::uint8_t> moves_;  // on crop_: 1 where the field is non-zero
+    glm::ivec3 crop_lo_{0};            // its first voxel in mu_
+    // On crop_: the field at a unit state (it is linear in s and has no x component), in
+    // voxels of mu_ along j and k; moves_ is 1 where it is non-zero.
+    std::vector<float> unit_dj_, unit_dk_;
+    std::vector<std::uint8_t> moves_;
     std::unique_ptr<StaticProjector> rest_;
     std::vector<double> states_mm_;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -17,16 +18,22 @@ StaticProjector::StaticProjector(const VolumeF& mu, double step_vox) : grid_(mu.
     nz_ = s[2] + 3;
     data_.assign(std::size_t(nx_) * ny_ * nz_, 0.0f);
     int lo[3] = {s[0], s[1], s[2]}, hi[3] = {-1, -1, -1};
-    for (int k = 0; k < s[2]; ++k)
-        for (int j = 0; j < s[1]; ++j)
-            for (int i = 0; i < s[0]; ++i) {
-                const float v = mu.at(i, j, k);
-                if (v == 0.0f) continue;
-                data_[(std::size_t(k + 1) * ny_ + (j + 1)) * nx_ + (i + 1)] = v;
-                lo[0] = std::min(lo[0], i), hi[0] = std::max(hi[0], i);
-                lo[1] = std::min(lo[1], j), hi[1] = std::max(hi[1], j);
-                lo[2] = std::min(lo[2], k), hi[2] = std::max(hi[2], k);
-            }
+    std::mutex box_mutex;
+    parallel_for(s[2], [&](int kb, int ke) {
+        int clo[3] = {s[0], s[1], s[2]}, chi[3] = {-1, -1, -1};
+        for (int k = kb; k < ke; ++k)
+            for (int j = 0; j < s[1]; ++j)
+                for (int i = 0; i < s[0]; ++i) {
+                    const float v = mu.at(i, j, k);
+                    if (v == 0.0f) continue;
+                    data_[(std::size_t(k + 1) * ny_ + (j + 1)) * nx_ + (i + 1)] = v;
+                    clo[0] = std::min(clo[0], i), chi[0] = std::max(chi[0], i);
+                    clo[1] = std::min(clo[1], j), chi[1] = std::max(chi[1], j);
+                    clo[2] = std::min(clo[2], k), chi[2] = std::max(chi[2], k);
+                }
+        const std::lock_guard<std::mutex> lock(box_mutex);
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], clo[a]), hi[a] = std::max(hi[a], chi[a]);
+    }, 4);
     // Trilinear support of the non-zero voxels reaches one voxel beyond them.
     for (int a = 0; a < 3; ++a) {
         box_lo_[a] = lo[a] - 1.0;
@@ -42,12 +49,14 @@ StaticProjector::StaticProjector(const VolumeF& mu, double step_vox) : grid_(mu.
         st.np = s[kP[a]] + 3;
         st.nq = s[kQ[a]] + 3;
         st.data.assign(std::size_t(st.np) * st.nq * s[a], 0.0f);
-        for (int k = 0; k < s[2]; ++k)
-            for (int j = 0; j < s[1]; ++j)
-                for (int i = 0; i < s[0]; ++i) {
-                    const int idx[3] = {i, j, k};
-                    st.data[(std::size_t(idx[a]) * st.nq + (idx[kQ[a]] + 1)) * st.np + (idx[kP[a]] + 1)] = mu.at(i, j, k);
-                }
+        parallel_for(s[2], [&](int kb, int ke) {  // each voxel has its own place: no races
+            for (int k = kb; k < ke; ++k)
+                for (int j = 0; j < s[1]; ++j)
+                    for (int i = 0; i < s[0]; ++i) {
+                        const int idx[3] = {i, j, k};
+                        st.data[(std::size_t(idx[a]) * st.nq + (idx[kQ[a]] + 1)) * st.np + (idx[kP[a]] + 1)] = mu.at(i, j, k);
+                    }
+        }, 4);
     }
     step_mm_ = step_vox * std::min({grid_.spacing_mm.x, grid_.spacing_mm.y, grid_.spacing_mm.z});
 }
@@ -152,6 +161,9 @@ ImageF StaticProjector::project(const ViewGeometry& view) const {
                 lo = std::max(lo, s_a);
                 hi = std::min(hi, s_b);
             }
+            // A ray almost parallel to the slices' in-plane axis that misses has lo or hi far
+            // beyond int range: reject it before converting.
+            if (!(lo <= hi + 2e-6)) continue;
             const int s0 = int(std::ceil(lo - 1e-6)), s1 = int(std::floor(hi + 1e-6));
             if (s1 < s0) continue;
             const double dist_mm = glm::length(end_mm - view.source_mm);

@@ -201,6 +201,28 @@ TEST(SimSetupError, AShiftMovesTheProjectedBoneByItsMagnifiedLength) {
     EXPECT_NEAR(c1.y - c0.y, -5.0 * px_per_mm, 0.05);
 }
 
+TEST(SimSetupError, RaysAlmostParallelToTheSlicesThatMissAreSkipped) {
+    // A rotation of 1e-8° about z tilts the central detector column's rays by ~1e-10 off a
+    // grid axis: where they miss the non-zero block, their slice limits lie near 1e10, beyond
+    // int (they crashed the projector in issue #12's realistic series).
+    const GridGeometry grid = grid_of({40, 40, 40}, {2.0, 2.0, 2.0}, {0.0, 0.0, 0.0});
+    VolumeF mu(grid, 0.0f);
+    for (int k = 0; k < 40; ++k)
+        for (int j = 30; j < 40; ++j)
+            for (int i = 30; i < 40; ++i) mu.at(i, j, k) = 0.02f;  // x, y > 20 mm only
+    const StaticProjector proj(mu);
+    SetupError e;
+    e.rotation_deg = {0.0, 0.0, 1e-8};
+    for (double angle : {0.0, 90.0, 180.0, -90.0}) {
+        const ViewGeometry v = e.view_in_patient(ViewGeometry::make(cbct({0, 0, 0}, 65, 1.6), angle));
+        const ImageF img = proj.project(v);
+        for (int r = 0; r < img.height; ++r) ASSERT_EQ(img.at(32, r), 0.0f) << angle;  // the central column misses
+        double most = 0.0;
+        for (float x : img.px) most = std::max(most, double(x));
+        EXPECT_GT(most, 0.3) << angle;  // the block is seen elsewhere
+    }
+}
+
 TEST(SimAnatomyMotion, SpineRibsAndCouchStayTheDiaphragmMovesMoreThanTheTumour) {
     AnatomyMotionParams m;
     m.reference_z_mm = -25.0;

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <set>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -48,7 +50,7 @@ std::string json_num(double v) {
 // anatomy.csv: the breathing anatomy's state per projection.
 void write_truth(const std::string& dir, const SynthConfig& c, const Tumor& planned, const Tumor& real,
                  const std::optional<SetupError>& setup, const AnatomyMotionParams& m,
-                 const std::vector<double>& state_mm, const CbctGeometry& geom) {
+                 const std::vector<double>& s0_mm, const std::vector<double>& s1_mm, const CbctGeometry& geom) {
     const PatientChanges& ch = c.changes;
     std::string j = "{\n  \"format\": \"lungtrack-synth-truth\", \"version\": 1,\n";
     j += "  \"seed\": " + std::to_string(c.seed) + ", \"preset\": \"" + c.preset + "\", \"variant\": \"" + c.variant + "\",\n";
@@ -85,12 +87,12 @@ void write_truth(const std::string& dir, const SynthConfig& c, const Tumor& plan
     j += "}\n";
     write_text_atomically(dir + "/truth.json", j);
     if (!ch.anatomy_motion) return;
-    std::string csv = "index,time_s,breathing_state_mm,diaphragm_dz_mm,heart_shrink_mm\n";
-    for (std::size_t i = 0; i < state_mm.size(); ++i) {
+    std::string csv = "index,time_s,lung_state_mm,diaphragm_state_mm,diaphragm_dz_mm,heart_shrink_mm\n";
+    for (std::size_t i = 0; i < s0_mm.size(); ++i) {
         const double t = geom.projections[i].time_s;
-        const double dz = anatomy_displacement_mm(diaphragm_dome_mm(), state_mm[i], m).z;
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "%zu,%.17g,%.17g,%.17g,%.17g\n", i, t, state_mm[i], dz,
+        const double dz = anatomy_displacement_mm(diaphragm_dome_mm(), s0_mm[i], s1_mm[i], m).z;
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "%zu,%.17g,%.17g,%.17g,%.17g,%.17g\n", i, t, s0_mm[i], s1_mm[i], dz,
                       m.heart_amplitude_mm * heart_contraction(t, m));
         csv += buf;
     }
@@ -296,11 +298,14 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     // The lung around the tumour moves as the tumour (the trace); below it more, up to the diaphragm.
     AnatomyMotionParams anatomy_params = ch.anatomy;
     anatomy_params.reference_z_mm = ph.tumor.centroid_mm.z;
-    // Breathing state of the anatomy per projection (its lag behind the tumour included).
-    std::vector<double> state_mm(std::size_t(c.projections), 0.0);
+    // Breathing states of the anatomy per projection: in phase with the tumour (s0), and
+    // lagging from the diaphragm down (s1).
+    std::vector<double> s0_mm(std::size_t(c.projections), 0.0), s1_mm(std::size_t(c.projections), 0.0);
     if (ch.anatomy_motion)
-        for (int i = 0; i < c.projections; ++i)
-            state_mm[std::size_t(i)] = breathing_state_mm(trace, geom.projections[i].time_s, anatomy_params);
+        for (int i = 0; i < c.projections; ++i) {
+            s0_mm[std::size_t(i)] = lung_state_mm(trace, geom.projections[i].time_s);
+            s1_mm[std::size_t(i)] = diaphragm_state_mm(trace, geom.projections[i].time_s, anatomy_params);
+        }
 
     // The static anatomy at the CBCT's effective energy, coarse copy for projection.
     VolumeF mu = std::move(ph.static_hu);
@@ -310,8 +315,10 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     std::unique_ptr<StaticProjector> projector;
     std::unique_ptr<BreathingAnatomy> anatomy;
     if (ch.anatomy_motion) {
-        const auto [lo, hi] = std::minmax_element(state_mm.begin(), state_mm.end());
-        anatomy = std::make_unique<BreathingAnatomy>(mu, anatomy_params, std::min(0.0, *lo), std::max(0.0, *hi), c.step_vox);
+        double lo = 0.0, hi = 0.0;
+        for (const auto* v : {&s0_mm, &s1_mm})
+            for (double x : *v) lo = std::min(lo, x), hi = std::max(hi, x);
+        anatomy = std::make_unique<BreathingAnatomy>(mu, anatomy_params, lo, hi, c.step_vox);
         rep.phase_volumes = anatomy->states();
     } else {
         projector = std::make_unique<StaticProjector>(mu, c.step_vox);
@@ -326,16 +333,22 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     std::vector<GroundTruthRow> gt(c.projections);
     std::mutex progress_mutex;
     int done = 0;
-    // One projection; with breathing anatomy, between phase volumes a (weight 1 − w) and b.
-    auto render = [&](int i, const StaticProjector* a, const StaticProjector* b, double w) {
+    // One projection; with breathing anatomy, per family f between its phase volumes
+    // a[f] (weight 1 − w[f]) and b[f].
+    using Pair = std::array<const StaticProjector*, 2>;
+    auto render = [&](int i, const Pair& a, const Pair& b, const std::array<double, 2>& w) {
         const ViewGeometry view = in_patient(ViewGeometry::make(geom, std::size_t(i)));
         const ViewGeometry view_binned = in_patient(ViewGeometry::make(geom_binned, std::size_t(i)));
         ImageF p;
         if (anatomy) {
             p = anatomy->rest().project(view_binned);
-            const ImageF pa = a->project(view_binned), pb = b->project(view_binned);
-            for (std::size_t q = 0; q < p.px.size(); ++q) p.px[q] += float((1.0 - w) * pa.px[q] + w * pb.px[q]);
-            anatomy->add_heartbeat(view_binned, state_mm[std::size_t(i)], geom.projections[i].time_s, heart_delta_mu, p);
+            for (int f = 0; f < 2; ++f) {
+                const ImageF pa = a[f]->project(view_binned), pb = b[f]->project(view_binned);
+                for (std::size_t q = 0; q < p.px.size(); ++q)
+                    p.px[q] += float((1.0 - w[f]) * pa.px[q] + w[f] * pb.px[q]);
+            }
+            anatomy->add_heartbeat(view_binned, s0_mm[std::size_t(i)], s1_mm[std::size_t(i)], geom.projections[i].time_s,
+                                   heart_delta_mu, p);
         } else {
             p = projector->project(view_binned);
         }
@@ -367,35 +380,45 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     const auto t_proj = std::chrono::steady_clock::now();
     if (!anatomy) {
         parallel_for(c.projections, [&](int b, int e) {
-            for (int i = b; i < e; ++i) render(i, nullptr, nullptr, 0.0);
+            for (int i = b; i < e; ++i) render(i, {}, {}, {});
         }, 1);
     } else {
-        // Projections grouped by their pair of phase volumes, in state order: two phase
-        // volumes live at a time, each warped once.
-        std::vector<std::pair<int, double>> where(std::size_t(c.projections));
+        // Projections grouped by the in-phase family's pair of phase volumes, in state order;
+        // the lagging family's states follow closely (a lag is a short shift), so a cache of
+        // its phase volumes keeps each one warped about once.
+        struct Where {
+            std::array<int, 2> k;
+            std::array<double, 2> w;
+        };
+        std::vector<Where> where(std::size_t(c.projections));
         std::vector<int> order(std::size_t(c.projections));
         for (int i = 0; i < c.projections; ++i) {
-            anatomy->bracket(state_mm[std::size_t(i)], where[std::size_t(i)].first, where[std::size_t(i)].second);
+            Where& wh = where[std::size_t(i)];
+            anatomy->bracket(s0_mm[std::size_t(i)], wh.k[0], wh.w[0]);
+            anatomy->bracket(s1_mm[std::size_t(i)], wh.k[1], wh.w[1]);
             order[std::size_t(i)] = i;
         }
-        std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return where[x].first < where[y].first; });
-        std::unique_ptr<StaticProjector> lower, upper;
-        int lower_k = -1;
+        std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return where[x].k[0] < where[y].k[0]; });
+        std::array<std::map<int, std::unique_ptr<StaticProjector>>, 2> cache;
         for (std::size_t g0 = 0; g0 < order.size();) {
-            const int k = where[order[g0]].first;
+            const int k = where[order[g0]].k[0];
             std::size_t g1 = g0;
-            while (g1 < order.size() && where[order[g1]].first == k) ++g1;
-            if (lower_k + 1 == k && upper) {
-                lower = std::move(upper);
-            } else if (lower_k != k) {
-                lower = anatomy->moving(k);
+            while (g1 < order.size() && where[order[g1]].k[0] == k) ++g1;
+            std::array<std::set<int>, 2> need;
+            for (std::size_t q = g0; q < g1; ++q)
+                for (int f = 0; f < 2; ++f) need[f].insert({where[order[q]].k[f], where[order[q]].k[f] + 1});
+            for (int f = 0; f < 2; ++f) {
+                for (auto it = cache[f].begin(); it != cache[f].end();)  // below what is needed: done
+                    it = it->first < *need[f].begin() ? cache[f].erase(it) : std::next(it);
+                for (int kk : need[f])
+                    if (!cache[f].count(kk)) cache[f][kk] = anatomy->moving(f, kk);
             }
-            upper = anatomy->moving(k + 1);
-            lower_k = k;
             parallel_for(int(g1 - g0), [&](int b, int e) {
                 for (int q = b; q < e; ++q) {
                     const int i = order[g0 + std::size_t(q)];
-                    render(i, lower.get(), upper.get(), where[std::size_t(i)].second);
+                    const Where& wh = where[std::size_t(i)];
+                    render(i, {cache[0].at(wh.k[0]).get(), cache[1].at(wh.k[1]).get()},
+                           {cache[0].at(wh.k[0] + 1).get(), cache[1].at(wh.k[1] + 1).get()}, wh.w);
                 }
             }, 1);
             g0 = g1;
@@ -403,7 +426,7 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     }
     rep.projections_s = seconds_since(t_proj);
 
-    if (ch.any()) write_truth(fs::path(out_dir).string(), c, ph.tumor, tumor, setup, anatomy_params, state_mm, geom);
+    if (ch.any()) write_truth(fs::path(out_dir).string(), c, ph.tumor, tumor, setup, anatomy_params, s0_mm, s1_mm, geom);
     write_groundtruth_csv((fs::path(out_dir) / "groundtruth.csv").string(), gt);
     write_geometry_json((fs::path(out_dir) / "geometry.json").string(), geom);
 

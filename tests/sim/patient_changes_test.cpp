@@ -1,7 +1,7 @@
 // The patient who differs from the planning CT (issue #12), each change against an oracle
 // of its own: the planning scan's kernel and noise, the setup error's geometry, the breathing
 // anatomy's field (spine still, diaphragm ahead of the tumour in amplitude, behind it in
-// phase), the phase volumes against a direct warp, and the changed tumour's volume.
+// phase, the lung around the tumour with it), the phase volumes against a direct warp, and the changed tumour's volume.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -232,34 +232,43 @@ TEST(SimAnatomyMotion, SpineRibsAndCouchStayTheDiaphragmMovesMoreThanTheTumour) 
         for (const glm::dvec3 p : {glm::dvec3(0, 45, z), glm::dvec3(25, 45, z), glm::dvec3(-32, 74, z),
                                    glm::dvec3(0, 100, z), glm::dvec3(52, 96, z), glm::dvec3(-130, 45, z),
                                    glm::dvec3(0, 140, z), glm::dvec3(-200, 160, z)})
-            EXPECT_EQ(anatomy_displacement_mm(p, s, m), glm::dvec3(0.0)) << p.x << "," << p.y << "," << p.z;
+            EXPECT_EQ(anatomy_displacement_mm(p, s, s, m), glm::dvec3(0.0)) << p.x << "," << p.y << "," << p.z;
     // The lung at the tumour's level moves as the tumour; the liver dome 1.5 times as far.
-    const glm::dvec3 at_tumor = anatomy_displacement_mm({-75, 20, -25}, s, m);
+    const glm::dvec3 at_tumor = anatomy_displacement_mm({-75, 20, -25}, s, s, m);
     EXPECT_NEAR(at_tumor.z, -s, 1e-9);
-    EXPECT_NEAR(anatomy_displacement_mm(diaphragm_dome_mm(), s, m).z, -m.diaphragm_gain * s, 0.05 * s);
-    EXPECT_LT(anatomy_displacement_mm(heart_centre_mm(), s, m).z, -0.5 * s);
-    EXPECT_LT(anatomy_displacement_mm({0, -105, -40}, s, m).y, -0.3 * s);  // anterior chest wall rises
-    EXPECT_EQ(anatomy_displacement_mm({-75, 20, -25}, 0.0, m), glm::dvec3(0.0));
+    EXPECT_NEAR(anatomy_displacement_mm(diaphragm_dome_mm(), s, s, m).z, -m.diaphragm_gain * s, 0.05 * s);
+    EXPECT_LT(anatomy_displacement_mm(heart_centre_mm(), s, s, m).z, -0.5 * s);
+    EXPECT_LT(anatomy_displacement_mm({0, -105, -40}, s, s, m).y, -0.3 * s);  // anterior chest wall rises
+    EXPECT_EQ(anatomy_displacement_mm({-75, 20, -25}, 0.0, 0.0, m), glm::dvec3(0.0));
+    // The lung at the tumour's level follows the in-phase state only, the dome the lagging one.
+    EXPECT_EQ(anatomy_displacement_mm({-75, 20, -25}, s, 0.0, m), at_tumor);
+    EXPECT_EQ(anatomy_displacement_mm(diaphragm_dome_mm(), s, 0.0, m), glm::dvec3(0.0));
 
     // In time: the anatomy's state lags the tumour's excursion by lag_s.
     BreathingParams bp;
     bp.period_variation = bp.amplitude_variation = 0.0;
     bp.drift_si_mm_per_min = 0.0;
     const BreathingTrace trace = BreathingTrace::lujan(bp, 60.0);
-    double best_lag = 0.0, best = -1e300, tumour_pp = 0.0, dome_pp = 0.0;
-    for (double lag = -1.0; lag <= 1.0 + 1e-9; lag += 0.05) {
-        double corr = 0.0;
-        for (double t = 5.0; t < 45.0; t += 0.05) {
-            const double dome = anatomy_displacement_mm(diaphragm_dome_mm(), breathing_state_mm(trace, t + lag, m), m).z;
-            corr += dome * trace.displacement_mm(t).z;
+    auto at = [&](const glm::dvec3& p, double t) {
+        return anatomy_displacement_mm(p, lung_state_mm(trace, t), diaphragm_state_mm(trace, t, m), m).z;
+    };
+    // The lag maximising the correlation of a point's SI motion with the tumour's.
+    auto best_lag = [&](const glm::dvec3& p) {
+        double best = -1e300, lag_best = 0.0;
+        for (double lag = -1.0; lag <= 1.0 + 1e-9; lag += 0.05) {
+            double corr = 0.0;
+            for (double t = 5.0; t < 45.0; t += 0.05) corr += at(p, t + lag) * trace.displacement_mm(t).z;
+            if (corr > best) best = corr, lag_best = lag;
         }
-        if (corr > best) best = corr, best_lag = lag;
-    }
+        return lag_best;
+    };
+    EXPECT_NEAR(best_lag(diaphragm_dome_mm()), m.lag_s, 0.051);
+    EXPECT_NEAR(best_lag({-75, 20, -25}), 0.0, 0.051);
+    double tumour_pp = 0.0, dome_pp = 0.0;
     for (double t = 5.0; t < 45.0; t += 0.05) {
         tumour_pp = std::max(tumour_pp, -trace.displacement_mm(t).z);
-        dome_pp = std::max(dome_pp, -anatomy_displacement_mm(diaphragm_dome_mm(), breathing_state_mm(trace, t, m), m).z);
+        dome_pp = std::max(dome_pp, -at(diaphragm_dome_mm(), t));
     }
-    EXPECT_NEAR(best_lag, m.lag_s, 0.051);
     EXPECT_GT(dome_pp, 1.4 * tumour_pp);
 }
 
@@ -268,7 +277,7 @@ TEST(SimAnatomyMotion, WarpedThoraxMovesTheDomeAndNotTheSpine) {
     AnatomyMotionParams m;
     m.reference_z_mm = ph.tumor.centroid_mm.z;
     const double s = 10.0;
-    const VolumeF moved = warp_to_state(ph.static_hu, s, m);
+    const VolumeF moved = warp_to_state(ph.static_hu, s, s, m);
     const GridGeometry& g = moved.grid;
     // Bone near the spine and the couch: the same voxels, exactly.
     int bone = 0;
@@ -319,33 +328,37 @@ TEST(SimAnatomyMotion, PhaseVolumesBlendToTheDirectWarp) {
     const ViewGeometry view = ViewGeometry::make(cbct(ph.tumor.centroid_mm, 64, 3.2), 90.0);
     const ImageF rest = anatomy.rest().project(view);
     const int k = anatomy.states() / 2;
-    const auto a = anatomy.moving(k), b = anatomy.moving(k + 1);
-    const ImageF pa = a->project(view), pb = b->project(view);
-    const ImageF direct_k = StaticProjector(warp_to_state(mu, anatomy.state_mm(k), m)).project(view);
+    const auto a0 = anatomy.moving(0, k), b0 = anatomy.moving(0, k + 1);
+    const auto a1 = anatomy.moving(1, k), b1 = anatomy.moving(1, k + 1);
+    const ImageF pa0 = a0->project(view), pb0 = b0->project(view), pa1 = a1->project(view), pb1 = b1->project(view);
+    const double sk = anatomy.state_mm(k);
+    const ImageF direct_k = StaticProjector(warp_to_state(mu, sk, sk, m)).project(view);
     const double s_mid = 0.5 * (anatomy.state_mm(k) + anatomy.state_mm(k + 1));
     int kk;
     double w;
     anatomy.bracket(s_mid, kk, w);
     EXPECT_EQ(kk, k);
     EXPECT_NEAR(w, 0.5, 1e-9);
-    const ImageF direct_mid = StaticProjector(warp_to_state(mu, s_mid, m)).project(view);
+    const ImageF direct_mid = StaticProjector(warp_to_state(mu, s_mid, s_mid, m)).project(view);
     const ImageF still = StaticProjector(mu).project(view);
-    double err_k = 0.0, err_mid = 0.0, moved = 0.0;
+    double err_k = 0.0, err_mid = 0.0, moved = 0.0, lagging = 0.0;
     for (std::size_t q = 0; q < rest.px.size(); ++q) {
-        err_k = std::max(err_k, double(std::abs(rest.px[q] + pa.px[q] - direct_k.px[q])));
-        const double blend = rest.px[q] + (1.0 - w) * pa.px[q] + w * pb.px[q];
+        err_k = std::max(err_k, double(std::abs(rest.px[q] + pa0.px[q] + pa1.px[q] - direct_k.px[q])));
+        const double blend = rest.px[q] + (1.0 - w) * (pa0.px[q] + pa1.px[q]) + w * (pb0.px[q] + pb1.px[q]);
         err_mid = std::max(err_mid, std::abs(blend - direct_mid.px[q]));
         moved = std::max(moved, double(std::abs(direct_mid.px[q] - still.px[q])));
+        lagging = std::max(lagging, double(pa1.px[q]));
     }
     EXPECT_LT(err_k, 1e-4);
     EXPECT_GT(moved, 0.5);  // the breathing changes the projection (line integrals, mu·mm)
     EXPECT_LT(err_mid, 0.02 * moved);
+    EXPECT_GT(lagging, 1.0);  // the lagging family holds the diaphragm and liver
 
     // The heart beat: the shadow shrinks at the heart's edge only, by at most the contrast
     // times twice the radius change along a chord.
     ImageF beat(view.cols, view.rows, 0.0f);
     const float delta = energy.mu(40.0) - energy.mu(-850.0);
-    anatomy.add_heartbeat(view, 0.0, 0.5 * m.heart_period_s, delta, beat);  // peak systole
+    anatomy.add_heartbeat(view, 0.0, 0.0, 0.5 * m.heart_period_s, delta, beat);  // peak systole
     double lo = 0.0;
     int touched = 0;
     for (float v : beat.px) lo = std::min(lo, double(v)), touched += v < 0.0f;
@@ -356,7 +369,7 @@ TEST(SimAnatomyMotion, PhaseVolumesBlendToTheDirectWarp) {
     EXPECT_GT(lo, -delta * 2.0 * std::sqrt(2.0 * m.heart_amplitude_mm * longest * longest / shortest) * 1.05);
     EXPECT_LT(touched, int(beat.px.size()) / 2);
     ImageF rest_beat(view.cols, view.rows, 0.0f);
-    anatomy.add_heartbeat(view, 0.0, 0.0, delta, rest_beat);  // end-diastole: the CT's heart
+    anatomy.add_heartbeat(view, 0.0, 0.0, 0.0, delta, rest_beat);  // end-diastole: the CT's heart
     for (float v : rest_beat.px) ASSERT_EQ(v, 0.0f);
 }
 

@@ -356,7 +356,7 @@ TEST(SynthCli, RealisticVariantRecordsEveryChange) {
     std::ifstream anatomy(fs::path(dir) / "anatomy.csv");
     std::string line;
     std::getline(anatomy, line);
-    EXPECT_EQ(line, "index,time_s,breathing_state_mm,diaphragm_dz_mm,heart_shrink_mm");
+    EXPECT_EQ(line, "index,time_s,lung_state_mm,diaphragm_state_mm,diaphragm_dz_mm,heart_shrink_mm");
     int rows = 0;
     while (std::getline(anatomy, line)) ++rows;
     EXPECT_EQ(rows, 6);

@@ -284,9 +284,14 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     geom.isocenter_mm = iso;
     geom.values = ProjectionValues::LineIntegral;
     geom.base_dir = out_dir;
-    for (int i = 0; i < c.projections; ++i)
-        geom.projections.push_back({projection_name(i), -1, projection_angle_deg(c, i), projection_time_s(c, i),
-                                    c.detector_offset_mm});
+    for (int i = 0; i < c.projections; ++i) {
+        ProjectionEntry e;
+        e.file = projection_name(i);
+        e.angle_deg = projection_angle_deg(c, i);
+        e.time_s = projection_time_s(c, i);
+        e.offset_mm = c.detector_offset_mm;
+        geom.projections.push_back(e);
+    }
     int bin = c.detector_binning;
     if (bin < 1 || c.detector.cols % bin != 0 || c.detector.rows % bin != 0) bin = 1;
     CbctGeometry geom_binned = geom;

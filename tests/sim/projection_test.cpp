@@ -20,7 +20,9 @@ namespace {
 CbctGeometry test_geometry(int cols, int rows, double pixel_mm) {
     CbctGeometry g;
     g.detector = DetectorSpec{cols, rows, pixel_mm, pixel_mm};
-    g.projections.push_back({"p.exr", -1, 0.0, 0.0, {0.0, 0.0}});
+    ProjectionEntry e;
+    e.file = "p.exr";
+    g.projections.push_back(e);
     return g;
 }
 

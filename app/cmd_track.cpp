@@ -150,8 +150,8 @@ int cmd_track(const CommandArgs& argv) {
         sum.first_search_s += r.times.first_search_s;
         sum.intensify_s += r.times.intensify_s;
         sum.second_search_s += r.times.second_search_s;
-        ++status_counts[r.status];
-        weak += r.status == "weak" || r.status == "no_tumor";
+        ++status_counts[track_status_name(r.status)];
+        weak += r.status == TrackStatus::Weak || r.status == TrackStatus::Lost || r.status == TrackStatus::NoTumor;
         full_searches += r.full_search;
         results.push_back(std::move(r));
         bar.update(i + 1, n, weak);
@@ -190,7 +190,7 @@ int cmd_track(const CommandArgs& argv) {
             const double e = error_at_iso_mm(geometry, r.u_px, r.v_px, t.u_px, t.v_px);
             errors.push_back(e);
             if (!(e <= kMissThresholdMm)) {
-                misses.push_back({{"index", r.index}, {"angle_deg", r.angle_deg}, {"error_mm", num(e)}, {"status", r.status}});
+                misses.push_back({{"index", r.index}, {"angle_deg", r.angle_deg}, {"error_mm", num(e)}, {"status", track_status_name(r.status)}});
                 report_rows.push_back(r.index);
             }
         }
@@ -207,7 +207,8 @@ int cmd_track(const CommandArgs& argv) {
                             {"misses", misses}};
     } else {
         for (const TrackResult& r : results)
-            if (r.status == "weak" || r.status == "no_tumor") report_rows.push_back(r.index);
+            if (r.status == TrackStatus::Weak || r.status == TrackStatus::Lost || r.status == TrackStatus::NoTumor)
+                report_rows.push_back(r.index);
     }
 
     if (report) {
@@ -223,7 +224,7 @@ int cmd_track(const CommandArgs& argv) {
             const TruthPoint t = truth.empty() ? TruthPoint{} : truth[idx];
             const double e = t.known ? error_at_iso_mm(geometry, r.u_px, r.v_px, t.u_px, t.v_px) : NAN;
             std::snprintf(caption, sizeof caption, "#%zu  %.2f deg  %s  cc1 %.3f cc2 %.3f  err %s mm", idx, r.angle_deg,
-                          r.status.c_str(), r.cc_first, r.cc_second, std::isfinite(e) ? fmt(e, 2).c_str() : "-");
+                          track_status_name(r.status).c_str(), r.cc_first, r.cc_second, std::isfinite(e) ? fmt(e, 2).c_str() : "-");
             write_projection_report_png((dir / name).string(), load_projection(geometry, idx), r, t, caption);
             ++written;
         }

@@ -16,6 +16,23 @@ std::string csv_number(double v, int digits) {
     return b;
 }
 
+std::string track_status_name(TrackStatus s) {
+    switch (s) {
+        case TrackStatus::Ok: return "ok";
+        case TrackStatus::Recovered: return "recovered";
+        case TrackStatus::Weak: return "weak";
+        case TrackStatus::Lost: return "lost";
+        case TrackStatus::NoTumor: return "no_tumor";
+    }
+    return "weak";
+}
+
+TrackStatus parse_track_status(const std::string& text) {
+    for (TrackStatus s : {TrackStatus::Ok, TrackStatus::Recovered, TrackStatus::Weak, TrackStatus::Lost, TrackStatus::NoTumor})
+        if (text == track_status_name(s)) return s;
+    return TrackStatus::Weak;
+}
+
 std::vector<TruthPoint> match_truth(const std::string& path, const std::vector<GroundTruthRow>& rows,
                                     const CbctGeometry& g) {
     if (rows.size() != g.projections.size())
@@ -45,7 +62,7 @@ std::string csv_row(const TrackResult& r, const TruthPoint* truth, const CbctGeo
     std::ostringstream o;
     auto rect = [&](const RectI& q) { o << ',' << q.x << ',' << q.y << ',' << q.w << ',' << q.h; };
     o << r.index << ',' << csv_number(r.angle_deg, 4) << ',' << csv_number(r.u_px) << ',' << csv_number(r.v_px) << ',' << csv_number(r.cc_first, 6)
-      << ',' << csv_number(r.cc_second, 6) << ',' << r.status;
+      << ',' << csv_number(r.cc_second, 6) << ',' << track_status_name(r.status);
     rect(r.first);
     rect(r.second);
     o << ',' << r.window_choice << ',' << csv_number(r.window_score, 6) << ',' << (r.full_search ? 1 : 0) << ','

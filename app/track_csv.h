@@ -21,6 +21,11 @@ std::vector<TruthPoint> match_truth(const std::string& path, const std::vector<G
 std::string track_csv(const std::vector<TrackResult>& results, const std::vector<TruthPoint>& truth,
                       const CbctGeometry& g);
 
+// The status column's text (DESIGN.md: ok, recovered, weak, lost, no_tumor) and back; text that
+// names no status reads as weak (a row nobody vouches for).
+std::string track_status_name(TrackStatus s);
+TrackStatus parse_track_status(const std::string& text);
+
 // Fixed-point text ("nan" for NaN), as every column is written.
 std::string csv_number(double v, int digits = 4);
 

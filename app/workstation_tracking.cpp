@@ -24,7 +24,7 @@ TrackRow to_track_row(const TrackResult& r) {
     t.v_px = r.v_px;
     t.cc_first = r.cc_first;
     t.cc_second = r.cc_second;
-    t.status = r.status;
+    t.status = track_status_name(r.status);
     t.first = r.first;
     t.second = r.second;
     return t;
@@ -38,7 +38,7 @@ TrackResult to_track_result(const TrackRow& r) {
     t.v_px = r.v_px;
     t.cc_first = r.cc_first;
     t.cc_second = r.cc_second;
-    t.status = r.status;
+    t.status = parse_track_status(r.status);
     t.first = r.first;
     t.second = r.second;
     return t;

@@ -56,6 +56,30 @@ glm::dvec2 refine_alignment(ComputeBackend& be, const BackendImage& proj, const 
 
 RectI expand(const RectI& r, int m) { return RectI{r.x - m, r.y - m, r.w + 2 * m, r.h + 2 * m}; }
 
+// Top-left positions of the window along one axis: T (at t0p, size tsize) with `motion` room
+// on both sides inside a window of wsize, `steps` of them spread over the freedom left,
+// clipped to the detector.
+std::vector<int> axis_positions(int t0p, int tsize, int wsize, int det, int motion, int steps) {
+    const int lo = t0p + tsize + motion - wsize, hi = t0p - motion;
+    std::vector<int> pos;
+    const int n = hi > lo ? steps : 1;
+    for (int k = 0; k < n; ++k) {
+        const int p = n == 1 ? (lo + hi) / 2 : lo + int(std::lround(double(k) * (hi - lo) / (n - 1)));
+        pos.push_back(std::clamp(p, 0, det - wsize));
+    }
+    return pos;
+}
+
+// A constrained search's peak on the border of its candidates (where the candidates could
+// have gone on): the true peak may lie outside.
+bool peak_at_border(const NccPeak& p, const RectI& cand, const RectI& all) {
+    return p.valid && ((p.x == cand.x && cand.x > 0) || (p.x == cand.x + cand.w - 1 && cand.x + cand.w < all.w) ||
+                       (p.y == cand.y && cand.y > 0) || (p.y == cand.y + cand.h - 1 && cand.y + cand.h < all.h));
+}
+
+// Full-resolution candidates around a coarse (half-resolution) position.
+RectI fine_box(int cx, int cy) { return RectI{2 * cx - 2, 2 * cy - 2, 6, 6}; }
+
 }  // namespace
 
 ViewGeometry binned_view(const ViewGeometry& view, int binning) {
@@ -96,255 +120,288 @@ RectI projected_tumor_box(const Scene& scene, const ViewGeometry& view, int marg
 }
 
 Tracker::Tracker(ComputeBackend& backend, const Scene& scene, const CbctGeometry& geometry, TrackerOptions opts)
-    : backend_(backend), scene_(scene), geometry_(geometry), opts_(opts) {
+    : backend_(backend), scene_(scene), geometry_(geometry), opts_(opts), anatomy_(opts.prediction_history) {
     if (!(opts_.window_scale >= 1.0)) throw UsageError("window scale must be at least 1");
     if (opts_.search_radius_px < 0) throw UsageError("search radius must not be negative");
     opts_.placement_steps = std::max(1, opts_.placement_steps);
     opts_.placement_binning = std::max(1, opts_.placement_binning);
 }
 
-TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
-    TrackResult r;
-    r.index = index;
-    if (index < geometry_.projections.size()) r.angle_deg = geometry_.projections[index].angle_deg;
-    const ViewGeometry view = ViewGeometry::make(geometry_, r.angle_deg,
-                                                 index < geometry_.projections.size() ? geometry_.projections[index].offset_mm
-                                                                                       : glm::dvec2(0.0));
-    if (projection.width != view.cols || projection.height != view.rows)
-        throw InputError("projection " + std::to_string(index),
-                         "is " + std::to_string(projection.width) + "x" + std::to_string(projection.height) +
-                             ", the detector is " + std::to_string(view.cols) + "x" + std::to_string(view.rows));
-    const RectI detector{0, 0, view.cols, view.rows};
+struct Tracker::Frame {
+    ViewGeometry view;
+    RectI T;                  // projected label box (planning position)
+    BackendImage tumor;       // tumour-only DRR over T: the second template
+    BackendImage coarse_tumor;// the template at half resolution, made once
+    int ww = 0, wh = 0;       // matching window size
+    int room_u = 0, room_v = 0;  // tumour motion room kept around T inside the window
+    RectI Tp;                 // T moved to where the tumour is expected (follow_tumor)
+    RectI W;                  // matching window on the DRR
+    BackendImage window;      // tumour-free DRR over W
+    BackendImage proj;        // the projection
+    RectI corridor;           // where the second search looks for T's top-left (window pixels)
+};
 
-    // NaN position until something is found: "not tracked" must not look like a position.
-    r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();
-    r.status = "no_tumor";
+struct Tracker::TumorPeak {
+    NccPeak peak;             // in the searched region's pixels
+    bool ambiguous = false;   // another tumour-like peak about as good
+};
 
-    backend_.release_images();  // the previous projection's images
-    auto t0 = Clock::now();
-    const RectI T = projected_tumor_box(scene_, view, opts_.box_margin_px);
-    r.tumor_box = T;
-    if (T.w < 2 || T.h < 2) return r;
-    const BackendImage tumor = backend_.render_drr(DrrMode::TumorOnly, view, T);
-    const CentroidSums cs = backend_.centroid_sums(tumor);
-    if (!(cs.sum > 0.0)) {
-        r.times.drr_s = seconds_since(t0);
-        return r;
+// The placement (index into the row-major grid of xs x ys) with the most 2D structure on a
+// coarse tumour-free DRR (ties: the one nearest the grid's centre).
+std::size_t Tracker::choose_placement(const Frame& f, TrackResult& r, const std::vector<int>& xs,
+                                      const std::vector<int>& ys) {
+    std::vector<RectI> cands;
+    RectI uni = RectI{xs[0], ys[0], f.ww, f.wh};
+    for (int y : ys)
+        for (int x : xs) {
+            cands.push_back(RectI{x, y, f.ww, f.wh});
+            const int ux0 = std::min(uni.x, x), uy0 = std::min(uni.y, y);
+            const int ux1 = std::max(uni.x + uni.w, x + f.ww), uy1 = std::max(uni.y + uni.h, y + f.wh);
+            uni = RectI{ux0, uy0, ux1 - ux0, uy1 - uy0};
+        }
+    std::size_t choice = cands.size() / 2;  // centre of the grid (or the only one)
+    if (cands.size() < 2) return choice;
+    const int b = opts_.placement_binning;
+    const ViewGeometry cv = binned_view(f.view, b);
+    const RectI cu = coarse_rect(uni, b).intersect(RectI{0, 0, cv.cols, cv.rows});
+    if (cu.empty()) return choice;
+    const BackendImage coarse = backend_.render_drr(DrrMode::TumorFree, cv, cu);
+    double best = -1.0;
+    const glm::dvec2 centre(cands[choice].x, cands[choice].y);
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+        const RectI q = coarse_rect(cands[i], b).intersect(cu);
+        const double e = structure_score(backend_.structure_sums(coarse, RectI{q.x - cu.x, q.y - cu.y, q.w, q.h}));
+        const double dist = glm::length(glm::dvec2(cands[i].x, cands[i].y) - centre);
+        const double best_dist = glm::length(glm::dvec2(cands[choice].x, cands[choice].y) - centre);
+        if (e > best * (1.0 + 1e-9) || (std::abs(e - best) <= 1e-9 * best && dist < best_dist)) {
+            best = e;
+            choice = i;
+        }
     }
+    r.window_score = best;
+    return choice;
+}
+
+// Tumour box and template, then the matching window: window_scale x T, T plus the motion room
+// inside, placed among a few offsets where the tumour-free DRR has most 2D structure.
+bool Tracker::place_window(Frame& f, TrackResult& r) {
+    const ViewGeometry& view = f.view;
+    f.T = projected_tumor_box(scene_, view, opts_.box_margin_px);
+    const RectI& T = f.T;
+    r.tumor_box = T;
+    if (T.w < 2 || T.h < 2) return false;
+    f.tumor = backend_.render_drr(DrrMode::TumorOnly, view, T);
+    const CentroidSums cs = backend_.centroid_sums(f.tumor);
+    if (!(cs.sum > 0.0)) return false;
     r.centroid_drr_px = glm::dvec2(T.x + cs.sx / cs.sum, T.y + cs.sy / cs.sum);
 
-    // Matching window: window_scale x T, T plus motion room inside, placed on structure.
     // The window holds T plus the motion room on each side, and is at least window_scale x T.
     const double mm_to_px = view.sid_mm / view.sad_mm;
     const int motion_u = int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_u_mm));
     const int motion_v = int(std::ceil(opts_.motion_margin_mm * mm_to_px / view.pixel_v_mm));
-    const int ww = std::min(view.cols, std::max({T.w + 2, T.w + 2 * motion_u, int(std::lround(opts_.window_scale * T.w))}));
-    const int wh = std::min(view.rows, std::max({T.h + 2, T.h + 2 * motion_v, int(std::lround(opts_.window_scale * T.h))}));
-    const int room_u = std::min((ww - T.w) / 2, motion_u);
-    const int room_v = std::min((wh - T.h) / 2, motion_v);
-    r.motion_room_px[0] = room_u;
-    r.motion_room_px[1] = room_v;
-    auto axis_positions = [&](int t0p, int tsize, int wsize, int det, int motion) {
-        const int lo = t0p + tsize + motion - wsize, hi = t0p - motion;
-        std::vector<int> pos;
-        const int n = hi > lo ? opts_.placement_steps : 1;
-        for (int k = 0; k < n; ++k) {
-            const int p = n == 1 ? (lo + hi) / 2 : lo + int(std::lround(double(k) * (hi - lo) / (n - 1)));
-            pos.push_back(std::clamp(p, 0, det - wsize));
-        }
-        return pos;
-    };
+    f.ww = std::min(view.cols, std::max({T.w + 2, T.w + 2 * motion_u, int(std::lround(opts_.window_scale * T.w))}));
+    f.wh = std::min(view.rows, std::max({T.h + 2, T.h + 2 * motion_v, int(std::lround(opts_.window_scale * T.h))}));
+    f.room_u = std::min((f.ww - T.w) / 2, motion_u);
+    f.room_v = std::min((f.wh - T.h) / 2, motion_v);
+    r.motion_room_px[0] = f.room_u;
+    r.motion_room_px[1] = f.room_v;
     // With follow_tumor the window and the corridor are centred on where the tumour was last
     // found (relative to the anatomy), so motion beyond the margin is followed frame to frame.
     const glm::ivec2 follow = opts_.follow_tumor ? glm::ivec2(int(std::lround(predicted_tumor_px.x)),
                                                              int(std::lround(predicted_tumor_px.y)))
                                                  : glm::ivec2(0);
-    const RectI Tp{T.x + follow.x, T.y + follow.y, T.w, T.h};
-    const std::vector<int> xs = axis_positions(Tp.x, Tp.w, ww, view.cols, room_u),
-                           ys = axis_positions(Tp.y, Tp.h, wh, view.rows, room_v);
-    std::vector<RectI> cands;
-    RectI uni = RectI{xs[0], ys[0], ww, wh};
-    for (int y : ys)
-        for (int x : xs) {
-            cands.push_back(RectI{x, y, ww, wh});
-            const int ux0 = std::min(uni.x, x), uy0 = std::min(uni.y, y);
-            const int ux1 = std::max(uni.x + uni.w, x + ww), uy1 = std::max(uni.y + uni.h, y + wh);
-            uni = RectI{ux0, uy0, ux1 - ux0, uy1 - uy0};
-        }
-    std::size_t choice = cands.size() / 2;  // centre of the grid (or the only one)
-    if (cands.size() > 1) {
-        const int b = opts_.placement_binning;
-        const ViewGeometry cv = binned_view(view, b);
-        const RectI cu = coarse_rect(uni, b).intersect(RectI{0, 0, cv.cols, cv.rows});
-        if (!cu.empty()) {
-            const BackendImage coarse = backend_.render_drr(DrrMode::TumorFree, cv, cu);
-            double best = -1.0;
-            const glm::dvec2 centre(cands[choice].x, cands[choice].y);
-            for (std::size_t i = 0; i < cands.size(); ++i) {
-                const RectI q = coarse_rect(cands[i], b).intersect(cu);
-                const double e = structure_score(
-                    backend_.structure_sums(coarse, RectI{q.x - cu.x, q.y - cu.y, q.w, q.h}));
-                const double dist = glm::length(glm::dvec2(cands[i].x, cands[i].y) - centre);
-                const double best_dist = glm::length(glm::dvec2(cands[choice].x, cands[choice].y) - centre);
-                if (e > best * (1.0 + 1e-9) || (std::abs(e - best) <= 1e-9 * best && dist < best_dist)) {
-                    best = e;
-                    choice = i;
-                }
-            }
-            r.window_score = best;
-        }
-    }
-    const RectI W = cands[choice];
+    f.Tp = RectI{T.x + follow.x, T.y + follow.y, T.w, T.h};
+    const std::vector<int> xs = axis_positions(f.Tp.x, f.Tp.w, f.ww, view.cols, f.room_u, opts_.placement_steps),
+                           ys = axis_positions(f.Tp.y, f.Tp.h, f.wh, view.rows, f.room_v, opts_.placement_steps);
+    const std::size_t choice = choose_placement(f, r, xs, ys);
+    f.W = RectI{xs[choice % xs.size()], ys[choice / xs.size()], f.ww, f.wh};
     r.window_choice = int(choice);
-    r.window_drr = W;
-    const BackendImage window = backend_.render_drr(DrrMode::TumorFree, view, W);
-    r.times.drr_s = seconds_since(t0);
+    r.window_drr = f.W;
+    f.window = backend_.render_drr(DrrMode::TumorFree, view, f.W);
+    return true;
+}
 
-    // First search: constrained around the prediction; full search at the start or as recovery.
-    t0 = Clock::now();
-    const BackendImage proj = backend_.upload(projection);  // the only image that goes up
-    const double excl1 = std::max(3.0, 0.2 * std::min(ww, wh));
-    const RectI all{0, 0, view.cols - ww + 1, view.rows - wh + 1};
+// First search: the matching window over the projection, constrained around the prediction;
+// full search at the start, as recovery, and when the constrained peak is weak, ambiguous or
+// on the border of its candidates.
+NccPeak Tracker::first_search(Frame& f, TrackResult& r) {
+    const double excl1 = std::max(3.0, 0.2 * std::min(f.ww, f.wh));
+    const RectI all{0, 0, f.view.cols - f.ww + 1, f.view.rows - f.wh + 1};
     bool full = lost_;
     NccPeak peak;
     if (!full) {
         const int R = opts_.search_radius_px;
-        const int px = int(std::lround(predicted_anatomy_px.x)), py = int(std::lround(predicted_anatomy_px.y));
-        const RectI cand = RectI{W.x + px - R, W.y + py - R, 2 * R + 1, 2 * R + 1}.intersect(all);
-        if (!cand.empty()) peak = backend_.search(window, proj, cand, excl1);
-        const bool at_border = peak.valid && ((peak.x == cand.x && cand.x > 0) ||
-                                              (peak.x == cand.x + cand.w - 1 && cand.x + cand.w < all.w) ||
-                                              (peak.y == cand.y && cand.y > 0) ||
-                                              (peak.y == cand.y + cand.h - 1 && cand.y + cand.h < all.h));
-        full = cand.empty() || !peak.valid || peak.cc < opts_.recover_below_cc ||
-               peak.second_cc > peak.cc - opts_.ambiguity_margin || at_border;
+        const glm::dvec2 pred = anatomy_.predicted_px();
+        const int px = int(std::lround(pred.x)), py = int(std::lround(pred.y));
+        const RectI cand = RectI{f.W.x + px - R, f.W.y + py - R, 2 * R + 1, 2 * R + 1}.intersect(all);
+        if (!cand.empty()) peak = backend_.search(f.window, f.proj, cand, excl1);
+        full = cand.empty() || !peak.valid || peak.cc < opts_.recover_below_cc || is_ambiguous(peak) ||
+               peak_at_border(peak, cand, all);
     }
     if (full) {
-        peak = backend_.search(window, proj, RectI{}, excl1);
+        peak = backend_.search(f.window, f.proj, RectI{}, excl1);
         r.full_search = true;
     }
+    return peak;
+}
+
+// Gauss-Newton anatomy alignment: pass 1 leaves out everything the tumour may cover (when
+// enough remains), later passes only the box where it was found.
+glm::dvec2 Tracker::align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass) {
+    if (!opts_.refine_alignment) return s;
+    const RectI& c = f.corridor;
+    const RectI reach{c.x, c.y, c.w + f.T.w - 1, c.h + f.T.h - 1};
+    const bool enough = double(f.ww) * f.wh - double(reach.w) * reach.h >= 0.3 * double(f.ww) * f.wh;
+    if (pass > 0 || enough) s = refine_alignment(backend_, f.proj, f.W, f.window, s, pass > 0 ? exclude : reach, 4);
+    return s;
+}
+
+// The projection's `region` (window pixels) at anatomy shift s, intensified against the DRR
+// window, the fit leaving out `exclude` (window pixels).
+BackendImage Tracker::intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude) {
+    const BackendImage sub =
+        backend_.crop_bilinear(f.proj, f.W.x + s.x + region.x, f.W.y + s.y + region.y, region.w, region.h);
+    return intensify(backend_, sub, backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h),
+                     opts_.intensification, RectI{exclude.x - region.x, exclude.y - region.y, exclude.w, exclude.h});
+}
+
+// Second search: the tumour template inside the motion corridor of the intensified region,
+// coarse (half resolution) then fine; the peak in region pixels.
+Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, const RectI& region) {
+    const RectI& T = f.T;
+    const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
+    const RectI cor{f.corridor.x - region.x, f.corridor.y - region.y, f.corridor.w, f.corridor.h};
+    NccPeak coarse_peak;
+    RectI fine_cand = cor;
+    if (T.w >= 8 && T.h >= 8) {
+        const RectI cc{cor.x / 2, cor.y / 2, cor.w / 2 + 2, cor.h / 2 + 2};
+        if (f.coarse_tumor.empty()) f.coarse_tumor = backend_.downsample2(f.tumor);
+        coarse_peak = backend_.search(f.coarse_tumor, backend_.downsample2(intens), cc, 0.5 * excl2);
+        if (coarse_peak.valid) fine_cand = fine_box(coarse_peak.x, coarse_peak.y).intersect(cor);
+    }
+    TumorPeak out;
+    out.peak = backend_.search(f.tumor, intens, fine_cand, excl2);
+    if (coarse_peak.valid && is_ambiguous(coarse_peak)) {
+        // Two places matched about as well at half resolution: decide at full resolution,
+        // and call the frame ambiguous when that cannot tell them apart either.
+        NccPeak rival = backend_.search(f.tumor, intens, fine_box(coarse_peak.second_x, coarse_peak.second_y).intersect(cor), excl2);
+        if (rival.valid && (!out.peak.valid || rival.cc > out.peak.cc)) std::swap(out.peak, rival);
+        out.ambiguous = out.peak.valid && rival.valid && is_ambiguous(out.peak.cc, rival.cc);
+    } else {
+        // Without a coarse map the fine search covered the corridor and knows its rival.
+        out.ambiguous = !coarse_peak.valid && out.peak.valid && is_ambiguous(out.peak);
+    }
+    return out;
+}
+
+// The next frame's expectations, from trusted results only.
+void Tracker::predict(const TrackResult& r, glm::dvec2 s, bool first_weak, bool tumor_trusted) {
+    lost_ = first_weak;
+    if (first_weak) return;
+    if (r.full_search) anatomy_.restart();  // a recovery starts a new history
+    anatomy_.add(s);
+    if (tumor_trusted) predicted_tumor_px = r.tumor_shift_px - s;
+}
+
+// Intensify and second search, `passes` times. Pass 1: intensify at the first search's shift,
+// the fit leaving out the predicted tumour box; find the tumour. Pass 2: align the anatomy
+// outside the found tumour box (the tumour would pull it), intensify, search again. The peak
+// comes back in window pixels; s is the refined anatomy shift.
+Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) {
+    const RectI& T = f.T;
+    RectI excluded = expand(RectI{T.x - f.W.x + int(std::lround(predicted_tumor_px.x)),
+                                  T.y - f.W.y + int(std::lround(predicted_tumor_px.y)), T.w, T.h},
+                            opts_.box_margin_px);
+    f.corridor = RectI{f.Tp.x - f.W.x - f.room_u - 1, f.Tp.y - f.W.y - f.room_v - 1, 2 * f.room_u + 3, 2 * f.room_v + 3};
+    // Intensify only the region the second search reads (the corridor plus the template): the
+    // intensity model is then local, which a global model of scatter and beam hardening across
+    // spine and lung is not.
+    const RectI region = opts_.local_fit ? RectI{f.corridor.x, f.corridor.y, f.corridor.w + T.w - 1, f.corridor.h + T.h - 1}
+                                               .intersect(RectI{0, 0, f.ww, f.wh})
+                                         : RectI{0, 0, f.ww, f.wh};
+    TumorPeak found;
+    for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
+        auto t0 = Clock::now();
+        s = align_anatomy(f, s, excluded, pass);
+        const BackendImage intens = intensify_region(f, s, region, excluded);
+        r.times.intensify_s += seconds_since(t0);
+        if (opts_.keep_images) r.intensified = backend_.download(intens);
+        t0 = Clock::now();
+        found = second_search(f, intens, region);
+        r.times.second_search_s += seconds_since(t0);
+        if (!found.peak.valid) break;
+        found.peak.x += region.x;  // back to window pixels
+        found.peak.y += region.y;
+        found.peak.subpixel += glm::dvec2(region.x, region.y);
+        excluded = expand(RectI{found.peak.x, found.peak.y, T.w, T.h}, opts_.box_margin_px);
+    }
+    return found;
+}
+
+TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
+    TrackResult r;
+    r.index = index;
+    if (index < geometry_.projections.size()) r.angle_deg = geometry_.projections[index].angle_deg;
+    Frame f;
+    f.view = ViewGeometry::make(geometry_, r.angle_deg,
+                                index < geometry_.projections.size() ? geometry_.projections[index].offset_mm : glm::dvec2(0.0));
+    const ViewGeometry& view = f.view;
+    if (projection.width != view.cols || projection.height != view.rows)
+        throw InputError("projection " + std::to_string(index),
+                         "is " + std::to_string(projection.width) + "x" + std::to_string(projection.height) +
+                             ", the detector is " + std::to_string(view.cols) + "x" + std::to_string(view.rows));
+    // NaN position until something is found: "not tracked" must not look like a position.
+    r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();
+    r.status = TrackStatus::NoTumor;
+
+    backend_.release_images();  // the previous projection's images
+    auto t0 = Clock::now();
+    const bool placed = place_window(f, r);
+    r.times.drr_s = seconds_since(t0);
+    if (!placed) return r;
+
+    t0 = Clock::now();
+    f.proj = backend_.upload(projection);  // the only image that goes up
+    const NccPeak peak = first_search(f, r);
     r.times.first_search_s = seconds_since(t0);
     if (!peak.valid) {  // flat window or projection: nothing to correlate
-        r.status = "weak";
+        r.status = TrackStatus::Weak;
         lost_ = true;
         return r;
     }
     r.cc_first = peak.cc;
     r.second_peak_first = peak.second_cc;
-    r.first = RectI{peak.x, peak.y, ww, wh};
-    const glm::dvec2 s_first = peak.subpixel - glm::dvec2(W.x, W.y);
-    const bool first_weak = peak.cc < opts_.recover_below_cc || peak.second_cc > peak.cc - opts_.ambiguity_margin;
+    r.first = RectI{peak.x, peak.y, f.ww, f.wh};
+    const bool first_weak = peak.cc < opts_.recover_below_cc || is_ambiguous(peak);
 
-    // Pass 1: intensify at the first search's shift, the fit leaving out the predicted tumour
-    // box; find the tumour. Pass 2: align the anatomy outside the found tumour box (Gauss-
-    // Newton on the intensity-model residual: the tumour would pull it), intensify, search again.
-    RectI excluded = expand(RectI{T.x - W.x + int(std::lround(predicted_tumor_px.x)),
-                                  T.y - W.y + int(std::lround(predicted_tumor_px.y)), T.w, T.h},
-                            opts_.box_margin_px);
-    // The second search looks for T's top-left within the motion room (window pixels).
-    const RectI corridor{Tp.x - W.x - room_u - 1, Tp.y - W.y - room_v - 1, 2 * room_u + 3, 2 * room_v + 3};
-    glm::dvec2 s = s_first;
-    NccPeak peak2;
-    bool second_ambiguous = false;  // another tumour-like peak about as good: the place is not sure
-    const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
-    BackendImage coarse_tumor;  // the template at half resolution, made once
-    // Full-resolution candidates around a coarse (half-resolution) position.
-    auto fine_box = [](int cx, int cy) { return RectI{2 * cx - 2, 2 * cy - 2, 6, 6}; };
-    for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
-        t0 = Clock::now();
-        if (opts_.refine_alignment) {
-            // Pass 1 leaves out everything the tumour may cover (when enough remains), later
-            // passes only the box where it was found.
-            const RectI reach{corridor.x, corridor.y, corridor.w + T.w - 1, corridor.h + T.h - 1};
-            const bool enough = double(ww) * wh - double(reach.w) * reach.h >= 0.3 * double(ww) * wh;
-            if (pass > 0 || enough)
-                s = refine_alignment(backend_, proj, W, window, s, pass > 0 ? excluded : reach, 4);
-        }
-        // Intensify only the region the second search reads (the corridor plus the template):
-        // the intensity model is then local, which a global model of scatter and beam
-        // hardening across spine and lung is not.
-        const RectI region = opts_.local_fit ? RectI{corridor.x, corridor.y, corridor.w + T.w - 1, corridor.h + T.h - 1}
-                                                   .intersect(RectI{0, 0, ww, wh})
-                                             : RectI{0, 0, ww, wh};
-        const BackendImage sub =
-            backend_.crop_bilinear(proj, W.x + s.x + region.x, W.y + s.y + region.y, region.w, region.h);
-        const BackendImage intens =
-            intensify(backend_, sub, backend_.crop_bilinear(window, region.x, region.y, region.w, region.h),
-                      opts_.intensification, RectI{excluded.x - region.x, excluded.y - region.y, excluded.w, excluded.h});
-        r.times.intensify_s += seconds_since(t0);
-        if (opts_.keep_images) r.intensified = backend_.download(intens);
-
-        // Second search: tumour template inside the motion corridor, coarse then fine.
-        t0 = Clock::now();
-        const RectI cor{corridor.x - region.x, corridor.y - region.y, corridor.w, corridor.h};
-        NccPeak coarse_peak;
-        RectI fine_cand = cor;
-        if (T.w >= 8 && T.h >= 8) {
-            const RectI cc{cor.x / 2, cor.y / 2, cor.w / 2 + 2, cor.h / 2 + 2};
-            if (coarse_tumor.empty()) coarse_tumor = backend_.downsample2(tumor);
-            coarse_peak = backend_.search(coarse_tumor, backend_.downsample2(intens), cc, 0.5 * excl2);
-            if (coarse_peak.valid) fine_cand = fine_box(coarse_peak.x, coarse_peak.y).intersect(cor);
-        }
-        peak2 = backend_.search(tumor, intens, fine_cand, excl2);
-        if (coarse_peak.valid && coarse_peak.second_cc > coarse_peak.cc - opts_.ambiguity_margin) {
-            // Two places matched about as well at half resolution: decide at full resolution,
-            // and call the frame ambiguous when that cannot tell them apart either.
-            NccPeak rival =
-                backend_.search(tumor, intens, fine_box(coarse_peak.second_x, coarse_peak.second_y).intersect(cor), excl2);
-            if (rival.valid && (!peak2.valid || rival.cc > peak2.cc)) std::swap(peak2, rival);
-            second_ambiguous = peak2.valid && rival.valid && rival.cc > peak2.cc - opts_.ambiguity_margin;
-        } else {
-            // Without a coarse map the fine search covered the corridor and knows its rival.
-            second_ambiguous = !coarse_peak.valid && peak2.valid && peak2.second_cc > peak2.cc - opts_.ambiguity_margin;
-        }
-        r.times.second_search_s += seconds_since(t0);
-        if (!peak2.valid) break;
-        peak2.x += region.x;  // back to window pixels
-        peak2.y += region.y;
-        peak2.subpixel += glm::dvec2(region.x, region.y);
-        excluded = expand(RectI{peak2.x, peak2.y, T.w, T.h}, opts_.box_margin_px);
-    }
+    const RectI& T = f.T;
+    glm::dvec2 s = peak.subpixel - glm::dvec2(f.W.x, f.W.y);
+    const TumorPeak found = find_tumor(f, r, s);
     r.anatomy_shift_px = s;
+    const NccPeak& peak2 = found.peak;
     if (!peak2.valid) {
-        r.status = "weak";
+        r.status = TrackStatus::Weak;
         lost_ = first_weak;
         return r;
     }
     if (opts_.keep_images) {
-        r.window_image = backend_.download(window);
-        r.tumor_template = backend_.download(tumor);
+        r.window_image = backend_.download(f.window);
+        r.tumor_template = backend_.download(f.tumor);
     }
     r.cc_second = peak2.cc;
-    const glm::dvec2 found = glm::dvec2(W.x, W.y) + s + peak2.subpixel;  // T's top-left on the projection
-    const glm::dvec2 d = found - glm::dvec2(T.x, T.y);
+    const glm::dvec2 d = glm::dvec2(f.W.x, f.W.y) + s + peak2.subpixel - glm::dvec2(T.x, T.y);  // T's shift
     r.u_px = r.centroid_drr_px.x + d.x;
     r.v_px = r.centroid_drr_px.y + d.y;
     r.tumor_shift_px = d;
-    r.second = RectI{r.first.x + peak2.x, r.first.y + peak2.y, T.w, T.h}.intersect(detector);
-
-    r.second_ambiguous = second_ambiguous;
-    if (first_weak || second_ambiguous || peak2.cc < opts_.weak_second_cc)
-        r.status = "weak";
-    else
-        r.status = r.full_search && started_ ? "recovered" : "ok";  // the very first search is full by design
+    r.second = RectI{r.first.x + peak2.x, r.first.y + peak2.y, T.w, T.h}.intersect(RectI{0, 0, view.cols, view.rows});
+    r.second_ambiguous = found.ambiguous;
+    const bool tumor_trusted = peak2.cc >= opts_.weak_second_cc && !found.ambiguous;
+    if (first_weak || !tumor_trusted)
+        r.status = TrackStatus::Weak;
+    else  // the very first search is full by design
+        r.status = r.full_search && started_ ? TrackStatus::Recovered : TrackStatus::Ok;
     started_ = true;
-    lost_ = first_weak;
-    if (!first_weak) {
-        // The anatomy is static up to setup shifts: predict with the median of recent trusted
-        // shifts, so slow drift of single matches cannot walk the constrained search away.
-        if (r.full_search) recent_anatomy_.clear();  // a recovery starts a new history
-        recent_anatomy_.push_back(s);
-        if (recent_anatomy_.size() > std::size_t(std::max(1, opts_.prediction_history))) recent_anatomy_.pop_front();
-        std::vector<double> xs_h, ys_h;
-        for (const glm::dvec2& h : recent_anatomy_) {
-            xs_h.push_back(h.x);
-            ys_h.push_back(h.y);
-        }
-        std::nth_element(xs_h.begin(), xs_h.begin() + xs_h.size() / 2, xs_h.end());
-        std::nth_element(ys_h.begin(), ys_h.begin() + ys_h.size() / 2, ys_h.end());
-        predicted_anatomy_px = glm::dvec2(xs_h[xs_h.size() / 2], ys_h[ys_h.size() / 2]);
-        if (peak2.cc >= opts_.weak_second_cc && !second_ambiguous) predicted_tumor_px = d - s;
-    }
+    predict(r, s, first_weak, tumor_trusted);
     return r;
 }
 

@@ -9,17 +9,27 @@
 // intensified against the DRR window; second search of T inside it, coarse-to-fine, sub-pixel.
 #pragma once
 #include <cstddef>
-#include <deque>
-#include <string>
+#include <vector>
 
 #include "core/geometry.h"
 #include "core/image.h"
 #include "renderer/drr_cpu.h"
 #include "renderer/scene.h"
+#include "tracking/anatomy_predictor.h"
 #include "tracking/backend.h"
 #include "tracking/intensify.h"
 
 namespace lt {
+
+// What a frame's position is worth (DESIGN.md: only ok and recovered are trusted). Text only
+// where track.csv is written and read (app/track_csv.h).
+enum class TrackStatus {
+    Ok,         // found, and trusted
+    Recovered,  // found by a full search after a miss, and trusted
+    Weak,       // a position (or none) the tracker does not vouch for
+    Lost,       // the track is lost: no trusted position
+    NoTumor,    // the tumour does not project onto the detector (or its DRR is empty)
+};
 
 struct TrackerOptions {
     double window_scale = 2.0;       // matching window side / tumour box side (paper: 2-4); 2 measured best
@@ -54,7 +64,7 @@ struct TrackResult {
     double cc_first = 0.0, cc_second = 0.0;
     double second_peak_first = -1.0; // ambiguity of the first search
     bool second_ambiguous = false;   // the second search had a rival peak within ambiguity_margin (status weak)
-    std::string status;              // ok | recovered | weak | no_tumor
+    TrackStatus status = TrackStatus::NoTumor;
     RectI first;                     // matching window as found on the projection
     RectI second;                    // tumour box as found on the projection
     RectI tumor_box;                 // projected label box (planning position)
@@ -97,14 +107,30 @@ public:
     const TrackerOptions& options() const { return opts_; }
 
 private:
+    struct Frame;       // one projection's boxes, windows and images (tracker.cpp)
+    struct TumorPeak;   // the second search's answer
+
+    // The stages of the README's data flow, in order.
+    bool place_window(Frame& f, TrackResult& r);
+    std::size_t choose_placement(const Frame& f, TrackResult& r, const std::vector<int>& xs, const std::vector<int>& ys);
+    NccPeak first_search(Frame& f, TrackResult& r);
+    glm::dvec2 align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass);
+    BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude);
+    TumorPeak second_search(Frame& f, const BackendImage& intensified, const RectI& region);
+    TumorPeak find_tumor(Frame& f, TrackResult& r, glm::dvec2& s);  // intensify + second search, all passes
+    void predict(const TrackResult& r, glm::dvec2 s, bool first_weak, bool tumor_trusted);
+
+    // A rival peak about as good as the best: the place is not sure.
+    bool is_ambiguous(double best_cc, double rival_cc) const { return rival_cc > best_cc - opts_.ambiguity_margin; }
+    bool is_ambiguous(const NccPeak& p) const { return is_ambiguous(p.cc, p.second_cc); }
+
     ComputeBackend& backend_;
     const Scene& scene_;
     const CbctGeometry& geometry_;
     TrackerOptions opts_;
     bool lost_ = true;                     // no trusted previous result: search everything
     bool started_ = false;                 // a first projection has been tracked
-    glm::dvec2 predicted_anatomy_px{0.0};
-    std::deque<glm::dvec2> recent_anatomy_;  // trusted anatomy shifts, newest last
+    AnatomyPredictor anatomy_;
     glm::dvec2 predicted_tumor_px{0.0};    // tumour shift relative to the anatomy
 };
 

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "app/track_csv.h"
 #include "app/workstation_data.h"
 #include "io/geometry_json.h"
 #include "io/metaimage.h"
@@ -76,7 +77,7 @@ void expect_view_tracks_like_cpu(ViewTracking& t, const std::string& backend, do
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const TrackResult ref = tracker.track(i, load_projection(g, i));
         EXPECT_EQ(rows[i].index, int(i));
-        EXPECT_EQ(rows[i].status, ref.status) << i;
+        EXPECT_EQ(rows[i].status, track_status_name(ref.status)) << i;
         if (tol_px == 0.0) {
             EXPECT_EQ(rows[i].first, ref.first) << i;
             EXPECT_EQ(rows[i].second, ref.second) << i;

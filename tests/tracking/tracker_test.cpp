@@ -92,8 +92,8 @@ TEST(Tracker, KnownSubpixelShiftsAreRecovered) {
     for (int i = 0; i < 12; ++i) {
         const Frame f{{0.37 + 0.21 * i, -0.62 + 0.13 * i}, {4.0 * std::sin(0.6 * i) + 0.29, 6.5 * std::cos(0.5 * i) - 0.41}};
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
-        EXPECT_NE(r.status, "weak") << i;
-        EXPECT_NE(r.status, "no_tumor") << i;
+        EXPECT_NE(r.status, TrackStatus::Weak) << i;
+        EXPECT_NE(r.status, TrackStatus::NoTumor) << i;
         worst = std::max(worst, error_px(r, rig.c0, f));
         // The tumour is in the projection but not in the tumour-free DRR: it pulls the first
         // match a little; the tumour's own position does not inherit that (second stage).
@@ -111,7 +111,7 @@ TEST(Tracker, NoisyFramesStayWithinAFractionOfAPixel) {
         const Frame f{{1.3, -0.4}, {8.0 * std::sin(0.7 * i), 3.0 * std::cos(0.7 * i)}};
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.02, 100 + i));
         const double e = error_px(r, rig.c0, f);
-        if (!(e < 0.5)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << r.status;
+        if (!(e < 0.5)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << int(r.status);
     }
 }
 
@@ -127,17 +127,17 @@ TEST(Tracker, RecoversAfterAForcedMiss) {
             for (float& v : p.px) v = float(noise(rng));
         const TrackResult r = tracker.track(i, p);
         if (i == 3) {
-            EXPECT_EQ(r.status, "weak");
+            EXPECT_EQ(r.status, TrackStatus::Weak);
             EXPECT_TRUE(r.full_search);
             EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));  // a (poor) best guess exists
             continue;
         }
         if (i == 4) {
             EXPECT_TRUE(r.full_search);
-            EXPECT_EQ(r.status, "recovered");
+            EXPECT_EQ(r.status, TrackStatus::Recovered);
         }
         if (i > 4) {
-            EXPECT_EQ(r.status, "ok");
+            EXPECT_EQ(r.status, TrackStatus::Ok);
         }
         const double e = error_px(r, rig.c0, f);
         if (!(e < 0.1)) ADD_FAILURE() << "frame " << i << " error " << e;
@@ -155,7 +155,7 @@ TEST(Tracker, MotionLargerThanTheSearchRadiusTriggersRecovery) {
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
         EXPECT_EQ(r.full_search, i == 0 || i == 3) << i;
         if (i == 3) {
-            EXPECT_EQ(r.status, "recovered");
+            EXPECT_EQ(r.status, TrackStatus::Recovered);
         }
         const double e = error_px(r, rig.c0, f);
         if (!(e < 0.1)) ADD_FAILURE() << "frame " << i << " error " << e;
@@ -199,7 +199,7 @@ TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
         EXPECT_TRUE(r.window_drr.contains(r.tumor_box));
         EXPECT_TRUE(RectI({0, 0, 256, 256}).contains(r.first));
         const double e = error_px(r, rig.c0, f);
-        if (!(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << r.status;
+        if (!(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << int(r.status);
     }
 }
 
@@ -208,7 +208,7 @@ TEST(Tracker, FlatProjectionIsWeakWithFiniteScoresAndNoPosition) {
     Tracker tracker(rig.backend, rig.scene, rig.g);
     for (int i = 0; i < 3; ++i) {
         const TrackResult r = tracker.track(i, ImageF(256, 256, 60000.0f));
-        EXPECT_EQ(r.status, "weak");
+        EXPECT_EQ(r.status, TrackStatus::Weak);
         EXPECT_EQ(r.cc_first, 0.0);
         EXPECT_EQ(r.cc_second, 0.0);
         EXPECT_TRUE(std::isnan(r.u_px) && std::isnan(r.v_px));  // not tracked, and saying so
@@ -219,7 +219,7 @@ TEST(Tracker, EmptyTumourDrrIsReportedNotTracked) {
     Rig rig(test::small_geometry(2), glm::dvec3(0.0), /*amp=*/0.0);
     Tracker tracker(rig.backend, rig.scene, rig.g);
     const TrackResult r = tracker.track(0, make_projection(rig.g, rig.c0, Frame{}, 0.0, 0));
-    EXPECT_EQ(r.status, "no_tumor");
+    EXPECT_EQ(r.status, TrackStatus::NoTumor);
     EXPECT_TRUE(std::isnan(r.u_px) && std::isnan(r.v_px));
 }
 
@@ -251,13 +251,13 @@ TEST(Tracker, RivalPeakInTheCorridorMakesTheSecondSearchWeak) {
         return tracker.track(index, img);
     };
     const TrackResult clean = tracker.track(0, make_projection(rig.g, rig.c0, f, 0.0, 0));
-    EXPECT_EQ(clean.status, "ok");
+    EXPECT_EQ(clean.status, TrackStatus::Ok);
     EXPECT_FALSE(clean.second_ambiguous);
     const TrackResult rival = with_decoy(1);
     EXPECT_TRUE(rival.second_ambiguous);
-    EXPECT_EQ(rival.status, "weak");
+    EXPECT_EQ(rival.status, TrackStatus::Weak);
     const TrackResult after = tracker.track(2, make_projection(rig.g, rig.c0, f, 0.0, 0));
-    EXPECT_NE(after.status, "weak");
+    EXPECT_NE(after.status, TrackStatus::Weak);
     const double e = error_px(after, rig.c0, f);
     if (!(e < 0.1)) ADD_FAILURE() << "after the rival frame: error " << e << " px";
 }

@@ -120,7 +120,8 @@ RectI projected_tumor_box(const Scene& scene, const ViewGeometry& view, int marg
 }
 
 Tracker::Tracker(ComputeBackend& backend, const Scene& scene, const CbctGeometry& geometry, TrackerOptions opts)
-    : backend_(backend), scene_(scene), geometry_(geometry), opts_(opts), anatomy_(opts.prediction_history) {
+    : backend_(backend), scene_(scene), geometry_(geometry), opts_(opts), anatomy_(opts.prediction_history),
+      guard_(scene.tumor_centroid_mm, opts.guard) {
     if (!(opts_.window_scale >= 1.0)) throw UsageError("window scale must be at least 1");
     if (opts_.search_radius_px < 0) throw UsageError("search radius must not be negative");
     opts_.placement_steps = std::max(1, opts_.placement_steps);
@@ -138,7 +139,18 @@ struct Tracker::Frame {
     RectI W;                  // matching window on the DRR
     BackendImage window;      // tumour-free DRR over W
     BackendImage proj;        // the projection
-    RectI corridor;           // where the second search looks for T's top-left (window pixels)
+    RectI corridor;           // where the tumour is expected: T's top-left positions (window pixels)
+    RectI allowed;            // T's top-left positions the allowed region holds (window pixels)
+    double time_s = 0.0;
+};
+
+struct Tracker::Evidence {
+    bool inside = true;       // within the allowed region, not on its edge
+    bool neighbour = true;    // agrees with the last trusted frame
+    bool model = true;        // agrees with the running 3D estimate
+    bool anatomy = true;      // the anatomy shift agrees with its prediction (or a full search found it)
+    double model_distance = 0.0;
+    bool all() const { return inside && neighbour && model && anatomy; }
 };
 
 struct Tracker::TumorPeak {
@@ -270,7 +282,8 @@ BackendImage Tracker::intensify_region(const Frame& f, glm::dvec2 s, const RectI
 Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, const RectI& region) {
     const RectI& T = f.T;
     const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
-    const RectI cor{f.corridor.x - region.x, f.corridor.y - region.y, f.corridor.w, f.corridor.h};
+    const RectI search = f.corridor.intersect(f.allowed);  // bounded following: never beyond the region
+    const RectI cor{search.x - region.x, search.y - region.y, search.w, search.h};
     NccPeak coarse_peak;
     RectI fine_cand = cor;
     if (T.w >= 8 && T.h >= 8) {
@@ -294,13 +307,57 @@ Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, 
     return out;
 }
 
-// The next frame's expectations, from trusted results only.
-void Tracker::predict(const TrackResult& r, glm::dvec2 s, bool first_weak, bool tumor_trusted) {
+// The found position against what it must agree with beyond its own CCs (issue #18): the
+// allowed region (planned position + motion margin: a sphere, projected), the last trusted
+// neighbour, the running 3D estimate, and for a constrained first search the anatomy's prediction.
+Tracker::Evidence Tracker::check(const Frame& f, const TrackResult& r, const NccPeak& peak2, glm::dvec2 s) {
+    const ViewGeometry& v = f.view;
+    const double mm_per_px = 0.5 * (v.pixel_u_mm + v.pixel_v_mm) * v.sad_mm / v.sid_mm;
+    const glm::dvec2 rel = r.tumor_shift_px - s;  // the tumour relative to the anatomy
+    Evidence e;
+    const RectI& a = f.allowed;
+    // A peak on (or a pixel from) the region's edge is where the search ran out of room: the
+    // tumour may lie beyond it (the coarse-to-fine search can stop a pixel short).
+    const bool on_edge = peak2.x <= a.x + 1 || peak2.x >= a.x + a.w - 2 || peak2.y <= a.y + 1 || peak2.y >= a.y + a.h - 2;
+    const double qu = rel.x / (f.room_u + 1.0), qv = rel.y / (f.room_v + 1.0);
+    e.inside = !on_edge && qu * qu + qv * qv <= 1.0;
+    e.neighbour = untrusted_run_ >= opts_.reacquire_after || guard_.agrees_with_neighbour(rel, f.time_s, mm_per_px);
+    const Ray ray = v.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
+    e.model_distance = guard_.model_distance(ray.origin_mm, ray.dir);
+    e.model = !(e.model_distance > opts_.guard.model_sigmas);
+    e.anatomy = r.full_search || !(glm::length(s - anatomy_.predicted_px()) * mm_per_px > opts_.anatomy_tolerance_mm);
+    return e;
+}
+
+// The next frame's expectations, from trusted results only; after a run of untrusted frames,
+// re-acquisition: a full search, the corridor over the whole allowed region, no neighbour.
+void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool first_weak, const Evidence& e,
+                      bool trusted) {
     lost_ = first_weak;
-    if (first_weak) return;
-    if (r.full_search) anatomy_.restart();  // a recovery starts a new history
-    anatomy_.add(s);
-    if (tumor_trusted) predicted_tumor_px = r.tumor_shift_px - s;
+    if (!first_weak && e.anatomy) {
+        if (r.full_search) anatomy_.restart();  // a recovery starts a new history
+        anatomy_.add(s);
+    }
+    untrusted_run_ = trusted ? 0 : untrusted_run_ + 1;
+    if (trusted) {
+        predicted_tumor_px = r.tumor_shift_px - s;
+        const glm::dvec2 rel = predicted_tumor_px;
+        const Ray ray = f.view.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
+        guard_.accept(rel, f.time_s, ray.origin_mm, ray.dir);
+    }
+    if (untrusted_run_ >= opts_.reacquire_after) reacquire();
+}
+
+// A frame with no position to check (nothing to correlate, or no tumour peak).
+void Tracker::miss(bool search_all) {
+    lost_ = search_all;
+    if (++untrusted_run_ >= opts_.reacquire_after) reacquire();
+}
+
+void Tracker::reacquire() {
+    lost_ = true;
+    predicted_tumor_px = glm::dvec2(0.0);
+    guard_.forget_neighbour();
 }
 
 // Intensify and second search, `passes` times. Pass 1: intensify at the first search's shift,
@@ -313,6 +370,7 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
                                   T.y - f.W.y + int(std::lround(predicted_tumor_px.y)), T.w, T.h},
                             opts_.box_margin_px);
     f.corridor = RectI{f.Tp.x - f.W.x - f.room_u - 1, f.Tp.y - f.W.y - f.room_v - 1, 2 * f.room_u + 3, 2 * f.room_v + 3};
+    f.allowed = RectI{T.x - f.W.x - f.room_u - 1, T.y - f.W.y - f.room_v - 1, 2 * f.room_u + 3, 2 * f.room_v + 3};
     // Intensify only the region the second search reads (the corridor plus the template): the
     // intensity model is then local, which a global model of scatter and beam hardening across
     // spine and lung is not.
@@ -343,6 +401,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.index = index;
     if (index < geometry_.projections.size()) r.angle_deg = geometry_.projections[index].angle_deg;
     Frame f;
+    if (index < geometry_.projections.size()) f.time_s = geometry_.projections[index].time_s;
     f.view = ViewGeometry::make(geometry_, r.angle_deg,
                                 index < geometry_.projections.size() ? geometry_.projections[index].offset_mm : glm::dvec2(0.0));
     const ViewGeometry& view = f.view;
@@ -365,8 +424,8 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     const NccPeak peak = first_search(f, r);
     r.times.first_search_s = seconds_since(t0);
     if (!peak.valid) {  // flat window or projection: nothing to correlate
-        r.status = TrackStatus::Weak;
-        lost_ = true;
+        r.status = untrusted_status();
+        miss(true);
         return r;
     }
     r.cc_first = peak.cc;
@@ -380,8 +439,8 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.anatomy_shift_px = s;
     const NccPeak& peak2 = found.peak;
     if (!peak2.valid) {
-        r.status = TrackStatus::Weak;
-        lost_ = first_weak;
+        r.status = untrusted_status();
+        miss(first_weak);
         return r;
     }
     if (opts_.keep_images) {
@@ -396,12 +455,17 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.second = RectI{r.first.x + peak2.x, r.first.y + peak2.y, T.w, T.h}.intersect(RectI{0, 0, view.cols, view.rows});
     r.second_ambiguous = found.ambiguous;
     const bool tumor_trusted = peak2.cc >= opts_.weak_second_cc && !found.ambiguous;
-    if (first_weak || !tumor_trusted)
-        r.status = TrackStatus::Weak;
-    else  // the very first search is full by design
+    const Evidence e = check(f, r, peak2, s);
+    r.model_distance = e.model_distance;
+    r.rejected = !e.inside;
+    if (r.rejected) r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();  // rejected, not followed
+    const bool trusted = !first_weak && tumor_trusted && e.all();
+    if (trusted)  // the very first search is full by design
         r.status = r.full_search && started_ ? TrackStatus::Recovered : TrackStatus::Ok;
+    else
+        r.status = untrusted_status();
     started_ = true;
-    predict(r, s, first_weak, tumor_trusted);
+    predict(f, r, s, first_weak, e, trusted);
     return r;
 }
 

@@ -18,6 +18,7 @@
 #include "tracking/anatomy_predictor.h"
 #include "tracking/backend.h"
 #include "tracking/intensify.h"
+#include "tracking/track_guard.h"
 
 namespace lt {
 
@@ -48,7 +49,13 @@ struct TrackerOptions {
     bool refine_alignment = true;    // Gauss-Newton anatomy alignment outside the tumour box
     int passes = 2;                  // intensify + second search, re-excluding the found tumour
     bool local_fit = true;           // intensify only the second search's region (corridor + template)
-    bool follow_tumor = true;        // centre window and corridor on the last found tumour position
+    bool follow_tumor = true;        // centre window and corridor on the last trusted tumour position,
+                                     // within the allowed region (planned position + motion margin)
+    int reacquire_after = 3;         // this many untrusted frames in a row: search again from the planned
+                                     // position over the whole allowed region (status lost until found)
+    double anatomy_tolerance_mm = 3.0;  // a constrained first search's shift may differ from the prediction
+                                        // by this (at the isocentre) and be trusted
+    GuardOptions guard;              // neighbour and 3D-model agreement (tracking/track_guard.h)
     bool keep_images = false;        // fill TrackResult's images (workstation, debugging)
 };
 
@@ -64,6 +71,8 @@ struct TrackResult {
     double cc_first = 0.0, cc_second = 0.0;
     double second_peak_first = -1.0; // ambiguity of the first search
     bool second_ambiguous = false;   // the second search had a rival peak within ambiguity_margin (status weak)
+    bool rejected = false;           // the found position fell outside the allowed region (not reported)
+    double model_distance = 0.0;     // the ray's distance from the running 3D estimate, in spreads (0: no model yet)
     TrackStatus status = TrackStatus::NoTumor;
     RectI first;                     // matching window as found on the projection
     RectI second;                    // tumour box as found on the projection
@@ -118,7 +127,14 @@ private:
     BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude);
     TumorPeak second_search(Frame& f, const BackendImage& intensified, const RectI& region);
     TumorPeak find_tumor(Frame& f, TrackResult& r, glm::dvec2& s);  // intensify + second search, all passes
-    void predict(const TrackResult& r, glm::dvec2 s, bool first_weak, bool tumor_trusted);
+    struct Evidence;    // what a found position is checked against
+    Evidence check(const Frame& f, const TrackResult& r, const NccPeak& peak2, glm::dvec2 s);
+    void predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool first_weak, const Evidence& e, bool trusted);
+    void miss(bool search_all);
+    void reacquire();
+    TrackStatus untrusted_status() const {
+        return untrusted_run_ >= opts_.reacquire_after ? TrackStatus::Lost : TrackStatus::Weak;
+    }
 
     // A rival peak about as good as the best: the place is not sure.
     bool is_ambiguous(double best_cc, double rival_cc) const { return rival_cc > best_cc - opts_.ambiguity_margin; }
@@ -132,6 +148,8 @@ private:
     bool started_ = false;                 // a first projection has been tracked
     AnatomyPredictor anatomy_;
     glm::dvec2 predicted_tumor_px{0.0};    // tumour shift relative to the anatomy
+    TrackGuard guard_;
+    int untrusted_run_ = 0;                // frames since the last trusted one
 };
 
 }  // namespace lt

@@ -3,6 +3,7 @@
 #pragma once
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <random>
 
 #include "renderer/scene.h"
@@ -35,9 +36,25 @@ public:
     NccPeak search(const BackendImage& templ, const BackendImage& target, const RectI& cand, double excl,
                    ImageF* map_out = nullptr) override {
         ++searches;
-        return CpuBackend::search(templ, target, cand, excl, map_out);
+        NccPeak p = CpuBackend::search(templ, target, cand, excl, map_out);
+        // Fault injection: a wrong answer where the search of that template would give one.
+        const bool window = templ.width == window_size.x && templ.height == window_size.y;
+        const bool tumor = templ.width == tumor_size.x && templ.height == tumor_size.y;
+        if (p.valid && ((window && first_fault) || (tumor && second_fault))) {
+            const glm::dvec2 off = window ? *first_fault : *second_fault;
+            const glm::ivec2 io(int(std::lround(off.x)), int(std::lround(off.y)));
+            p.x += io.x;
+            p.y += io.y;
+            p.subpixel += off;
+            p.cc = 0.95;          // confidently wrong
+            p.second_cc = 0.2;
+        }
+        return p;
     }
     int renders = 0, searches = 0;
+    // Offsets (template top-left, target pixels) added to the peaks of the first search (the
+    // matching window) or of the second (the full-resolution tumour template) while set.
+    std::optional<glm::dvec2> first_fault, second_fault;
 
 protected:
     ImageF render(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
@@ -54,10 +71,15 @@ protected:
                 out.at(x, y) = float(v);
             }
         ++renders;
+        // The tracker renders the tumour template and then, last of the tumour-free DRRs, the
+        // matching window at full resolution: the sizes the searches' templates then have.
+        if (mode == DrrMode::TumorOnly) tumor_size = {roi.w, roi.h};
+        if (mode == DrrMode::TumorFree) window_size = {roi.w, roi.h};
         return out;
     }
 
 private:
+    glm::ivec2 tumor_size{-1}, window_size{-1};
     CbctGeometry g_;
     Field free_, only_;
 };

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "core/errors.h"
-#include "fake_backend.h"
+#include "tracker_rig.h"
 #include "tracking/tracker.h"
 
 namespace lt {
@@ -15,46 +15,12 @@ namespace {
 
 using test::anatomy;
 using test::bump;
-
-constexpr double kTumorRadiusPx = 10.0, kTumorAmp = 0.6;
-
-struct Frame {
-    glm::dvec2 anatomy_shift, tumor_shift;  // detector pixels (tumour shift is on top of the anatomy's)
-};
-
-// Projection = anatomy moved by a + tumour (at c0 planning position) moved by a + t, + noise.
-ImageF make_projection(const CbctGeometry& g, glm::dvec2 c0, const Frame& f, double noise_sigma, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::normal_distribution<double> noise(0.0, noise_sigma);
-    ImageF img(g.detector.cols, g.detector.rows);
-    for (int r = 0; r < img.height; ++r)
-        for (int c = 0; c < img.width; ++c) {
-            const double ac = c - f.anatomy_shift.x, ar = r - f.anatomy_shift.y;
-            img.at(c, r) = float(anatomy(ac, ar) +
-                                 bump(ac - f.tumor_shift.x, ar - f.tumor_shift.y, c0.x, c0.y, kTumorRadiusPx, kTumorAmp) +
-                                 (noise_sigma > 0 ? noise(rng) : 0.0));
-        }
-    return img;
-}
-
-struct Rig {
-    CbctGeometry g;
-    Scene scene;
-    glm::dvec2 c0;  // planning centroid on the detector (same for every angle used)
-    test::FakeBackend backend;
-    Rig(CbctGeometry geom, glm::dvec3 centre_mm, double amp = kTumorAmp)
-        : g(std::move(geom)), scene(test::box_scene(centre_mm, 6)), c0(project(g, scene)),
-          backend(g, anatomy, [c = c0, amp](double x, double y) { return bump(x, y, c.x, c.y, kTumorRadiusPx, amp); }) {}
-    static glm::dvec2 project(const CbctGeometry& g, const Scene& s) {
-        glm::dvec2 cr;
-        ViewGeometry::make(g, std::size_t(0)).project(s.tumor_centroid_mm, cr);
-        return cr;
-    }
-};
-
-double error_px(const TrackResult& r, glm::dvec2 c0, const Frame& f) {
-    return glm::length(glm::dvec2(r.u_px, r.v_px) - (c0 + f.anatomy_shift + f.tumor_shift));
-}
+using test::error_px;
+using test::Frame;
+using test::kTumorAmp;
+using test::kTumorRadiusPx;
+using test::make_projection;
+using test::Rig;
 
 TEST(Tracker, BinnedViewPixelCentresLandOnFinePixels) {
     const CbctGeometry g = test::small_geometry(1);
@@ -162,26 +128,34 @@ TEST(Tracker, MotionLargerThanTheSearchRadiusTriggersRecovery) {
     }
 }
 
-TEST(Tracker, TumourDriftBeyondTheMotionMarginIsFollowed) {
-    // Motion room ~10 px (5 mm at the isocentre); the tumour drifts 2 px per frame to 30 px.
-    Rig rig(test::small_geometry(16), glm::dvec3(0.0));
-    for (bool follow : {true, false}) {
-        TrackerOptions o;
-        o.motion_margin_mm = 5.0;
-        o.window_scale = 2.0;
-        o.follow_tumor = follow;
-        Tracker tracker(rig.backend, rig.scene, rig.g, o);
-        double last_error = 0.0;
-        for (int i = 0; i < 16; ++i) {
-            const Frame f{{0.4, -0.3}, {0.3 * i, 2.0 * i}};
-            const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
-            last_error = error_px(r, rig.c0, f);
-            if (follow && !(last_error < 0.15)) ADD_FAILURE() << "frame " << i << " error " << last_error;
+TEST(Tracker, TumourDriftBeyondTheMotionMarginIsRejectedNotFollowed) {
+    // Motion room ~10 px (5 mm at the isocentre); the tumour drifts 2 px per frame to 18 px
+    // below its planned position and back. Within the room it is found; beyond it (issue #18:
+    // the allowed region is the planned position plus the margin) no frame is trusted; once
+    // it is back the track is trusted again.
+    Rig rig(test::small_geometry(20), glm::dvec3(0.0));
+    TrackerOptions o;
+    o.motion_margin_mm = 5.0;
+    o.window_scale = 2.0;
+    Tracker tracker(rig.backend, rig.scene, rig.g, o);
+    int back_trusted = 0;
+    for (int i = 0; i < 20; ++i) {
+        const double v = 2.0 * (i <= 9 ? i : 19 - i);
+        const Frame f{{0.4, -0.3}, {0.3, v}};
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        const bool trusted = r.status == TrackStatus::Ok || r.status == TrackStatus::Recovered;
+        const double room = r.motion_room_px[1];
+        ASSERT_GE(room, 8);
+        ASSERT_LE(room, 12);
+        const double e = error_px(r, rig.c0, f);
+        if (v <= room - 2.0 && !(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e;
+        if (v > room + 1.0) {
+            EXPECT_FALSE(trusted) << "frame " << i << " (" << v << " px) is outside the allowed region";
+            if (r.rejected) EXPECT_TRUE(std::isnan(r.u_px)) << i;
         }
-        if (!follow) {
-            EXPECT_GT(last_error, 5.0) << "without following, the corridor cannot reach 30 px";
-        }
+        if (i >= 15 && trusted && e < 0.15) ++back_trusted;
     }
+    EXPECT_EQ(back_trusted, 5) << "trusted again once back";
 }
 
 TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {

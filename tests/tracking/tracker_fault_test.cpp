@@ -1,0 +1,99 @@
+// Fault injection (issue #18): the test backend gives wrong answers for some frames, a decoy
+// tumour 30 mm away for the second search or a wrong anatomy match for the first. The tracker
+// must never call such a frame ok, and must be back on the tumour within a few frames.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+
+#include "tracker_rig.h"
+
+namespace lt {
+namespace {
+
+using test::error_px;
+using test::Frame;
+using test::make_projection;
+using test::Rig;
+
+constexpr int kFaultStart = 25, kFrames = kFaultStart + 20 + 10;  // the 3D model speaks after 20 trusted frames
+constexpr double kPxPerMm = 1.536 / 0.8;  // small_geometry: magnification / pixel
+
+// Breathing-like motion of the tumour relative to a still anatomy (px): mostly along v (SI).
+Frame breathing_frame(int i) {
+    const double ph = 2.0 * M_PI * i / 20.0;
+    return Frame{{0.4, -0.3}, {1.5 * std::sin(ph), 8.0 * std::pow(std::sin(0.5 * ph), 2)}};
+}
+
+bool trusted(const TrackResult& r) { return r.status == TrackStatus::Ok || r.status == TrackStatus::Recovered; }
+
+struct FaultRun {
+    int injected_ok = 0;           // injected frames reported ok
+    int injected_trusted_wrong = 0;// injected frames trusted (ok or recovered) more than 1 px off
+    int clean_untrusted_before = 0;// frames before the fault that were not ok
+    int back_after = -1;           // frames after the fault until trusted and right for good
+    int trusted_wrong_after = 0;   // trusted frames after the fault more than 1 px off
+};
+
+FaultRun run_with_fault(int length, bool first, glm::dvec2 offset_px, double margin_mm) {
+    Rig rig(test::small_geometry(kFrames), glm::dvec3(0.0));
+    TrackerOptions o;
+    o.motion_margin_mm = margin_mm;
+    Tracker tracker(rig.backend, rig.scene, rig.g, o);
+    FaultRun out;
+    int last_bad = kFaultStart + length - 1;
+    for (int i = 0; i < kFrames; ++i) {
+        const bool inject = i >= kFaultStart && i < kFaultStart + length;
+        (first ? rig.backend.first_fault : rig.backend.second_fault) =
+            inject ? std::optional<glm::dvec2>(offset_px) : std::nullopt;
+        const Frame f = breathing_frame(i);
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        const double e = error_px(r, rig.c0, f);
+        const bool right = trusted(r) && e < 1.0;
+        if (inject) {
+            out.injected_ok += r.status == TrackStatus::Ok;
+            out.injected_trusted_wrong += trusted(r) && !(e < 1.0);
+        } else if (i < kFaultStart) {
+            out.clean_untrusted_before += r.status != TrackStatus::Ok;
+        } else {
+            if (!right) last_bad = i;
+            out.trusted_wrong_after += trusted(r) && !(e < 1.0);
+        }
+    }
+    out.back_after = last_bad - (kFaultStart + length - 1);
+    return out;
+}
+
+void expect_held(const FaultRun& r, const std::string& what) {
+    EXPECT_EQ(r.clean_untrusted_before, 0) << what;
+    EXPECT_EQ(r.injected_ok, 0) << what << ": an injected frame was reported ok";
+    EXPECT_EQ(r.injected_trusted_wrong, 0) << what << ": a wrong injected frame was trusted";
+    EXPECT_LE(r.back_after, 4) << what << ": frames after the fault until the track is back";
+    EXPECT_EQ(r.trusted_wrong_after, 0) << what;
+}
+
+TEST(TrackerFaults, DecoyOfTheSecondSearch30mmAwayIsNeverOkAndTheTrackReturns) {
+    // 30 mm at the isocentre toward inferior: outside the allowed region with the default
+    // 20 mm margin, inside it with 40 mm (then the neighbour and the 3D model reject it).
+    const glm::dvec2 decoy(0.0, 30.0 * kPxPerMm);
+    for (double margin : {20.0, 40.0})
+        for (int length : {1, 5, 20})
+            expect_held(run_with_fault(length, false, decoy, margin),
+                        "second search, margin " + std::to_string(int(margin)) + " mm, " + std::to_string(length) + " frames");
+}
+
+TEST(TrackerFaults, WrongAnatomyMatchOfTheFirstSearchIsNeverOkAndTheTrackReturns) {
+    // Wrong matches 15 mm to the side and 30 mm inferior (both beyond the 10 px search radius:
+    // the constrained search's answer disagrees with the anatomy's prediction; a full search's
+    // answer moves the tumour relative to the anatomy, which the 3D model rejects). A wrong
+    // match of a few mm is within what the motion model allows: there the second search,
+    // which finds the tumour in the projection itself, bounds the error (not tested here).
+    for (const glm::dvec2 off : {glm::dvec2(15.0 * kPxPerMm, 0.0), glm::dvec2(0.0, 30.0 * kPxPerMm)})
+        for (int length : {1, 5, 20})
+            expect_held(run_with_fault(length, true, off, 20.0),
+                        "first search, offset " + std::to_string(int(off.x)) + "," + std::to_string(int(off.y)) + " px, " +
+                            std::to_string(length) + " frames");
+}
+
+}  // namespace
+}  // namespace lt

@@ -1,0 +1,92 @@
+#include "tracking/track_guard.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lt {
+namespace {
+
+// Solves the symmetric 3x3 system A x = b (Cramer); false when singular.
+bool solve3(const glm::dmat3& A, const glm::dvec3& b, glm::dvec3& x) {
+    const double det = glm::determinant(A);
+    if (!(std::abs(det) > 1e-12)) return false;
+    x = glm::inverse(A) * b;
+    return true;
+}
+
+double frobenius(const glm::dmat3& a, const glm::dmat3& b) {
+    double s = 0.0;
+    for (int i = 0; i < 3; ++i) s += glm::dot(a[i], b[i]);
+    return s;
+}
+
+// Projector onto the plane perpendicular to the unit vector d.
+glm::dmat3 perpendicular(const glm::dvec3& d) { return glm::dmat3(1.0) - glm::outerProduct(d, d); }
+
+}  // namespace
+
+bool TrackGuard::agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double mm_per_px) const {
+    if (!has_neighbour_) return true;
+    const double tol_mm = std::max(o_.neighbour_mm, o_.max_speed_mm_s * std::abs(time_s - last_time_s_));
+    return !(glm::length(rel_px - last_rel_px_) * mm_per_px > tol_mm);
+}
+
+bool TrackGuard::model_ready() const {
+    if (rays_.size() < std::size_t(std::max(1, o_.model_min_rays))) return false;
+    const double span = rays_.back().time_s - rays_.front().time_s;
+    const bool timed = rays_.back().time_s != rays_.front().time_s;
+    return !timed || std::abs(span) >= o_.model_min_span_s;
+}
+
+double TrackGuard::model_distance(const glm::dvec3& a, const glm::dvec3& d) const {
+    if (!model_ready()) return 0.0;
+    const double floor2 = o_.model_floor_mm * o_.model_floor_mm;
+    const glm::dvec3 m(1.0 / std::max(var_.x, floor2), 1.0 / std::max(var_.y, floor2), 1.0 / std::max(var_.z, floor2));
+    // Smallest (p - mean)^T M (p - mean) over the points p = a + t d of the ray.
+    const glm::dvec3 w = mean_ - a;
+    const double dmd = glm::dot(d, m * d), dmw = glm::dot(d, m * w);
+    const double q = glm::dot(w, m * w) - (dmd > 0.0 ? dmw * dmw / dmd : 0.0);
+    return std::sqrt(std::max(0.0, q));
+}
+
+void TrackGuard::accept(glm::dvec2 rel_px, double time_s, const glm::dvec3& a, const glm::dvec3& d) {
+    has_neighbour_ = true;
+    last_rel_px_ = rel_px;
+    last_time_s_ = time_s;
+    rays_.push_back(Ray{a, glm::normalize(d), time_s});
+    if (rays_.size() > std::size_t(std::max(1, o_.model_history))) rays_.pop_front();
+    fit();
+}
+
+// The point nearest (least squares) to the rays, held to the planned position by one ray's
+// weight so that a narrow arc does not leave the depth free; then the variances whose
+// projections best explain the rays' residuals (E[r r^T] = P Sigma P, P the ray's perpendicular projector).
+void TrackGuard::fit() {
+    glm::dmat3 A(1.0);
+    glm::dvec3 b = planned_mm_;
+    for (const Ray& r : rays_) {
+        const glm::dmat3 P = perpendicular(r.d);
+        A += P;
+        b += P * r.a;
+    }
+    if (!solve3(A, b, mean_)) return;
+    // Spread: lateral (x = y, the rays' depth turns with the gantry and a short arc cannot
+    // tell x from y) and superior-inferior; least squares of r r^T = P diag(a, a, c) P.
+    const glm::dmat3 Exy(glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0.0)), Ez = glm::dmat3(1.0) - Exy;
+    double N[2][2] = {{0, 0}, {0, 0}}, rhs[2] = {0, 0};
+    for (const Ray& r : rays_) {
+        const glm::dmat3 P = perpendicular(r.d);
+        const glm::dvec3 res = P * (r.a - mean_);
+        const glm::dmat3 B[2] = {P * Exy * P, P * Ez * P};
+        for (int k = 0; k < 2; ++k) {
+            rhs[k] += glm::dot(res, B[k] * res);
+            for (int l = 0; l < 2; ++l) N[k][l] += frobenius(B[k], B[l]);
+        }
+    }
+    const double det = N[0][0] * N[1][1] - N[0][1] * N[1][0];
+    if (!(std::abs(det) > 1e-12)) return;
+    const double lat = (N[1][1] * rhs[0] - N[0][1] * rhs[1]) / det, si = (N[0][0] * rhs[1] - N[1][0] * rhs[0]) / det;
+    var_ = glm::max(glm::dvec3(lat, lat, si), glm::dvec3(0.0));
+}
+
+}  // namespace lt

@@ -1,0 +1,63 @@
+// Evidence for a tracked position beyond the frame's own CCs (issue #18): the allowed region
+// (the planned position plus the motion margin), agreement with the last trusted neighbour in
+// time, and agreement with a running 3D estimate of where the tumour is, relative to the
+// anatomy: the mean and per-axis spread of the points nearest to the recent trusted rays. A ray
+// passing many spreads from the mean is an outlier. Small and internal to the tracker; the 3D
+// trajectory the tool reports is estimated elsewhere.
+#pragma once
+#include <cstddef>
+#include <deque>
+
+#include <glm/glm.hpp>
+
+namespace lt {
+
+struct GuardOptions {
+    double neighbour_mm = 5.0;        // a trusted neighbour's relative position may differ by this (at the isocentre)
+    double max_speed_mm_s = 40.0;     // ... or by this speed times the time between them
+    double model_sigmas = 4.0;        // a ray farther than this many spreads from the mean is an outlier
+    double model_floor_mm = 1.0;      // smallest spread per axis (measurement noise; a still axis)
+    int model_min_rays = 20;          // the model speaks only after this many trusted rays ...
+    double model_min_span_s = 8.0;    // ... over at least this time (two breathing cycles), when times are known
+    int model_history = 400;          // rays kept (the most recent)
+};
+
+class TrackGuard {
+public:
+    TrackGuard(glm::dvec3 planned_mm, GuardOptions o = {}) : planned_mm_(planned_mm), o_(o) {}
+
+    // The relative position (px, tumour shift minus anatomy shift) agrees with the last trusted
+    // one, given mm_per_px at the isocentre and the frame's time (true when there is none).
+    bool agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double mm_per_px) const;
+    // Mahalanobis distance (in spreads) of the ray from the 3D mean; 0 while the model is not ready.
+    double model_distance(const glm::dvec3& origin_mm, const glm::dvec3& direction) const;
+    bool agrees_with_model(const glm::dvec3& origin_mm, const glm::dvec3& direction) const {
+        return !(model_distance(origin_mm, direction) > o_.model_sigmas);
+    }
+    bool model_ready() const;
+
+    // A trusted frame: its relative position and the ray through it.
+    void accept(glm::dvec2 rel_px, double time_s, const glm::dvec3& origin_mm, const glm::dvec3& direction);
+    // Re-acquisition: the next frame has no neighbour to agree with.
+    void forget_neighbour() { has_neighbour_ = false; }
+
+    glm::dvec3 mean_mm() const { return mean_; }
+    glm::dvec3 sd_mm() const { return glm::sqrt(var_); }
+
+private:
+    struct Ray {
+        glm::dvec3 a, d;  // origin, unit direction
+        double time_s;
+    };
+    void fit();
+
+    glm::dvec3 planned_mm_;
+    GuardOptions o_;
+    bool has_neighbour_ = false;
+    glm::dvec2 last_rel_px_{0.0};
+    double last_time_s_ = 0.0;
+    std::deque<Ray> rays_;
+    glm::dvec3 mean_{0.0}, var_{0.0};
+};
+
+}  // namespace lt

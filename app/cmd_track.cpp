@@ -62,6 +62,26 @@ std::string fmt(double v, int digits = 4) { return csv_number(v, digits); }
 // JSON has no inf/NaN: write null.
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+// Where the tracker did not vouch for its position: runs of consecutive weak / lost frames,
+// [{"from": first index, "to": last index, "lost": how many of them lost}].
+nlohmann::json untrusted_runs(const std::vector<TrackResult>& results) {
+    nlohmann::json runs = nlohmann::json::array();
+    for (std::size_t i = 0; i < results.size();) {
+        auto untrusted = [&](std::size_t k) {
+            return results[k].status == TrackStatus::Weak || results[k].status == TrackStatus::Lost;
+        };
+        if (!untrusted(i)) {
+            ++i;
+            continue;
+        }
+        std::size_t j = i, lost = 0;
+        for (; j < results.size() && untrusted(j); ++j) lost += results[j].status == TrackStatus::Lost;
+        runs.push_back({{"from", results[i].index}, {"to", results[j - 1].index}, {"lost", lost}});
+        i = j;
+    }
+    return runs;
+}
+
 }  // namespace
 
 int cmd_track(const CommandArgs& argv) {
@@ -168,6 +188,7 @@ int cmd_track(const CommandArgs& argv) {
     s["backend"] = backend.name();
     s["projections"] = n;
     s["status_counts"] = status_counts;
+    s["untrusted_runs"] = untrusted_runs(results);
     s["full_searches"] = full_searches;
     s["options"] = {{"window_scale", topt.window_scale},
                     {"search_radius_px", topt.search_radius_px},

@@ -507,6 +507,19 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     };
     if (ui.button("< Prev miss")) jump(-1);
     if (ui.button("Next miss >")) jump(+1);
+    // Where the tracker itself says it was not sure (weak, lost): how many, and a way there.
+    ui.layout_row({0});
+    ui.label("Tracker unsure (weak/lost): " + std::to_string(c.untrusted), palette::kAutoMiss);
+    ui.layout_row({0, 0});
+    auto jump_untrusted = [&](int dir) {
+        for (long k = long(current_) + dir; k >= 0 && k < long(n); k += dir)
+            if (data_.rows()[std::size_t(k)].untrusted()) {
+                current_ = std::size_t(k);
+                return;
+            }
+    };
+    if (ui.button("< Prev unsure")) jump_untrusted(-1);
+    if (ui.button("Next unsure >")) jump_untrusted(+1);
     ui.layout_row({0});
     if (ui.button("Export this projection (E)")) export_ = row.index;
     ui.tooltip("Screenshot PNG and float images (.exr) of this projection into the results' export/ folder");

@@ -186,6 +186,7 @@ MissCounts SeriesData::counts(const Annotations& marks) const {
         c.marked += marked;
         c.automatic += automatic;
         c.disagree += have_truth_ && (marked != automatic);
+        c.untrusted += rows_[i].untrusted();
     }
     return c;
 }

@@ -23,6 +23,8 @@ struct TrackRow {
     RectI first, second;            // matching window and tumour box as found (detector pixels)
     bool tracked() const;           // finite centroid
     bool pending() const { return status == "pending"; }
+    // The tracker did not vouch for the position (DESIGN.md: only ok and recovered are trusted).
+    bool untrusted() const { return status == "weak" || status == "lost"; }
 };
 
 // What the tracker saw for one projection (TrackerOptions::keep_images).
@@ -46,6 +48,7 @@ struct MissCounts {
     std::size_t marked = 0;        // misses the physicist marked
     std::size_t automatic = 0;     // error > tolerance against ground truth (or untracked)
     std::size_t disagree = 0;      // marked xor automatic
+    std::size_t untrusted = 0;     // the tracker's own weak / lost frames
     bool have_truth = false;
     double success_rate() const { return projections ? double(projections - marked) / double(projections) : 0.0; }
     double automatic_success_rate() const {

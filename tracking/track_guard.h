@@ -17,7 +17,7 @@ struct GuardOptions {
     double max_speed_mm_s = 40.0;     // ... or by this speed times the time between them
     double model_sigmas = 4.0;        // a ray farther than this many spreads from the mean is an outlier
     double model_floor_mm = 1.0;      // smallest spread per axis (measurement noise; a still axis)
-    int model_min_rays = 20;          // the model speaks only after this many trusted rays ...
+    int model_min_rays = 10;          // the model speaks only after this many trusted rays ...
     double model_min_span_s = 8.0;    // ... over at least this time (two breathing cycles), when times are known
     int model_history = 400;          // rays kept (the most recent)
 };

@@ -46,12 +46,12 @@ TEST(TrackGuard, RaysThroughKnownMotionGiveItsMeanAndSpreads) {
 }
 
 TEST(TrackGuard, TimedModelWaitsForTwoBreathingCyclesAndNeighboursAllowForSpeed) {
-    GuardOptions o;  // 20 rays over at least 8 s; neighbours within 5 mm or 40 mm/s
+    GuardOptions o;  // 10 rays over at least 8 s; neighbours within 5 mm or 40 mm/s
     TrackGuard g(glm::dvec3(0.0), o);
     for (int i = 0; i < 60; ++i) {
         const glm::dvec3 s = source_at(i);
         g.accept(glm::dvec2(0.0), 0.2 * i, s, -s);
-        EXPECT_EQ(g.model_ready(), i + 1 >= 20 && 0.2 * i >= 8.0 - 1e-9) << i;
+        EXPECT_EQ(g.model_ready(), i + 1 >= o.model_min_rays && 0.2 * i >= 8.0 - 1e-9) << i;
     }
     // last trusted at t = 11.8 s, relative position (0, 0); 1 px = 0.5 mm
     EXPECT_TRUE(g.agrees_with_neighbour(glm::dvec2(0.0, 9.0), 11.85, 0.5));    // 4.5 mm

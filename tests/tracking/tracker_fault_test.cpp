@@ -16,7 +16,7 @@ using test::Frame;
 using test::make_projection;
 using test::Rig;
 
-constexpr int kFaultStart = 25, kFrames = kFaultStart + 20 + 10;  // the 3D model speaks after 20 trusted frames
+constexpr int kFaultStart = 25, kFrames = kFaultStart + 20 + 10;  // the 3D model speaks after 10 trusted frames
 constexpr double kPxPerMm = 1.536 / 0.8;  // small_geometry: magnification / pixel
 
 // Breathing-like motion of the tumour relative to a still anatomy (px): mostly along v (SI).

@@ -2,10 +2,13 @@
 // refusal of mismatched or unreadable inputs (exit status 2, nothing written).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -115,6 +118,57 @@ TEST(TrackCli, GlBackendAgreesWithCpuWithinQuarterPixel) {
     const nlohmann::json s = nlohmann::json::parse(read_text(out_gl + "/summary.json"));
     EXPECT_EQ(s["backend"].get<std::string>().rfind("gl", 0), 0u) << s["backend"];
 }
+
+// Issue #12 / #18's CI guard on the realistic variant (planning CT another scan, setup error,
+// breathing anatomy, changed tumour) of the small preset, two seeds. The tracker does not hold
+// the #12 target there yet (docs/benchmarks.md "## Realistic phantom: tracker knobs"): these
+// levels are what it measured (seed 1: 51% within 2 mm, seed 2: 75%; the largest error of a
+// trusted frame 5.6 and 4.4 mm; ok frames within 2 mm 58% and 81%) less a margin, so a change
+// that loses ground, or trusts a far-off frame, fails here.
+struct RealisticLevel {
+    int seed;
+    double within2_min, ok_within2_min;
+};
+
+void expect_realistic_level(const RealisticLevel& lv) {
+    const std::string d = test::scratch_dir("track_cli_realistic_" + std::to_string(lv.seed) + "_" + std::to_string(getpid()));
+    const test::RunResult s = test::run_lungtrack("synth --preset small --variant realistic --seed " + std::to_string(lv.seed) +
+                                                  " --out " + d);
+    ASSERT_EQ(s.exit_status, 0) << s.output;
+    const std::string out = d + "/track";
+    const test::RunResult r = test::run_lungtrack("track " + inputs(d) + " --groundtruth " + d + "/groundtruth.csv --quiet --out " + out);
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    const nlohmann::json sum = nlohmann::json::parse(read_text(out + "/summary.json"));
+    const double within2 = sum["groundtruth"]["within_2mm"].get<double>();
+    if (!(within2 >= lv.within2_min)) ADD_FAILURE() << "seed " << lv.seed << ": within 2 mm " << within2;
+    // Honest status: the trusted frames (ok, recovered) are never far off, and most ok ones are right.
+    std::istringstream csv(read_text(out + "/track.csv"));
+    std::string line;
+    std::getline(csv, line);
+    int ok = 0, ok_within2 = 0;
+    double worst_trusted = 0.0;
+    while (std::getline(csv, line)) {
+        std::vector<std::string> f;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+        ASSERT_GE(f.size(), 34u) << line;
+        const std::string& status = f[6];
+        const double e = f.back() == "inf" ? INFINITY : std::stod(f.back());
+        if (status == "ok" || status == "recovered") worst_trusted = std::max(worst_trusted, std::isfinite(e) ? e : 1e9);
+        if (status == "ok") {
+            ++ok;
+            ok_within2 += e <= 2.0;
+        }
+    }
+    if (!(worst_trusted <= 10.0)) ADD_FAILURE() << "seed " << lv.seed << ": a trusted frame is " << worst_trusted << " mm off";
+    ASSERT_GT(ok, 0);
+    if (!(double(ok_within2) / ok >= lv.ok_within2_min))
+        ADD_FAILURE() << "seed " << lv.seed << ": ok frames within 2 mm " << ok_within2 << "/" << ok;
+    EXPECT_EQ(sum["status_counts"].value("ok", 0), ok);
+}
+
+TEST(TrackCli, RealisticSmallSeed1HoldsItsMeasuredLevel) { expect_realistic_level({1, 0.40, 0.45}); }
+TEST(TrackCli, RealisticSmallSeed2HoldsItsMeasuredLevel) { expect_realistic_level({2, 0.65, 0.70}); }
 
 TEST(TrackCli, MismatchedOrUnreadableInputsExitTwoAndWriteNothing) {
     const std::string& d = small_phantom();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace lt {
 namespace {
@@ -27,7 +28,8 @@ glm::dmat3 perpendicular(const glm::dvec3& d) { return glm::dmat3(1.0) - glm::ou
 
 bool TrackGuard::agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double mm_per_px) const {
     if (!has_neighbour_) return true;
-    const double tol_mm = std::max(o_.neighbour_mm, o_.max_speed_mm_s * std::abs(time_s - last_time_s_));
+    const double tol_mm =
+        std::min(std::max(o_.neighbour_mm, o_.max_speed_mm_s * std::abs(time_s - last_time_s_)), std::max(o_.neighbour_mm, o_.max_step_mm));
     return !(glm::length(rel_px - last_rel_px_) * mm_per_px > tol_mm);
 }
 
@@ -39,7 +41,10 @@ bool TrackGuard::model_ready() const {
 }
 
 double TrackGuard::model_distance(const glm::dvec3& a, const glm::dvec3& d) const {
-    if (!model_ready()) return 0.0;
+    return model_ready() ? distance(a, d) : 0.0;
+}
+
+double TrackGuard::distance(const glm::dvec3& a, const glm::dvec3& d) const {
     const double floor2 = o_.model_floor_mm * o_.model_floor_mm;
     const glm::dvec3 m(1.0 / std::max(var_.x, floor2), 1.0 / std::max(var_.y, floor2), 1.0 / std::max(var_.z, floor2));
     // Smallest (p - mean)^T M (p - mean) over the points p = a + t d of the ray.
@@ -60,23 +65,40 @@ void TrackGuard::accept(glm::dvec2 rel_px, double time_s, const glm::dvec3& a, c
 
 // The point nearest (least squares) to the rays, held to the planned position by one ray's
 // weight so that a narrow arc does not leave the depth free; then the variances whose
-// projections best explain the rays' residuals (E[r r^T] = P Sigma P, P the ray's perpendicular projector).
+// projections best explain the rays' residuals (E[r r^T] = P Sigma P, P the ray's perpendicular
+// projector). Twice more without the rays then farther than 3 spreads: a few bad frames that
+// were trusted must not widen the model until it accepts anything.
 void TrackGuard::fit() {
+    std::vector<bool> use(rays_.size(), true);
+    for (int round = 0; round < 3; ++round) {
+        if (round > 0) {
+            std::size_t kept = 0;
+            for (std::size_t i = 0; i < rays_.size(); ++i) kept += use[i] = !(distance(rays_[i].a, rays_[i].d) > 3.0);
+            if (kept < rays_.size() / 2) return;  // most disagree: keep the last fit rather than chase them
+        }
+        if (!fit_once(use)) return;
+    }
+}
+
+bool TrackGuard::fit_once(const std::vector<bool>& use) {
     glm::dmat3 A(1.0);
     glm::dvec3 b = planned_mm_;
-    for (const Ray& r : rays_) {
-        const glm::dmat3 P = perpendicular(r.d);
+    for (std::size_t i = 0; i < rays_.size(); ++i) {
+        if (!use[i]) continue;
+        const glm::dmat3 P = perpendicular(rays_[i].d);
         A += P;
-        b += P * r.a;
+        b += P * rays_[i].a;
     }
-    if (!solve3(A, b, mean_)) return;
+    glm::dvec3 mean;
+    if (!solve3(A, b, mean)) return false;
     // Spread: lateral (x = y, the rays' depth turns with the gantry and a short arc cannot
     // tell x from y) and superior-inferior; least squares of r r^T = P diag(a, a, c) P.
     const glm::dmat3 Exy(glm::dvec3(1, 0, 0), glm::dvec3(0, 1, 0), glm::dvec3(0.0)), Ez = glm::dmat3(1.0) - Exy;
     double N[2][2] = {{0, 0}, {0, 0}}, rhs[2] = {0, 0};
-    for (const Ray& r : rays_) {
-        const glm::dmat3 P = perpendicular(r.d);
-        const glm::dvec3 res = P * (r.a - mean_);
+    for (std::size_t i = 0; i < rays_.size(); ++i) {
+        if (!use[i]) continue;
+        const glm::dmat3 P = perpendicular(rays_[i].d);
+        const glm::dvec3 res = P * (rays_[i].a - mean);
         const glm::dmat3 B[2] = {P * Exy * P, P * Ez * P};
         for (int k = 0; k < 2; ++k) {
             rhs[k] += glm::dot(res, B[k] * res);
@@ -84,9 +106,11 @@ void TrackGuard::fit() {
         }
     }
     const double det = N[0][0] * N[1][1] - N[0][1] * N[1][0];
-    if (!(std::abs(det) > 1e-12)) return;
+    if (!(std::abs(det) > 1e-12)) return false;
     const double lat = (N[1][1] * rhs[0] - N[0][1] * rhs[1]) / det, si = (N[0][0] * rhs[1] - N[1][0] * rhs[0]) / det;
+    mean_ = mean;
     var_ = glm::max(glm::dvec3(lat, lat, si), glm::dvec3(0.0));
+    return true;
 }
 
 }  // namespace lt

@@ -7,6 +7,7 @@
 #pragma once
 #include <cstddef>
 #include <deque>
+#include <vector>
 
 #include <glm/glm.hpp>
 
@@ -14,7 +15,8 @@ namespace lt {
 
 struct GuardOptions {
     double neighbour_mm = 5.0;        // a trusted neighbour's relative position may differ by this (at the isocentre)
-    double max_speed_mm_s = 40.0;     // ... or by this speed times the time between them
+    double max_speed_mm_s = 40.0;     // ... or by this speed times the time between them,
+    double max_step_mm = 25.0;        // but never more than this (a breathing excursion, peak to peak)
     double model_sigmas = 4.0;        // a ray farther than this many spreads from the mean is an outlier
     double model_floor_mm = 1.0;      // smallest spread per axis (measurement noise; a still axis)
     int model_min_rays = 10;          // the model speaks only after this many trusted rays ...
@@ -50,6 +52,8 @@ private:
         double time_s;
     };
     void fit();
+    bool fit_once(const std::vector<bool>& use);
+    double distance(const glm::dvec3& origin_mm, const glm::dvec3& direction) const;  // spreads, model ready or not
 
     glm::dvec3 planned_mm_;
     GuardOptions o_;

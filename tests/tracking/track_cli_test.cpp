@@ -123,7 +123,7 @@ TEST(TrackCli, GlBackendAgreesWithCpuWithinQuarterPixel) {
 // breathing anatomy, changed tumour) of the small preset, two seeds. The tracker does not hold
 // the #12 target there yet (docs/benchmarks.md "## Realistic phantom: tracker knobs"): these
 // levels are what it measured (seed 1: 51% within 2 mm, seed 2: 75%; the largest error of a
-// trusted frame 5.6 and 4.4 mm; ok frames within 2 mm 58% and 81%) less a margin, so a change
+// trusted frame 5.6 and 3.3 mm; ok frames within 2 mm 58% and 85%) less a margin, so a change
 // that loses ground, or trusts a far-off frame, fails here.
 struct RealisticLevel {
     int seed;

@@ -63,6 +63,26 @@ std::string fmt(double v, int digits = 4) { return csv_number(v, digits); }
 // JSON has no inf/NaN: write null.
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+// Where the tracker did not vouch for its position: runs of consecutive weak / lost frames,
+// [{"from": first index, "to": last index, "lost": how many of them lost}].
+nlohmann::json untrusted_runs(const std::vector<TrackResult>& results) {
+    nlohmann::json runs = nlohmann::json::array();
+    for (std::size_t i = 0; i < results.size();) {
+        auto untrusted = [&](std::size_t k) {
+            return results[k].status == TrackStatus::Weak || results[k].status == TrackStatus::Lost;
+        };
+        if (!untrusted(i)) {
+            ++i;
+            continue;
+        }
+        std::size_t j = i, lost = 0;
+        for (; j < results.size() && untrusted(j); ++j) lost += results[j].status == TrackStatus::Lost;
+        runs.push_back({{"from", results[i].index}, {"to", results[j - 1].index}, {"lost", lost}});
+        i = j;
+    }
+    return runs;
+}
+
 }  // namespace
 
 int cmd_track(const CommandArgs& argv) {
@@ -127,8 +147,8 @@ int cmd_track(const CommandArgs& argv) {
         sum.first_search_s += r.times.first_search_s;
         sum.intensify_s += r.times.intensify_s;
         sum.second_search_s += r.times.second_search_s;
-        ++status_counts[r.status];
-        weak += r.status == "weak" || r.status == "no_tumor";
+        ++status_counts[track_status_name(r.status)];
+        weak += r.status == TrackStatus::Weak || r.status == TrackStatus::Lost || r.status == TrackStatus::NoTumor;
         full_searches += r.full_search;
         results.push_back(std::move(r));
         bar.update(i + 1, n, weak);
@@ -145,6 +165,7 @@ int cmd_track(const CommandArgs& argv) {
     s["backend"] = backend.name();
     s["projections"] = n;
     s["status_counts"] = status_counts;
+    s["untrusted_runs"] = untrusted_runs(results);
     s["full_searches"] = full_searches;
     s["options"] = {{"window_scale", topt.window_scale},
                     {"search_radius_px", topt.search_radius_px},
@@ -167,7 +188,7 @@ int cmd_track(const CommandArgs& argv) {
             const double e = error_at_iso_mm(geometry, r.u_px, r.v_px, t.u_px, t.v_px);
             errors.push_back(e);
             if (!(e <= kMissThresholdMm)) {
-                misses.push_back({{"index", r.index}, {"angle_deg", r.angle_deg}, {"error_mm", num(e)}, {"status", r.status}});
+                misses.push_back({{"index", r.index}, {"angle_deg", r.angle_deg}, {"error_mm", num(e)}, {"status", track_status_name(r.status)}});
                 report_rows.push_back(r.index);
             }
         }
@@ -184,7 +205,8 @@ int cmd_track(const CommandArgs& argv) {
                             {"misses", misses}};
     } else {
         for (const TrackResult& r : results)
-            if (r.status == "weak" || r.status == "no_tumor") report_rows.push_back(r.index);
+            if (r.status == TrackStatus::Weak || r.status == TrackStatus::Lost || r.status == TrackStatus::NoTumor)
+                report_rows.push_back(r.index);
     }
 
     if (report) {
@@ -200,7 +222,7 @@ int cmd_track(const CommandArgs& argv) {
             const TruthPoint t = truth.empty() ? TruthPoint{} : truth[idx];
             const double e = t.known ? error_at_iso_mm(geometry, r.u_px, r.v_px, t.u_px, t.v_px) : NAN;
             std::snprintf(caption, sizeof caption, "#%zu  %.2f deg  %s  cc1 %.3f cc2 %.3f  err %s mm", idx, r.angle_deg,
-                          r.status.c_str(), r.cc_first, r.cc_second, std::isfinite(e) ? fmt(e, 2).c_str() : "-");
+                          track_status_name(r.status).c_str(), r.cc_first, r.cc_second, std::isfinite(e) ? fmt(e, 2).c_str() : "-");
             write_projection_report_png((dir / name).string(), load_projection(geometry, idx), r, t, caption);
             ++written;
         }

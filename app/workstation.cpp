@@ -171,10 +171,11 @@ void Workstation::toggle_miss() {
     save_marks();
 }
 
-void Workstation::jump_to_miss(int dir) {
+void Workstation::jump_to_miss(int dir, bool unsure) {
     const long n = long(data_.size());
     for (long k = long(current_) + dir; k >= 0 && k < n; k += dir)
-        if (marks_.is_miss(data_.rows()[std::size_t(k)].index) || data_.automatic_miss(std::size_t(k))) {
+        if (const TrackRow& r = data_.rows()[std::size_t(k)];
+            unsure ? r.untrusted() : marks_.is_miss(r.index) || data_.automatic_miss(std::size_t(k))) {
             current_ = std::size_t(k);
             return;
         }
@@ -194,6 +195,8 @@ void Workstation::apply(const Action& a, double now_s) {
     case Action::Kind::ToggleMiss: toggle_miss(); break;
     case Action::Kind::PrevMiss: jump_to_miss(-1); break;
     case Action::Kind::NextMiss: jump_to_miss(+1); break;
+    case Action::Kind::PrevUnsure: jump_to_miss(-1, true); break;
+    case Action::Kind::NextUnsure: jump_to_miss(+1, true); break;
     case Action::Kind::Export: export_ = index; break;
     case Action::Kind::Rerun:
         if (tracking_.active)  // only a view with a tracker can re-run
@@ -366,6 +369,12 @@ void Workstation::draw_misses(ui::Context& ui) {
     ui.layout_row({0, 0});
     if (ui.button("< Prev miss")) apply({Action::Kind::PrevMiss, 0}, 0.0);
     if (ui.button("Next miss >")) apply({Action::Kind::NextMiss, 0}, 0.0);
+    // Where the tracker itself says it was not sure (weak, lost): how many, and a way there.
+    ui.layout_row({0});
+    ui.label("Tracker unsure (weak/lost): " + std::to_string(c.untrusted), palette::kAutoMiss);
+    ui.layout_row({0, 0});
+    if (ui.button("< Prev unsure")) apply({Action::Kind::PrevUnsure, 0}, 0.0);
+    if (ui.button("Next unsure >")) apply({Action::Kind::NextUnsure, 0}, 0.0);
     ui.layout_row({0});
     if (ui.button("Export this projection (E)")) apply({Action::Kind::Export, 0}, 0.0);
     ui.tooltip("Screenshot PNG and float images (.exr) of this projection into the results' export/ folder");

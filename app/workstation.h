@@ -119,7 +119,7 @@ private:
     void load_current_projection();
     void refresh_track_images();
     void toggle_miss();
-    void jump_to_miss(int direction);
+    void jump_to_miss(int direction, bool unsure = false);  // unsure: the tracker's weak / lost frames
     void save_marks();
     void rebuild_marker_series();
     void compute_ranges();

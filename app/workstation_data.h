@@ -31,6 +31,7 @@ struct MissCounts {
     std::size_t marked = 0;        // misses the physicist marked
     std::size_t automatic = 0;     // error > tolerance against ground truth (or untracked)
     std::size_t disagree = 0;      // marked xor automatic
+    std::size_t untrusted = 0;     // the tracker's own weak / lost frames
     bool have_truth = false;
     double success_rate() const { return projections ? double(projections - marked) / double(projections) : 0.0; }
     double automatic_success_rate() const {

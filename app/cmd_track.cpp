@@ -18,6 +18,7 @@
 #include "app/commands.h"
 #include "app/report.h"
 #include "app/track_csv.h"
+#include "app/track_motion3d.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
@@ -232,6 +233,12 @@ int cmd_track(const CommandArgs& argv) {
                        {"images_left_out", report_rows.size() - written}};
     }
 
+    // The tumour's 3D motion from the trusted 2D positions (issue #13).
+    const Motion3dOutputs m3 = motion3d_outputs(geometry, results, scene.tumor_centroid_mm, a.str_or("groundtruth", ""));
+    s["motion3d"] = m3.block;
+    if (!m3.scores.is_null()) s["motion3d_groundtruth"] = m3.scores;
+
+    write_text_atomically((fs::path(out) / "trajectory3d.csv").string(), m3.csv);
     write_text_atomically((fs::path(out) / "track.csv").string(), csv);
     write_text_atomically((fs::path(out) / "summary.json").string(), s.dump(2) + "\n");
 

@@ -253,7 +253,8 @@ int cmd_track(const CommandArgs& argv) {
                     gt["p95_mm"].is_number() ? gt["p95_mm"].get<double>() : NAN,
                     gt["misses"].size());
     }
-    std::printf("  results: %s/track.csv, %s/summary.json\n", out.c_str(), out.c_str());
+    std::printf("%s\n", motion3d_console_line(m3).c_str());
+    std::printf("  results: %s/track.csv, %s/summary.json, %s/trajectory3d.csv\n", out.c_str(), out.c_str(), out.c_str());
     return 0;
 }
 

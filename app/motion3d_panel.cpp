@@ -82,6 +82,15 @@ Motion3dTraces build_motion3d_traces(const SeriesData& data, const std::vector<G
 
 std::optional<std::size_t> Motion3dPanel::draw(ui::Context& ui, ui::Rect area, const SeriesData& data,
                                                std::size_t current_row) {
+    const int s = ui.scale();
+    ui.begin_panel(area);
+    const auto picked = draw_plots(ui, data, current_row, (area.h - 4 * ui.style().padding * s) / (3 * s));
+    ui.end_panel();
+    return picked;
+}
+
+std::optional<std::size_t> Motion3dPanel::draw_plots(ui::Context& ui, const SeriesData& data, std::size_t current_row,
+                                                     int h) {
     // What the estimate depends on: each row's index, position and trust.
     std::uint32_t key = ui::kFnvOffset;
     std::size_t n_trusted = 0;
@@ -104,10 +113,7 @@ std::optional<std::size_t> Motion3dPanel::draw(ui::Context& ui, ui::Rect area, c
     }
     const Motion3dTraces& t = traces_;
     const Motion3dResult& res = t.result;
-    const int s = ui.scale();
-    ui.begin_panel(area);
     ui.push_id("motion3d");
-    const int h = (area.h - 4 * ui.style().padding * s) / (3 * s);
     std::optional<std::size_t> picked;
     const double cursor = current_row < t.row_x.size() ? t.row_x[current_row] : kNan;
     for (int a = 0; a < 3; ++a) {
@@ -136,7 +142,6 @@ std::optional<std::size_t> Motion3dPanel::draw(ui::Context& ui, ui::Rect area, c
         }
     }
     ui.pop_id();
-    ui.end_panel();
     return picked;
 }
 

@@ -35,9 +35,13 @@ Motion3dTraces build_motion3d_traces(const SeriesData& data, const std::vector<G
 class Motion3dPanel {
 public:
     explicit Motion3dPanel(std::vector<GroundTruthRow> truth = {}) : truth_(std::move(truth)) {}
-    // Draws into `area`; re-estimates when the rows changed (while rows are still pending,
-    // only when the trusted rows grew by a tenth, so a background run does not refit every
-    // frame). Returns the row to show when a plot was clicked or dragged.
+    // The three plots, each plot_height (scale-1 pixels) tall, at the current layout position
+    // (inside a panel). Re-estimates when the rows changed (while rows are still pending, only
+    // when the trusted rows grew by a tenth, so a background run does not refit every frame).
+    // Returns the row to show when a plot was clicked or dragged.
+    std::optional<std::size_t> draw_plots(ui::Context& ui, const SeriesData& data, std::size_t current_row,
+                                          int plot_height);
+    // The same filling `area` (a panel of its own).
     std::optional<std::size_t> draw(ui::Context& ui, ui::Rect area, const SeriesData& data, std::size_t current_row);
     const Motion3dTraces& traces() const { return traces_; }
 

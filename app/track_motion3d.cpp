@@ -4,6 +4,7 @@
 #include <map>
 #include <sstream>
 
+#include "app/format.h"
 #include "app/track_csv.h"
 
 namespace lt {
@@ -58,6 +59,20 @@ Motion3dScore score_motion3d(const Motion3dResult& r, const std::vector<GroundTr
     s.true_sd_mm = glm::sqrt(sum2 / n);
     s.mean_error_mm = r.mean_mm - mean;
     s.sd_error_mm = r.sd_mm - s.true_sd_mm;
+    return s;
+}
+
+std::string motion3d_console_line(const Motion3dOutputs& m) {
+    const Motion3dResult& r = m.result;
+    std::string s = "  3D (" + to_string(r.method) + ", " + std::to_string(r.frames_used) + " frames";
+    if (!r.ok()) s += ", " + to_string(r.status);
+    s += ")";
+    if (r.frames_used == 0) return s + ": no trusted frames";
+    const auto& off = m.block["offset_mm"];
+    s += ": mean - plan LR/AP/SI " + format_double("%.2f", off[0].get<double>()) + " / " +
+         format_double("%.2f", off[1].get<double>()) + " / " + format_double("%.2f", off[2].get<double>()) +
+         " mm, SD " + format_double("%.2f", r.sd_mm.x) + " / " + format_double("%.2f", r.sd_mm.y) + " / " +
+         format_double("%.2f", r.sd_mm.z) + " mm";
     return s;
 }
 

@@ -33,6 +33,9 @@ Motion3dOutputs motion3d_outputs(const CbctGeometry& g, const std::vector<TrackR
                                  const glm::dvec3& planned_centroid_mm, const std::string& groundtruth_path,
                                  const Motion3dOptions& opt = {});
 
+// One line for the console: method, frames, mean offset from the plan, SD per axis.
+std::string motion3d_console_line(const Motion3dOutputs& m);
+
 // Per-axis errors of an estimate against the truth of the frames it used.
 struct Motion3dScore {
     std::size_t frames = 0;

@@ -531,8 +531,18 @@ Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion
     // Uncertainty of the mean: H⁻¹ (model) and H⁻¹ B H⁻¹ with B the outer products of the
     // per-frame scores summed over blocks of ~√N consecutive frames (breathing correlates
     // neighbouring frames; independent frames would understate it).
+    // A collapsed axis (Σ flat along a line: its log-diagonal has no curvature) leaves H
+    // singular in that parameter only; a ridge far below the mean's curvature sets it aside.
     Mat l = fo.hessian;
-    if (cholesky(l.data(), kParams)) {
+    bool factored = false;
+    double hmax = 0.0;
+    for (int a = 0; a < kParams; ++a) hmax = std::max(hmax, std::abs(fo.hessian[a * kParams + a]));
+    for (double ridge = 0.0; !factored && ridge <= 1e-3 * hmax; ridge = ridge == 0.0 ? 1e-12 * hmax : ridge * 10.0) {
+        l = fo.hessian;
+        for (int a = 0; a < kParams; ++a) l[a * kParams + a] += ridge;
+        factored = cholesky(l.data(), kParams);
+    }
+    if (factored) {
         Mat inv{};
         for (int c = 0; c < kParams; ++c) {
             Vec e{};

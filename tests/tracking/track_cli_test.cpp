@@ -12,6 +12,7 @@
 
 #include "io/metaimage.h"
 #include "support/test_support.h"
+#include "tracking/motion3d_cli_check.h"
 
 namespace lt {
 namespace {
@@ -76,6 +77,7 @@ TEST(TrackCli, SmallPresetIsTrackedToTheSuccessTarget) {
     EXPECT_EQ(rows, 72);
     EXPECT_TRUE(fs::is_regular_file(out + "/report/trajectory.png"));
     EXPECT_GT(fs::file_size(out + "/report/trajectory.png"), 1000u);
+    test::check_motion3d_outputs(out);  // trajectory3d.csv and the summary's motion3d block
 }
 
 // u_px, v_px of every row of a track.csv.

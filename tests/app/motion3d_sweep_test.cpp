@@ -1,0 +1,68 @@
+// Not a test: the measurement harness behind docs/motion3d.md's tables (disabled; run by hand).
+// For each phantom folder P under $LT_MOTION3D_PHANTOMS with P/groundtruth.csv and a track in
+// P-track/track.csv, re-estimates the 3D motion from the track's trusted rows with each method
+// and measurement-noise prior, and prints the errors against the synth truth:
+//   LT_MOTION3D_PHANTOMS=build/phantoms build/tests/test_app --gtest_also_run_disabled_tests \
+//     --gtest_filter='*Motion3dSweep*'
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "app/track_motion3d.h"
+#include "app/workstation_data.h"
+#include "io/geometry_json.h"
+#include "io/groundtruth.h"
+
+namespace lt {
+namespace {
+
+TEST(Motion3dSweep, DISABLED_PhantomsAgainstTruth) {
+    const char* root = std::getenv("LT_MOTION3D_PHANTOMS");
+    ASSERT_NE(root, nullptr) << "set LT_MOTION3D_PHANTOMS";
+    namespace fs = std::filesystem;
+    std::vector<fs::path> dirs;
+    for (const auto& e : fs::directory_iterator(root))
+        if (fs::is_regular_file(e.path() / "groundtruth.csv") && fs::is_regular_file(e.path().string() + "-track/track.csv"))
+            dirs.push_back(e.path());
+    std::sort(dirs.begin(), dirs.end());
+    std::printf("%-22s %-20s %5s %5s | %-20s | %-20s | %-20s | %-20s\n", "phantom", "method", "noise", "n",
+                "rms lr/ap/si", "mean err", "sd err", "true sd");
+    for (const fs::path& d : dirs) {
+        const CbctGeometry g = read_geometry_json((d / "geometry.json").string());
+        const std::vector<GroundTruthRow> truth = read_groundtruth_csv((d / "groundtruth.csv").string());
+        const std::vector<TrackRow> rows = read_track_csv(d.string() + "-track/track.csv");
+        std::vector<Motion3dObservation> obs, exact;
+        for (const TrackRow& r : rows)
+            if ((r.status == "ok" || r.status == "recovered") && r.tracked()) {
+                obs.push_back({std::size_t(r.index), r.u_px, r.v_px});
+                exact.push_back({std::size_t(r.index), truth[std::size_t(r.index)].u_px, truth[std::size_t(r.index)].v_px});
+            }
+        // The planned centroid: the truth's position at zero displacement (the label's centroid).
+        const glm::dvec3 planned = truth[0].tumor_mm - truth[0].displacement_mm;
+        auto row = [&](const char* name, const std::vector<Motion3dObservation>& o, Motion3dOptions opt) {
+            const Motion3dResult r = estimate_motion3d(g, o, planned, opt);
+            const Motion3dScore s = score_motion3d(r, truth);
+            std::printf("%-22s %-20s %5.2f %5zu | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f  %s unc %.2f %.2f %.2f\n",
+                        d.filename().c_str(), name, opt.measurement_sd_mm, s.frames, s.rms_mm.x, s.rms_mm.y, s.rms_mm.z,
+                        s.mean_error_mm.x, s.mean_error_mm.y, s.mean_error_mm.z, s.sd_error_mm.x, s.sd_error_mm.y,
+                        s.sd_error_mm.z, s.true_sd_mm.x, s.true_sd_mm.y, s.true_sd_mm.z, to_string(r.status).c_str(),
+                        r.mean_uncertainty_mm.x, r.mean_uncertainty_mm.y, r.mean_uncertainty_mm.z);
+        };
+        for (Motion3dMethod m : {Motion3dMethod::Poulsen, Motion3dMethod::PoulsenSmoothed, Motion3dMethod::IsoPlane}) {
+            Motion3dOptions opt;
+            opt.method = m;
+            row(to_string(m).c_str(), obs, opt);
+        }
+        for (double noise : {0.0, 0.1, 0.5, 1.0}) {
+            Motion3dOptions opt;
+            opt.measurement_sd_mm = noise;
+            row("poulsen", obs, opt);
+        }
+        row("poulsen, true 2D", exact, Motion3dOptions{});
+    }
+}
+
+}  // namespace
+}  // namespace lt

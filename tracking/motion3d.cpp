@@ -159,7 +159,7 @@ FitOutcome fit(const std::vector<Frame>& frames, Vec p, glm::dvec2 nv) {
                 cholesky_solve(m.data(), kParams, d.data());
                 double dec = 0.0;
                 for (int a = 0; a < kParams; ++a) dec += g[a] * d[a];
-                if (dec < 1e-9) {
+                if (dec < 1e-7) {
                     out.converged = true;
                     break;
                 }
@@ -170,7 +170,10 @@ FitOutcome fit(const std::vector<Frame>& frames, Vec p, glm::dvec2 nv) {
         bool stepped = false;
         for (int tries = 0; tries < 40 && !stepped; ++tries) {
             Mat m = h;
-            for (int a = 0; a < kParams; ++a) m[a * kParams + a] += lambda * std::max(hmax, 1.0);
+            // Marquardt's scaling: each parameter damped by its own curvature (a collapsed axis's
+            // log-diagonal has almost none, and would crawl under the mean's).
+            for (int a = 0; a < kParams; ++a)
+                m[a * kParams + a] += lambda * std::max(std::abs(h[a * kParams + a]), 1e-9 * hmax + 1e-300);
             Vec d;
             for (int a = 0; a < kParams; ++a) d[a] = -g[a];
             if (cholesky(m.data(), kParams)) {
@@ -181,7 +184,8 @@ FitOutcome fit(const std::vector<Frame>& frames, Vec p, glm::dvec2 nv) {
                 if (fq < f) {
                     // A near-undamped step that no longer changes the likelihood: the optimum
                     // along a flat direction (an axis that does not move) is reached.
-                    if (f - fq < 1e-12 * (1.0 + std::abs(f)) && lambda < 1.0) out.converged = true;
+                    // (A log-likelihood change of 1e-7 is far below any statistical meaning.)
+                    if (f - fq < 1e-7 && lambda < 1.0) out.converged = true;
                     p = q;
                     f = fq;
                     lambda = std::max(lambda * 0.2, 1e-12);

@@ -6,6 +6,7 @@
 //     --gtest_filter='*Motion3dSweep*'
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -42,13 +43,15 @@ TEST(Motion3dSweep, DISABLED_PhantomsAgainstTruth) {
         // The planned centroid: the truth's position at zero displacement (the label's centroid).
         const glm::dvec3 planned = truth[0].tumor_mm - truth[0].displacement_mm;
         auto row = [&](const char* name, const std::vector<Motion3dObservation>& o, Motion3dOptions opt) {
+            const auto t0 = std::chrono::steady_clock::now();
             const Motion3dResult r = estimate_motion3d(g, o, planned, opt);
+            const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             const Motion3dScore s = score_motion3d(r, truth);
-            std::printf("%-22s %-20s %5.2f %5zu | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f  %s unc %.2f %.2f %.2f\n",
+            std::printf("%-22s %-20s %5.2f %5zu | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f | %6.2f %6.2f %6.2f  %s unc %.2f %.2f %.2f  it %d %.2f s\n",
                         d.filename().c_str(), name, opt.measurement_sd_mm, s.frames, s.rms_mm.x, s.rms_mm.y, s.rms_mm.z,
                         s.mean_error_mm.x, s.mean_error_mm.y, s.mean_error_mm.z, s.sd_error_mm.x, s.sd_error_mm.y,
                         s.sd_error_mm.z, s.true_sd_mm.x, s.true_sd_mm.y, s.true_sd_mm.z, to_string(r.status).c_str(),
-                        r.mean_uncertainty_mm.x, r.mean_uncertainty_mm.y, r.mean_uncertainty_mm.z);
+                        r.mean_uncertainty_mm.x, r.mean_uncertainty_mm.y, r.mean_uncertainty_mm.z, r.iterations, secs);
         };
         for (Motion3dMethod m : {Motion3dMethod::Poulsen, Motion3dMethod::PoulsenSmoothed, Motion3dMethod::IsoPlane}) {
             Motion3dOptions opt;

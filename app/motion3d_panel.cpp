@@ -145,4 +145,19 @@ std::optional<std::size_t> Motion3dPanel::draw_plots(ui::Context& ui, const Seri
     return picked;
 }
 
+std::function<void(ui::Context&, const SeriesData&, std::size_t)> motion3d_panel_section(std::vector<GroundTruthRow> truth,
+                                                                                    int plot_height) {
+    struct State {
+        Motion3dPanel panel;
+        bool shown = true;
+    };
+    auto st = std::make_shared<State>(State{Motion3dPanel(std::move(truth)), true});
+    return [st, plot_height](ui::Context& ui, const SeriesData& data, std::size_t row) {
+        ui.layout_row({0});
+        ui.toggle("3D motion: LR / AP / SI against time", st->shown);
+        ui.tooltip("The tumour's 3D position per projection (Poulsen's fit of the trusted rows)");
+        if (st->shown) st->panel.draw_plots(ui, data, row, plot_height);
+    };
+}
+
 }  // namespace lt

@@ -4,6 +4,8 @@
 // hands it an area, its data and the current row; it draws through the UI core only.
 #pragma once
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,5 +54,10 @@ private:
     std::size_t trusted_at_fit_ = 0;
     bool built_ = false;
 };
+
+// The panel as a section of the workstation's side panel (Workstation::add_panel_section's
+// signature): a switch, then the three plots under it; it owns its panel's cache.
+std::function<void(ui::Context&, const SeriesData&, std::size_t)> motion3d_panel_section(
+    std::vector<GroundTruthRow> truth, int plot_height = 96);
 
 }  // namespace lt

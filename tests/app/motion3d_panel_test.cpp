@@ -129,5 +129,25 @@ TEST(Motion3dPanel, DrawsNoLineAcrossAGapAndAClickPicksARow) {
     EXPECT_NEAR(double(*picked), 150.0, 1.0);
 }
 
+TEST(Motion3dPanel, AsASidePanelSectionItDrawsThePlotsUnderItsSwitch) {
+    std::vector<GroundTruthRow> truth;
+    const SeriesData d = series(true, truth);
+    const auto section = motion3d_panel_section(truth);
+    ui::Context ui;
+    ui.begin_frame(380, 600);
+    ui.begin_panel(ui::Rect{0, 0, 380, 600});
+    section(ui, d, 10);
+    ui.end_panel();
+    ui.end_frame();
+    int cursors = 0, switch_label = 0;
+    for (const ui::Command& c : ui.commands().commands) {
+        if (c.type == ui::CommandType::Rect && c.color.a == 200 && c.color.r == 255) ++cursors;
+        if (c.type == ui::CommandType::Text && ui.commands().text_of(c).find("3D motion") != std::string_view::npos)
+            ++switch_label;
+    }
+    EXPECT_EQ(cursors, 3);
+    EXPECT_EQ(switch_label, 1);
+}
+
 }  // namespace
 }  // namespace lt

@@ -97,6 +97,7 @@ Motion3dOutputs motion3d_outputs(const CbctGeometry& g, const std::vector<TrackR
     b["status"] = to_string(r.status);
     if (!r.message.empty()) b["message"] = r.message;
     b["frames_used"] = r.frames_used;
+    b["rejected_frames"] = r.rejected;  // trusted by the tracker, improbable under the fit
     b["time_ordered"] = r.time_ordered;
     b["planned_centroid_mm"] = vec3(planned);
     const bool have = r.frames_used > 0;  // no frames: no numbers (null, never NaN)

@@ -385,30 +385,37 @@ Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion
     res.frames_used = obs.size();
 
     std::vector<Frame> frames;
-    frames.reserve(obs.size());
-    for (const auto& o : obs) {
-        Frame f;
-        f.view = ViewGeometry::make(g, o.projection);
-        f.cr = glm::dvec2(o.u_px, o.v_px);
-        f.ray = f.view.ray_through(o.u_px, o.v_px);
-        frames.push_back(f);
-    }
-    // Neighbours in time: consecutive projections, and (with times) no pause longer than
-    // 1.5 median frame intervals. Smoothing and plots never reach across a gap.
-    std::vector<bool> continues(obs.size(), false);
-    double median_dt = 0.0;
-    if (res.time_ordered && obs.size() > 1) {
-        std::vector<double> dts;
-        for (std::size_t i = 1; i < obs.size(); ++i)
-            dts.push_back(g.projections[obs[i].projection].time_s - g.projections[obs[i - 1].projection].time_s);
-        median_dt = percentile(dts, 0.5);
-    }
-    for (std::size_t i = 1; i < obs.size(); ++i) {
-        const auto &a = g.projections[obs[i - 1].projection], &b = g.projections[obs[i].projection];
-        bool next = obs[i].projection == obs[i - 1].projection + 1;
-        if (res.time_ordered) next = next && (b.time_s - a.time_s) <= 1.5 * median_dt;
-        continues[i] = next;
-    }
+    std::vector<bool> continues;
+    // Frames and neighbours of `obs` (again after outliers leave it).
+    auto build = [&]() {
+        frames.clear();
+        frames.reserve(obs.size());
+        for (const auto& o : obs) {
+            Frame f;
+            f.view = ViewGeometry::make(g, o.projection);
+            f.cr = glm::dvec2(o.u_px, o.v_px);
+            f.ray = f.view.ray_through(o.u_px, o.v_px);
+            frames.push_back(f);
+        }
+        // Neighbours in time: consecutive projections, and (with times) no pause longer than
+        // 1.5 median frame intervals. Smoothing and plots never reach across a gap.
+        continues.assign(obs.size(), false);
+        double median_dt = 0.0;
+        if (res.time_ordered && obs.size() > 1) {
+            std::vector<double> dts;
+            for (std::size_t i = 1; i < obs.size(); ++i)
+                dts.push_back(g.projections[obs[i].projection].time_s - g.projections[obs[i - 1].projection].time_s);
+            median_dt = percentile(dts, 0.5);
+        }
+        for (std::size_t i = 1; i < obs.size(); ++i) {
+            const auto &a = g.projections[obs[i - 1].projection], &b = g.projections[obs[i].projection];
+            bool next = obs[i].projection == obs[i - 1].projection + 1;
+            if (res.time_ordered) next = next && (b.time_s - a.time_s) <= 1.5 * median_dt;
+            continues[i] = next;
+        }
+        res.frames_used = obs.size();
+    };
+    build();
 
     auto make_points = [&](auto position_of) {
         res.trajectory.clear();
@@ -498,7 +505,36 @@ Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion
     }
     Vec p0;
     params_from(mean0, cov0, p0);
-    const FitOutcome fo = fit(frames, p0, nv);
+    FitOutcome fo = fit(frames, p0, nv);
+    // Gross tracking failures reported as trusted (a 20 mm jump) are improbable under the
+    // fitted Gaussian: frames whose squared Mahalanobis residual exceeds the chi-square(2)
+    // quantile of outlier_p leave, and the fit is redone from where it was (a few rounds).
+    const double q_max = opt.outlier_p > 0.0 ? -2.0 * std::log(opt.outlier_p) : std::numeric_limits<double>::infinity();
+    for (int round = 0; round < 5 && fo.converged; ++round) {
+        std::vector<double> terms;
+        std::vector<Motion3dObservation> kept;
+        const glm::dvec3 m(fo.p[0], fo.p[1], fo.p[2]);
+        const glm::dmat3 c = covariance_from(fo.p);
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            glm::dvec2 cr;
+            glm::dmat3x2 j;
+            bool out = false;
+            if (project_with_jacobian(frames[i].view, m, cr, j)) {
+                glm::dmat2 sm = j * c * glm::transpose(j);
+                sm[0][0] += nv.x;
+                sm[1][1] += nv.y;
+                const glm::dvec2 r = frames[i].cr - cr;
+                out = glm::dot(r, glm::inverse(sm) * r) > q_max;
+            }
+            if (out) res.rejected.push_back(obs[i].projection);
+            else kept.push_back(obs[i]);
+        }
+        if (kept.size() == obs.size() || kept.size() < opt.min_frames) break;
+        obs = std::move(kept);
+        build();
+        fo = fit(frames, fo.p, nv);
+    }
+    std::sort(res.rejected.begin(), res.rejected.end());
     const glm::dvec3 mean(fo.p[0], fo.p[1], fo.p[2]);
     const glm::dmat3 cov = covariance_from(fo.p);
     bool finite = std::isfinite(fo.nll);

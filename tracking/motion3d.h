@@ -49,6 +49,11 @@ struct Motion3dOptions {
     // neighbours in time only, never across a gap.
     double smooth_sd_s = 0.2;
     double smooth_sd_frames = 1.0;
+    // A frame whose detector position is this improbable under the fitted Gaussian
+    // (chi-square, 2 degrees of freedom: 1e-6 is 5.3 SD; 660 Gaussian frames lose one in ~1500
+    // scans) is a tracking failure that got a trusted status: it leaves the fit and the
+    // trajectory (Motion3dResult::rejected). 0: keep every frame.
+    double outlier_p = 1e-6;
     // Fewer frames than this: no fit (status TooFewFrames). 9 parameters need more than 9.
     std::size_t min_frames = 12;
     // The rays' directions must span at least this arc (degrees) for depth to be observable.
@@ -78,7 +83,8 @@ struct Motion3dResult {
     Motion3dStatus status = Motion3dStatus::TooFewFrames;
     std::string message;             // why, when status != Ok
     Motion3dMethod method = Motion3dMethod::Poulsen;  // what produced `trajectory` (IsoPlane on a fallback)
-    std::size_t frames_used = 0;
+    std::size_t frames_used = 0;     // observations in the trajectory (rejected ones not)
+    std::vector<std::size_t> rejected;  // projections left out as outliers (Motion3dOptions::outlier_p)
     bool time_ordered = false;       // false: geometry has no times; trajectory in acquisition (angle) order
     // The motion model. Poulsen: the fitted Gaussian. IsoPlane: the trajectory's sample moments.
     glm::dvec3 mean_mm{0.0};

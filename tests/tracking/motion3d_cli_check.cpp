@@ -26,7 +26,7 @@ void check_motion3d_outputs(const std::string& out) {
     int trusted = 0;
     for (const auto& [k, v] : s["status_counts"].items())
         if (k == "ok" || k == "recovered") trusted += v.get<int>();
-    EXPECT_EQ(m["frames_used"].get<int>(), trusted);
+    EXPECT_EQ(m["frames_used"].get<int>() + int(m["rejected_frames"].size()), trusted);
     for (int a = 0; a < 3; ++a) {
         const double off = m["offset_mm"][a].get<double>();
         EXPECT_TRUE(std::abs(m["mean_mm"][a].get<double>() - m["planned_centroid_mm"][a].get<double>() - off) < 1e-9);
@@ -68,7 +68,7 @@ void check_motion3d_outputs(const std::string& out) {
         last_t = v[1];
         ++rows;
     }
-    EXPECT_EQ(rows, trusted);
+    EXPECT_EQ(rows, m["frames_used"].get<int>());
 }
 
 }  // namespace lt::test

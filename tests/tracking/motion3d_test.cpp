@@ -275,6 +275,33 @@ TEST(Motion3d, MeanUncertaintyMatchesTheScatterOverScans) {
     }
 }
 
+// A tracking failure that kept a trusted status (30 px off) leaves the fit and the trajectory;
+// clean Gaussian frames lose none.
+TEST(Motion3d, AGrossOutlierIsRejectedAndCleanFramesAreKept) {
+    const CbctGeometry g = scan(660);
+    Sampled s = sample(g, g.isocenter_mm, test_covariance(), 0.5, 11);
+    Motion3dOptions opt;
+    opt.measurement_sd_mm = 0.5 * 0.8 * 1000.0 / 1536.0;
+    const Motion3dResult clean = estimate_motion3d(g, s.obs, g.isocenter_mm, opt);
+    ASSERT_EQ(clean.status, Motion3dStatus::Ok);
+    EXPECT_TRUE(clean.rejected.empty()) << clean.rejected.size();
+    EXPECT_EQ(clean.frames_used, 660u);
+    s.obs[300].u_px += 30.0;
+    s.obs[301].v_px -= 30.0;
+    const Motion3dResult r = estimate_motion3d(g, s.obs, g.isocenter_mm, opt);
+    ASSERT_EQ(r.status, Motion3dStatus::Ok);
+    ASSERT_EQ(r.rejected.size(), 2u);
+    EXPECT_EQ(r.rejected[0], 300u);
+    EXPECT_EQ(r.rejected[1], 301u);
+    EXPECT_EQ(r.frames_used, 658u);
+    ASSERT_EQ(r.trajectory.size(), 658u);
+    EXPECT_EQ(r.trajectory[300].projection, 302u);
+    EXPECT_FALSE(r.trajectory[300].continues);  // the rejected frames are a gap
+    for (int a = 0; a < 3; ++a) EXPECT_TRUE(std::abs(r.mean_mm[a] - clean.mean_mm[a]) < 0.02) << a;
+    opt.outlier_p = 0.0;  // off: both stay
+    EXPECT_EQ(estimate_motion3d(g, s.obs, g.isocenter_mm, opt).frames_used, 660u);
+}
+
 TEST(Motion3d, TooFewFramesSaysSoAndStaysFinite) {
     const CbctGeometry g = scan(660);
     const Sampled s = sample(g, g.isocenter_mm, test_covariance(), 0.5, 3);

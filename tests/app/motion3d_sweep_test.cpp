@@ -15,6 +15,7 @@
 #include "app/workstation_data.h"
 #include "io/geometry_json.h"
 #include "io/groundtruth.h"
+#include "io/metaimage.h"
 
 namespace lt {
 namespace {
@@ -40,8 +41,16 @@ TEST(Motion3dSweep, DISABLED_PhantomsAgainstTruth) {
                 obs.push_back({std::size_t(r.index), r.u_px, r.v_px});
                 exact.push_back({std::size_t(r.index), truth[std::size_t(r.index)].u_px, truth[std::size_t(r.index)].v_px});
             }
-        // The planned centroid: the truth's position at zero displacement (the label's centroid).
-        const glm::dvec3 planned = truth[0].tumor_mm - truth[0].displacement_mm;
+        // The planned centroid as `track` takes it: the label's mean voxel centre.
+        const VolumeF ct = read_ct_hu((d / "ct.mha").string());
+        const VolumeU8 label = read_label((d / "tumor.mha").string(), ct.grid);
+        glm::dvec3 planned(0.0);
+        double count = 0.0;
+        for (int k = 0; k < label.grid.size[2]; ++k)
+            for (int j = 0; j < label.grid.size[1]; ++j)
+                for (int i = 0; i < label.grid.size[0]; ++i)
+                    if (label.voxels[label.index(i, j, k)]) planned += label.grid.index_to_world(glm::dvec3(i, j, k)), ++count;
+        planned /= count;
         auto row = [&](const char* name, const std::vector<Motion3dObservation>& o, Motion3dOptions opt) {
             const auto t0 = std::chrono::steady_clock::now();
             const Motion3dResult r = estimate_motion3d(g, o, planned, opt);

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "app/args.h"
+#include "app/motion3d_panel.h"
 #include "app/commands.h"
 #include "app/track_csv.h"
 #include "app/ui/font.h"
@@ -118,9 +119,10 @@ int cmd_view(const CommandArgs& argv) {
         else
             write_track_csv_minimal(csv_path, shown);
     };
-    SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
+    SeriesData data(geometry, std::move(rows), truth, tolerance_mm);
     Workstation ws(std::move(data), results + "/annotations.json",
                    [geometry](std::size_t index) { return load_projection(geometry, index); });
+    ws.add_panel_section(motion3d_panel_section(std::move(truth)));  // LR/AP/SI against time (issue #13)
     ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
     ws.set_rerun_defaults(topt.window_scale, topt.search_radius_px);
 

@@ -114,20 +114,24 @@ std::optional<std::size_t> Motion3dPanel::draw_plots(ui::Context& ui, const Seri
     const Motion3dTraces& t = traces_;
     const Motion3dResult& res = t.result;
     ui.push_id("motion3d");
+    {
+        std::string line = to_string(res.method) + ", " + std::to_string(res.frames_used) + " frames";
+        if (!res.ok()) line += ", " + to_string(res.status);
+        if (!res.rejected.empty()) line += ", " + std::to_string(res.rejected.size()) + " rejected";
+        line += t.have_truth ? "; blue 3D, green truth" : "; minus the mean";
+        ui.layout_row({0});
+        ui.label(line, ui.style().text_dim);
+    }
     std::optional<std::size_t> picked;
     const double cursor = current_row < t.row_x.size() ? t.row_x[current_row] : kNan;
     for (int a = 0; a < 3; ++a) {
         ui::PlotSpec p;
         p.x_min = t.x_min, p.x_max = t.x_max, p.y_min = t.y_min[a], p.y_max = t.y_max[a];
         if (std::isfinite(cursor)) p.cursor_x = cursor;
-        std::string title = std::string(kAxisName[a]) + " - mean (mm)";
+        // The plots show position - mean; the title says the mean and SD (mm).
+        std::string title = kAxisName[a];
         if (res.frames_used > 0)
-            title += ": mean " + format_double("%.1f", res.mean_mm[a]) + ", SD " + format_double("%.2f", res.sd_mm[a]);
-        if (a == 0) {
-            title += "  [" + to_string(res.method) + ", " + std::to_string(res.frames_used) + " frames";
-            if (!res.ok()) title += ", " + to_string(res.status);
-            title += t.have_truth ? "; blue estimate, green truth]" : "]";
-        }
+            title += "  mean " + format_double("%.1f", res.mean_mm[a]) + "  SD " + format_double("%.2f", res.sd_mm[a]) + " mm";
         p.title = title;
         if (a == 2) p.x_label = t.x_label;
         p.series.push_back(ui::PlotSeries{t.x.data(), t.y[a].data(), t.x.size(), ui::Color{120, 180, 255, 255}, false});

@@ -515,6 +515,11 @@ void Workstation::draw_panel(ui::Context& ui, const WorkstationLayout& L, double
     else ui.label("Marks saved to annotations.json", st.text_dim);
 
     draw_tracking_controls(ui);
+    for (const PanelSection& section : sections_) {
+        ui.layout_row({0});
+        ui.layout_space(4);
+        section(ui, data_, current_);
+    }
     ui.layout_row({0});
     ui.layout_space(6);
     ui.label("Keys: <- -> step  PgUp/PgDn 10", st.text_dim);

@@ -99,6 +99,11 @@ public:
     const ImageF& current_projection() const { return image_; }
     const std::shared_ptr<const TrackImages>& current_track_images() const { return track_images_; }
 
+    // A section of the side panel that a feature adds (e.g. 3D motion): a function of the UI
+    // context, the series and the current row, drawn after the built-in sections each frame.
+    using PanelSection = std::function<void(ui::Context& ui, const SeriesData& data, std::size_t current_row)>;
+    void add_panel_section(PanelSection section) { sections_.push_back(std::move(section)); }
+
     struct Toggles {
         bool matching_window = true, tumour_box = true, centroid = true, truth = true, auto_window = true;
         bool drr_blend = false, drr_checker = false, intensified = false, ncc_first = false, ncc_second = false;
@@ -153,6 +158,7 @@ private:
     std::optional<RerunRequest> rerun_;
     std::optional<int> export_;
     std::string export_note_;
+    std::vector<PanelSection> sections_;
 
     double u_min_ = 0, u_max_ = 1, v_min_ = 0, v_max_ = 1, a_min_ = 0, a_max_ = 1;
 };

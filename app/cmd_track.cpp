@@ -20,6 +20,7 @@
 #include "app/commands.h"
 #include "app/report.h"
 #include "app/track_csv.h"
+#include "app/track_motion3d.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
@@ -231,6 +232,12 @@ int cmd_track(const CommandArgs& argv) {
                        {"images_left_out", report_rows.size() - written}};
     }
 
+    // The tumour's 3D motion from the trusted 2D positions (issue #13).
+    const Motion3dOutputs m3 = motion3d_outputs(geometry, results, scene.tumor_centroid_mm, a.str_or("groundtruth", ""));
+    s["motion3d"] = m3.block;
+    if (!m3.scores.is_null()) s["motion3d_groundtruth"] = m3.scores;
+
+    write_text_atomically((fs::path(out) / "trajectory3d.csv").string(), m3.csv);
     write_text_atomically((fs::path(out) / "track.csv").string(), csv);
     write_text_atomically((fs::path(out) / "summary.json").string(), s.dump(2) + "\n");
 
@@ -245,7 +252,8 @@ int cmd_track(const CommandArgs& argv) {
                     gt["p95_mm"].is_number() ? gt["p95_mm"].get<double>() : NAN,
                     gt["misses"].size());
     }
-    std::printf("  results: %s/track.csv, %s/summary.json\n", out.c_str(), out.c_str());
+    std::printf("%s\n", motion3d_console_line(m3).c_str());
+    std::printf("  results: %s/track.csv, %s/summary.json, %s/trajectory3d.csv\n", out.c_str(), out.c_str(), out.c_str());
     return 0;
 }
 

@@ -7,6 +7,7 @@
 #include "app/backend_args.h"
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/motion3d_panel.h"
 #include "app/track_csv.h"
 #include "app/view_session.h"
 #include "app/workstation.h"
@@ -103,9 +104,10 @@ int cmd_view(const CommandArgs& argv) {
     so.window = window;
     so.script = std::move(script);
 
-    SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
+    SeriesData data(geometry, std::move(rows), truth, tolerance_mm);
     Workstation ws(std::move(data), results + "/annotations.json",
                    [geometry](std::size_t index) { return load_projection(geometry, index); });
+    ws.add_panel_section(motion3d_panel_section(std::move(truth)));  // LR/AP/SI against time (issue #13)
     ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
     ws.set_rerun_defaults(topt.window_scale, topt.search_radius_px);
     ViewSession session(ws, std::move(so));

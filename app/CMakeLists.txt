@@ -1,10 +1,10 @@
 # The command-line program and the workstation. Library code lives in lt_app so tests
 # can drive commands in-process; main.cpp is the only place that turns errors into exit codes.
 file(GLOB LT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/ui/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cpp)
 list(REMOVE_ITEM LT_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(lt_app STATIC ${LT_APP_SOURCES})
-target_link_libraries(lt_app PUBLIC lt_core lt_io lt_renderer lt_sim lt_tracking nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_link_libraries(lt_app PUBLIC lt_core lt_io lt_renderer lt_sim lt_tracking nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::CAIRO)
 target_compile_definitions(lt_app PUBLIC LT_VERSION="${PROJECT_VERSION}" LT_ASSETS_DIR="${LT_ROOT}/assets")
 
 add_executable(lungtrack main.cpp)

@@ -1,7 +1,7 @@
 // `lungtrack track`: the two-stage NCC tracker over a CBCT series (DESIGN.md command line).
-// Writes DIR/track.csv and DIR/summary.json (atomically), and with --report the PNGs of the
-// misses and the trajectory plot into DIR/report/. Ground truth only scores.
-#include <unistd.h>
+// Writes DIR/track.csv and DIR/summary.json (atomically; the summary remembers the inputs and
+// settings), and with --report the QA report (app/qa_report.h) into DIR/report/. Ground truth
+// only scores.
 
 #include <algorithm>
 #include <chrono>
@@ -16,7 +16,9 @@
 
 #include "app/args.h"
 #include "app/commands.h"
-#include "app/report.h"
+#include "app/progress.h"
+#include "app/qa_report.h"
+#include "app/results_inputs.h"
 #include "app/track_csv.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -38,26 +40,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 constexpr double kMissThresholdMm = 2.0;  // the success criterion: within 2 mm at the isocentre
-constexpr std::size_t kMaxMissImages = 200;
-
-class ProgressBar {
-public:
-    explicit ProgressBar(bool quiet) : tty_(!quiet && isatty(fileno(stderr)) != 0), t0_(Clock::now()) {}
-    void update(std::size_t done, std::size_t total, std::size_t weak) {
-        if (!tty_) return;
-        const int width = 40, fill = int(double(width) * double(done) / double(total));
-        std::fprintf(stderr, "\rtracking [%s%s] %zu/%zu  weak %zu  %.1f s", std::string(fill, '#').c_str(),
-                     std::string(width - fill, ' ').c_str(), done, total, weak, seconds_since(t0_));
-        if (done == total) std::fputc('\n', stderr);
-        std::fflush(stderr);
-    }
-
-private:
-    bool tty_;
-    Clock::time_point t0_;
-};
-
-std::string fmt(double v, int digits = 4) { return csv_number(v, digits); }
+constexpr int kMaxMissImages = 200;  // per-miss images and automatic-miss tiles in the report
 
 // JSON has no inf/NaN: write null.
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -109,7 +92,8 @@ int cmd_track(const CommandArgs& argv) {
     // Inputs: everything is read and checked before anything is written.
     const auto t_setup = Clock::now();
     const CbctGeometry geometry = read_geometry_input(geometry_path);
-    const VolumeF ct = read_ct_input(ct_path);
+    CaseInfo case_info;
+    const VolumeF ct = read_ct_input(ct_path, "", &case_info);
     const VolumeU8 label = read_tumor_input(tumor_path, "", ct);
     std::vector<TruthPoint> truth;
     if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
@@ -135,7 +119,7 @@ int cmd_track(const CommandArgs& argv) {
     Tracker tracker(backend, scene, geometry, topt);
     std::vector<TrackResult> results;
     results.reserve(n);
-    ProgressBar bar(quiet);
+    Progress bar("track", n, quiet);
     double load_s = 0.0;
     StageTimes sum;
     std::map<std::string, int> status_counts;
@@ -154,7 +138,7 @@ int cmd_track(const CommandArgs& argv) {
         weak += r.status == "weak" || r.status == "no_tumor";
         full_searches += r.full_search;
         results.push_back(std::move(r));
-        bar.update(i + 1, n, weak);
+        bar.update(i + 1, "weak " + std::to_string(weak));
     }
     const double track_s = seconds_since(t_track);
 
@@ -181,7 +165,16 @@ int cmd_track(const CommandArgs& argv) {
                       {"drr", sum.drr_s},          {"first_search", sum.first_search_s},
                       {"intensify", sum.intensify_s}, {"second_search", sum.second_search_s},
                       {"tracking", track_s},       {"total", setup_s + track_s}};
-    std::vector<std::size_t> report_rows;  // what gets a PNG: misses (with truth) or weak results
+    // What the results remember, so `report`/`view --results DIR` need nothing else (app/results_inputs.h).
+    s["software"] = {{"name", "lungtrack"}, {"version", LT_VERSION}};
+    s["command"] = command_line("track", argv);
+    s["case"] = {{"patient_id", case_info.patient_id}, {"series_description", case_info.series_description}};
+    s["device"] = backend_name == "gl" ? backend.name() : cpu_description();
+    s["inputs"] = describe_inputs({{"ct", ct_path}, {"tumor", tumor_path}, {"geometry", geometry_path},
+                                   {"groundtruth", a.str_or("groundtruth", "")}});
+    s["settings"] = tracker_settings(topt);
+    s["settings"].update(s["options"]);
+    s["settings"]["backend"] = backend_name;
     if (!truth.empty()) {
         std::vector<double> errors;
         nlohmann::json misses = nlohmann::json::array();
@@ -191,7 +184,6 @@ int cmd_track(const CommandArgs& argv) {
             errors.push_back(e);
             if (!(e <= kMissThresholdMm)) {
                 misses.push_back({{"index", r.index}, {"angle_deg", r.angle_deg}, {"error_mm", num(e)}, {"status", r.status}});
-                report_rows.push_back(r.index);
             }
         }
         const ErrorSummary es = summarize_errors(errors);
@@ -205,31 +197,6 @@ int cmd_track(const CommandArgs& argv) {
                             {"max_mm", num(es.max_mm)},
                             {"miss_threshold_mm", kMissThresholdMm},
                             {"misses", misses}};
-    } else {
-        for (const TrackResult& r : results)
-            if (r.status == "weak" || r.status == "no_tumor") report_rows.push_back(r.index);
-    }
-
-    if (report) {
-        const fs::path dir = fs::path(out) / "report";
-        fs::create_directories(dir, ec);
-        if (ec) throw UsageError("cannot create report folder '" + dir.string() + "': " + ec.message());
-        std::size_t written = 0;
-        for (std::size_t idx : report_rows) {
-            if (written == kMaxMissImages) break;
-            const TrackResult& r = results[idx];
-            char name[64], caption[160];
-            std::snprintf(name, sizeof name, "miss_%04zu.png", idx);
-            const TruthPoint t = truth.empty() ? TruthPoint{} : truth[idx];
-            const double e = t.known ? error_at_iso_mm(geometry, r.u_px, r.v_px, t.u_px, t.v_px) : NAN;
-            std::snprintf(caption, sizeof caption, "#%zu  %.2f deg  %s  cc1 %.3f cc2 %.3f  err %s mm", idx, r.angle_deg,
-                          r.status.c_str(), r.cc_first, r.cc_second, std::isfinite(e) ? fmt(e, 2).c_str() : "-");
-            write_projection_report_png((dir / name).string(), load_projection(geometry, idx), r, t, caption);
-            ++written;
-        }
-        write_trajectory_png((dir / "trajectory.png").string(), results, truth);
-        s["report"] = {{"folder", dir.string()}, {"projection_images", written},
-                       {"images_left_out", report_rows.size() - written}};
     }
 
     write_text_atomically((fs::path(out) / "track.csv").string(), csv);
@@ -247,6 +214,19 @@ int cmd_track(const CommandArgs& argv) {
                     gt["misses"].size());
     }
     std::printf("  results: %s/track.csv, %s/summary.json\n", out.c_str(), out.c_str());
+    if (report) {  // the QA report of these results, as `lungtrack report` makes it
+        QaReportRequest q;
+        q.results_dir = out;
+        q.out_dir = (fs::path(out) / "report").string();
+        q.geometry_path = geometry_path;
+        if (a.has("groundtruth")) q.groundtruth_path = a.str("groundtruth");
+        q.tolerance_mm = kMissThresholdMm;
+        q.max_images = kMaxMissImages;
+        q.quiet = quiet;
+        q.command = s["command"].get<std::string>();
+        const QaReportOutcome r = write_qa_report(q);
+        std::printf("  report: %s (%d pages, %d projection images)\n", r.pdf_path.c_str(), r.pages, r.images);
+    }
     return 0;
 }
 

@@ -2,6 +2,7 @@ add_library(lt_core STATIC
   errors.cpp
   geometry.cpp
   atomic_file.cpp
+  sha256.cpp
 )
 target_include_directories(lt_core PUBLIC ${LT_ROOT})
 target_link_libraries(lt_core PUBLIC glm::glm Threads::Threads)

@@ -92,10 +92,7 @@ struct ReportData {
     nlohmann::json summary;
     std::vector<std::string> warnings;
     std::string command, results_dir, patient;
-    AngleAxis angles;
-    std::vector<double> time_s, u, v, u_weak, v_weak, tu, tv, cc1, cc2, err;
-    std::vector<int> frame;
-    bool have_times = false;
+    ReportSeries s;
     std::vector<Motion3dRow> motion;
     MissCounts counts;
     double tolerance_mm = 2.0, recover_cc = NAN, weak_cc = NAN;
@@ -107,13 +104,13 @@ struct ReportData {
     }
 };
 
-Axis angle_x(const ReportData& d) {
-    return Axis{d.angles.start_deg, d.angles.end_deg,
-                d.angles.direction < 0 ? "gantry angle (deg, as the scan ran: decreasing)" : "gantry angle (deg, as the scan ran)"};
+Axis angle_x(const ReportSeries& s) {
+    return Axis{s.angles.start_deg, s.angles.end_deg,
+                s.angles.direction < 0 ? "gantry angle (deg, as the scan ran: decreasing)" : "gantry angle (deg, as the scan ran)"};
 }
-Axis time_x(const ReportData& d) {
-    if (!d.have_times) return Axis{double(d.frame.front()), double(d.frame.back()) + 1e-9, "projection index (no times in the geometry)"};
-    const Range r = finite_range({&d.time_s}, 0.0, 0.0);
+Axis time_x(const ReportSeries& s) {
+    if (!s.have_times) return Axis{double(s.frame.front()), double(s.frame.back()) + 1e-9, "projection index (no times in the geometry)"};
+    const Range r = finite_range({&s.time_s}, 0.0, 0.0);
     return Axis{r.lo, r.hi, "time since the first projection (s)"};
 }
 
@@ -165,8 +162,8 @@ void cover(cairo_t* cr, const ReportData& d) {
                   {"series", jstr(s, {"case", "series_description"}, "not recorded")},
                   {"scan date", jstr(s, {"case", "scan_date"}, "not recorded in the inputs")},
                   {"projections", std::to_string(d.data->size()) + " tracked of " + std::to_string(d.data->geometry().projections.size()) +
-                                      " in the geometry, angles " + format_double("%.1f", d.angles.start_deg) + " to " +
-                                      format_double("%.1f", d.angles.end_deg) + " deg"}});
+                                      " in the geometry, angles " + format_double("%.1f", d.s.angles.start_deg) + " to " +
+                                      format_double("%.1f", d.s.angles.end_deg) + " deg"}});
     y = kv_block(cr, y, "Software and commands",
                  {{"tracked by", "lungtrack " + jstr(s, {"software", "version"}, "(version not recorded)")},
                   {"reported by", std::string("lungtrack ") + LT_VERSION},
@@ -212,7 +209,7 @@ void cover(cairo_t* cr, const ReportData& d) {
 void status_strip(cairo_t* cr, const ReportData& d, Box box) {
     Chart c;
     c.title = "Per projection, along the scan";
-    c.x = angle_x(d);
+    c.x = angle_x(d.s);
     c.y = Axis{0, 3, ""};
     const Frame f = chart_frame(c, box);
     const auto& rows = d.data->rows();
@@ -220,8 +217,8 @@ void status_strip(cairo_t* cr, const ReportData& d, Box box) {
     const double rh = f.area.h / 3;
     std::map<std::string, Rgb> used;
     for (std::size_t i = 0; i < rows.size(); ++i) {
-        const double a = d.angles.unwrapped_deg[i];
-        const double prev = i > 0 ? d.angles.unwrapped_deg[i - 1] : a, next = i + 1 < rows.size() ? d.angles.unwrapped_deg[i + 1] : a;
+        const double a = d.s.angles.unwrapped_deg[i];
+        const double prev = i > 0 ? d.s.angles.unwrapped_deg[i - 1] : a, next = i + 1 < rows.size() ? d.s.angles.unwrapped_deg[i + 1] : a;
         double x0 = f.px(i > 0 ? (a + prev) / 2 : a), x1 = f.px(i + 1 < rows.size() ? (a + next) / 2 : a);
         if (x1 < x0) std::swap(x0, x1);
         if (x1 - x0 < 0.6) x0 -= 0.3, x1 += 0.3;
@@ -240,7 +237,7 @@ void status_strip(cairo_t* cr, const ReportData& d, Box box) {
         else cell(1, Rgb{0.80, 0.90, 0.82}, "not marked");
         if (d.counts.have_truth) {
             if (d.data->automatic_miss(i)) cell(2, colors::kMissed, "error > tolerance");
-            else if (std::isfinite(d.err[i])) cell(2, colors::kOk, "within tolerance");
+            else if (std::isfinite(d.s.err[i])) cell(2, colors::kOk, "within tolerance");
         }
     }
     set_font(cr, Font::SansBold, 9.5);
@@ -339,7 +336,7 @@ void success_page(cairo_t* cr, const ReportData& d) {
             draw_text(cr, cx[0], yy, "... and " + std::to_string(d.counts.marked - shown) + " more on the contact sheet", 0.0, colors::kGrey);
             break;
         }
-        const double e = d.err[i];
+        const double e = d.s.err[i];
         draw_text(cr, cx[0], yy, std::to_string(r.index));
         draw_text(cr, cx[1], yy, format_double("%.2f", r.angle_deg));
         draw_text(cr, cx[2], yy, r.status);
@@ -360,31 +357,11 @@ Series line(std::string name, const std::vector<double>& x, const std::vector<do
     return s;
 }
 
-// u or v against x (time or unwrapped angle): truth beside tracked, untrusted positions apart.
-Chart position_chart(const ReportData& d, bool u_axis, bool against_angle) {
-    Chart c;
-    c.title = std::string(u_axis ? "u" : "v") + " (detector column" + (u_axis ? "" : " row") + ") against " +
-              (against_angle ? "gantry angle" : "time");
-    if (!u_axis) c.title = std::string("v (detector row) against ") + (against_angle ? "gantry angle" : "time");
-    c.x = against_angle ? angle_x(d) : time_x(d);
-    const auto& x = against_angle ? d.angles.unwrapped_deg : d.have_times ? d.time_s : std::vector<double>(d.frame.begin(), d.frame.end());
-    const auto& y = u_axis ? d.u : d.v;
-    const auto& ty = u_axis ? d.tu : d.tv;
-    const auto& wy = u_axis ? d.u_weak : d.v_weak;
-    const Range r = finite_range({&y, &ty, &wy}, 0.06, 1.0);
-    c.y = Axis{r.lo, r.hi, std::string(u_axis ? "u" : "v") + " (px)"};
-    c.max_join_dx = against_angle ? 90.0 : INFINITY;
-    if (d.counts.have_truth) c.series.push_back(line("truth", x, ty, d.frame, colors::kTruth, Mark::Line, 1.6));
-    c.series.push_back(line("tracked (ok, recovered)", x, y, d.frame, colors::kTracked, Mark::LineAndDots, 0.6));
-    c.series.push_back(line("untrusted (weak, no tumour)", x, wy, d.frame, colors::kWeak, Mark::Dots));
-    return c;
-}
-
 void positions_page(cairo_t* cr, const ReportData& d, bool against_angle) {
     page_header(cr, d, std::string("Tumour position against ") + (against_angle ? "gantry angle" : "time"));
     const double h = (kH - 2 * kM - 60) / 2;
-    draw_chart(cr, position_chart(d, true, against_angle), Box{kM, kM + 28, kCW, h});
-    draw_chart(cr, position_chart(d, false, against_angle), Box{kM, kM + 40 + h, kCW, h});
+    draw_chart(cr, position_chart(d.s, true, against_angle), Box{kM, kM + 28, kCW, h});
+    draw_chart(cr, position_chart(d.s, false, against_angle), Box{kM, kM + 40 + h, kCW, h});
 }
 
 void cc_page(cairo_t* cr, const ReportData& d) {
@@ -393,10 +370,10 @@ void cc_page(cairo_t* cr, const ReportData& d) {
     for (int k = 0; k < 2; ++k) {
         Chart c;
         c.title = k == 0 ? "first search: matching window on the anatomy (CC1)" : "second search: tumour template (CC2)";
-        c.x = angle_x(d);
+        c.x = angle_x(d.s);
         c.y = Axis{-0.2, 1.05, k == 0 ? "CC1 (NCC peak)" : "CC2 (NCC peak)"};
         c.max_join_dx = 90.0;
-        c.series.push_back(line(k == 0 ? "CC1" : "CC2", d.angles.unwrapped_deg, k == 0 ? d.cc1 : d.cc2, d.frame,
+        c.series.push_back(line(k == 0 ? "CC1" : "CC2", d.s.angles.unwrapped_deg, k == 0 ? d.s.cc1 : d.s.cc2, d.s.frame,
                                 k == 0 ? colors::kTracked : Rgb{0.1, 0.5, 0.6}, Mark::LineAndDots, 0.6));
         const double t = k == 0 ? d.recover_cc : d.weak_cc;
         if (std::isfinite(t))
@@ -412,7 +389,7 @@ void error_page(cairo_t* cr, const ReportData& d) {
     page_header(cr, d, "Tracking error against the ground truth");
     std::vector<double> finite;
     std::size_t untracked = 0;
-    for (double e : d.err) {
+    for (double e : d.s.err) {
         if (std::isfinite(e)) finite.push_back(e);
         else if (std::isinf(e)) ++untracked;
     }
@@ -444,10 +421,10 @@ void error_page(cairo_t* cr, const ReportData& d) {
     draw_chart(cr, c, Box{kM, kM + 28, kCW, h});
     Chart e;
     e.title = "error against gantry angle";
-    e.x = angle_x(d);
+    e.x = angle_x(d.s);
     e.y = Axis{0, hi * 1.05, "error (mm)"};
     e.max_join_dx = 90.0;
-    e.series.push_back(line("error", d.angles.unwrapped_deg, d.err, d.frame, colors::kTracked, Mark::LineAndDots, 0.6));
+    e.series.push_back(line("error", d.s.angles.unwrapped_deg, d.s.err, d.s.frame, colors::kTracked, Mark::LineAndDots, 0.6));
     e.lines.push_back(RefLine{d.tolerance_mm, false, "tolerance", colors::kMarked});
     draw_chart(cr, e, Box{kM, kM + 40 + h, kCW, h});
 }
@@ -490,7 +467,7 @@ void contact_sheet(cairo_t* cr, const ReportData& d, std::size_t first, std::siz
         };
         box(r.first, Rgb{0, 0.75, 1});
         box(r.second, Rgb{1, 0.82, 0});
-        cross(d.tu[i], d.tv[i], Rgb{0.2, 0.95, 0.3});
+        cross(d.s.tu[i], d.s.tv[i], Rgb{0.2, 0.95, 0.3});
         cross(r.u_px, r.v_px, Rgb{1, 0.2, 0.2});
         cairo_restore(cr);
         const bool marked = d.marks->is_miss(r.index), autom = d.data->automatic_miss(i);
@@ -501,7 +478,7 @@ void contact_sheet(cairo_t* cr, const ReportData& d, std::size_t first, std::siz
                   marked ? colors::kMarked : colors::kAuto);
         ty += 9;
         set_font(cr, Font::Sans, 6.5);
-        const double e = d.err[i];
+        const double e = d.s.err[i];
         draw_text(cr, x, ty, "cc1 " + format_double("%.2f", r.cc_first) + "  cc2 " + format_double("%.2f", r.cc_second) +
                                  (std::isfinite(e) ? "  err " + format_double("%.1f", e) + " mm" : std::isinf(e) ? "  untracked" : ""));
         const std::string note = d.marks->note(r.index);
@@ -583,6 +560,47 @@ void motion_page(cairo_t* cr, const ReportData& d) {
 
 }  // namespace
 
+// u or v against x (time or unwrapped angle): truth beside tracked, untrusted positions apart.
+Chart position_chart(const ReportSeries& d, bool u_axis, bool against_angle) {
+    Chart c;
+    c.title = std::string(u_axis ? "u (detector column)" : "v (detector row)") + " against " + (against_angle ? "gantry angle" : "time");
+    c.x = against_angle ? angle_x(d) : time_x(d);
+    const auto& x = against_angle ? d.angles.unwrapped_deg : d.have_times ? d.time_s : std::vector<double>(d.frame.begin(), d.frame.end());
+    const auto& y = u_axis ? d.u : d.v;
+    const auto& ty = u_axis ? d.tu : d.tv;
+    const auto& wy = u_axis ? d.u_weak : d.v_weak;
+    const Range r = finite_range({&y, &ty, &wy}, 0.06, 1.0);
+    c.y = Axis{r.lo, r.hi, std::string(u_axis ? "u" : "v") + " (px)"};
+    c.max_join_dx = against_angle ? 90.0 : INFINITY;
+    if (d.have_truth) c.series.push_back(line("truth", x, ty, d.frame, colors::kTruth, Mark::Line, 1.6));
+    c.series.push_back(line("tracked (ok, recovered)", x, y, d.frame, colors::kTracked, Mark::LineAndDots, 0.6));
+    c.series.push_back(line("untrusted (weak, no tumour)", x, wy, d.frame, colors::kWeak, Mark::Dots));
+    return c;
+}
+
+ReportSeries report_series(const SeriesData& data) {
+    ReportSeries r;
+    std::vector<double> raw_angles;
+    const CbctGeometry& geometry = data.geometry();
+    const double t0 = geometry.projections.empty() ? 0.0 : geometry.projections.front().time_s;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+        const TrackRow& row = data.rows()[i];
+        raw_angles.push_back(row.angle_deg);
+        r.frame.push_back(row.index);
+        r.time_s.push_back(std::size_t(row.index) < geometry.projections.size() ? geometry.projections[std::size_t(row.index)].time_s - t0 : NAN);
+        const bool ok = trusted(row.status) && row.tracked(), untrusted = !trusted(row.status) && row.tracked();
+        r.u.push_back(ok ? row.u_px : NAN), r.v.push_back(ok ? row.v_px : NAN);
+        r.u_weak.push_back(untrusted ? row.u_px : NAN), r.v_weak.push_back(untrusted ? row.v_px : NAN);
+        r.tu.push_back(data.truth_u(i)), r.tv.push_back(data.truth_v(i));
+        r.cc1.push_back(row.pending() ? NAN : row.cc_first), r.cc2.push_back(row.pending() ? NAN : row.cc_second);
+        r.err.push_back(data.error_mm(i));
+    }
+    for (std::size_t i = 1; i < r.time_s.size(); ++i) r.have_times |= r.time_s[i] != r.time_s[0];
+    r.angles = angle_axis(raw_angles);
+    r.have_truth = data.have_truth();
+    return r;
+}
+
 QaReportOutcome write_qa_report(const QaReportRequest& q) {
     // Inputs first: nothing is written when one of them is wrong.
     const CbctGeometry geometry = read_geometry_input(q.geometry_path);
@@ -608,22 +626,7 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
     d.recover_cc = st.contains("recover_below_cc") && st["recover_below_cc"].is_number() ? st["recover_below_cc"].get<double>() : NAN;
     d.weak_cc = st.contains("weak_second_cc") && st["weak_second_cc"].is_number() ? st["weak_second_cc"].get<double>() : NAN;
 
-    std::vector<double> raw_angles;
-    const double t0 = geometry.projections.empty() ? 0.0 : geometry.projections.front().time_s;
-    for (std::size_t i = 0; i < data.size(); ++i) {
-        const TrackRow& r = data.rows()[i];
-        raw_angles.push_back(r.angle_deg);
-        d.frame.push_back(r.index);
-        d.time_s.push_back(std::size_t(r.index) < geometry.projections.size() ? geometry.projections[std::size_t(r.index)].time_s - t0 : NAN);
-        const bool ok = trusted(r.status) && r.tracked(), untrusted = !trusted(r.status) && r.tracked();
-        d.u.push_back(ok ? r.u_px : NAN), d.v.push_back(ok ? r.v_px : NAN);
-        d.u_weak.push_back(untrusted ? r.u_px : NAN), d.v_weak.push_back(untrusted ? r.v_px : NAN);
-        d.tu.push_back(data.truth_u(i)), d.tv.push_back(data.truth_v(i));
-        d.cc1.push_back(r.pending() ? NAN : r.cc_first), d.cc2.push_back(r.pending() ? NAN : r.cc_second);
-        d.err.push_back(data.error_mm(i));
-    }
-    for (std::size_t i = 1; i < d.time_s.size(); ++i) d.have_times |= d.time_s[i] != d.time_s[0];
-    d.angles = angle_axis(raw_angles);
+    d.s = report_series(data);
     d.counts = data.counts(marks);
 
     std::error_code ec;
@@ -640,6 +643,7 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
         {"Software", std::string("lungtrack ") + LT_VERSION},
         {"lungtrack:track.csv", sha256_of_path(csv_path)},
         {"lungtrack:geometry", sha256_of_path(q.geometry_path)},
+        {"lungtrack:annotations.json", fs::exists(ann_path) ? sha256_of_path(ann_path) : "none"},
         {"lungtrack:groundtruth.csv", q.groundtruth_path ? sha256_of_path(*q.groundtruth_path) : "none"}};
     int images = 0;
     {
@@ -665,7 +669,7 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
                 if (marked && !marks.note(r.index).empty()) caption += "  note: " + marks.note(r.index);
                 char name[64];
                 std::snprintf(name, sizeof name, "projection_%04d.png", r.index);
-                const TruthPoint tp{std::isfinite(d.tu[i]), d.tu[i], d.tv[i]};
+                const TruthPoint tp{std::isfinite(d.s.tu[i]), d.s.tu[i], d.s.tv[i]};
                 write_projection_report_png((fs::path(q.out_dir) / name).string(), proj, to_track_result(r), tp, caption);
                 ++images;
             }
@@ -707,8 +711,8 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
     write_png((fs::path(q.out_dir) / "trajectory.png").string(), 1190, 842 * 2 - 200, 2.0,
               [&](cairo_t* cr) {
                   cairo_translate(cr, -kM + 8, -kM + 4);
-                  draw_chart(cr, position_chart(d, true, true), Box{kM, kM, kCW, 200});
-                  draw_chart(cr, position_chart(d, false, true), Box{kM, kM + 210, kCW, 200});
+                  draw_chart(cr, position_chart(d.s, true, true), Box{kM, kM, kCW, 200});
+                  draw_chart(cr, position_chart(d.s, false, true), Box{kM, kM + 210, kCW, 200});
               },
               meta);
     write_png((fs::path(q.out_dir) / "summary.png").string(), 1190, 1684, 2.0, [&](cairo_t* cr) { success_page(cr, d); }, meta);

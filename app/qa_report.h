@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "app/plot/axis.h"
+#include "app/plot/chart.h"
 #include "app/workstation_data.h"
 
 namespace lt {
@@ -34,6 +36,19 @@ struct QaReportOutcome {
 
 // Reads every input before writing anything; InputError naming the file on a bad one.
 QaReportOutcome write_qa_report(const QaReportRequest& request);
+
+// What the report plots per projection (one entry per track.csv row, in index order): angles
+// unwrapped along the scan, times from the geometry, trusted positions (ok, recovered) apart
+// from untrusted ones, truth, both CCs, the error at the isocentre.
+struct ReportSeries {
+    plot::AngleAxis angles;
+    std::vector<double> time_s, u, v, u_weak, v_weak, tu, tv, cc1, cc2, err;
+    std::vector<int> frame;  // track.csv index: lines join neighbours only
+    bool have_times = false, have_truth = false;
+};
+ReportSeries report_series(const SeriesData& data);
+// u (or v) against gantry angle (or time): the chart of the report's pages and trajectory.png.
+plot::Chart position_chart(const ReportSeries& s, bool u_axis, bool against_angle);
 
 // 3D motion as `track` writes it (DIR/trajectory3d.csv, HELPERS/DESIGN contract).
 struct Motion3dRow {

@@ -37,3 +37,18 @@ add_subdirectory(app)
 
 enable_testing()
 add_subdirectory(tests)
+
+# A Debian package (scripts/make-deb): shared-library dependencies found by dpkg-shlibdeps, plus
+# what is loaded at run time without being linked: the DejaVu fonts the report asks fontconfig
+# for, and Mesa's EGL/GL drivers behind libglvnd.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME lungtrack)
+set(CPACK_PACKAGE_VENDOR "lungtrack")
+set(CPACK_PACKAGE_CONTACT "lungtrack maintainers <lungtrack@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Lung tumour tracking QA on CBCT projections (two-stage NCC, CPU and OpenGL)")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core, libegl-mesa0, libgl1-mesa-dri, libglx-mesa0")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "plastimatch, xvfb")
+include(CPack)

@@ -5,7 +5,17 @@ file(GLOB LT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${C
 list(REMOVE_ITEM LT_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(lt_app STATIC ${LT_APP_SOURCES})
 target_link_libraries(lt_app PUBLIC lt_core lt_io lt_renderer lt_sim lt_tracking nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::CAIRO)
-target_compile_definitions(lt_app PUBLIC LT_VERSION="${PROJECT_VERSION}" LT_ASSETS_DIR="${LT_ROOT}/assets")
+target_compile_definitions(lt_app PUBLIC LT_VERSION="${PROJECT_VERSION}")
 
 add_executable(lungtrack main.cpp)
 target_link_libraries(lungtrack PRIVATE lt_app)
+
+# Installed like a tool: the program (shaders and the UI font are compiled in; nothing is read
+# from the source tree at run time) and its man page, made from the same text as `lungtrack help`.
+include(GNUInstallDirs)
+install(TARGETS lungtrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/lungtrack.1
+  COMMAND sh -c "\"$<TARGET_FILE:lungtrack>\" help --man > lungtrack.1"
+  DEPENDS lungtrack WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} COMMENT "lungtrack.1 from lungtrack help --man")
+add_custom_target(lungtrack_man ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/lungtrack.1)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lungtrack.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

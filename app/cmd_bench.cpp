@@ -15,6 +15,7 @@
 #include "app/bench/bench_sections.h"
 #include "app/commands.h"
 #include "app/format.h"
+#include "app/system_info.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -27,13 +28,7 @@ namespace fs = std::filesystem;
 using namespace lt::bench;
 
 std::string machine_description() {
-    std::ifstream f("/proc/cpuinfo");
-    std::string line, model = "unknown CPU";
-    while (std::getline(f, line))
-        if (line.rfind("model name", 0) == 0) {
-            model = line.substr(line.find(':') + 2);
-            break;
-        }
+    const std::string model = cpu_model();
     double load[3] = {NAN, NAN, NAN};
     std::ifstream la("/proc/loadavg");
     la >> load[0] >> load[1] >> load[2];
@@ -148,11 +143,12 @@ void recommend(BenchReport& rep) {
 }  // namespace
 
 int cmd_bench(const CommandArgs& argv) {
-    const Args a(argv, {"out", "repeats", "max-projections", "sweep-projections", "preset", "variant"}, {"quick", "no-gl", "no-peers"});
+    const Args a(argv, {"out", "repeats", "max-projections", "sweep-projections", "preset", "variant"}, {"quick", "no-gl", "no-peers", "quiet"});
     const std::string out = a.str_or("out", "bench-out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     BenchConfig cfg;
     cfg.quick = a.flag("quick");
+    cfg.quiet = a.flag("quiet");
     cfg.repeats = a.int_or("repeats", cfg.quick ? 2 : 5, 1, 100);
     const std::string preset = a.str_or("preset", cfg.quick ? "small" : "clinical");
     if (preset != "small" && preset != "clinical") throw UsageError("option --preset: '" + preset + "' is not small or clinical");

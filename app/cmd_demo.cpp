@@ -5,6 +5,7 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/results_inputs.h"
 #include "core/errors.h"
 
 namespace lt {
@@ -33,10 +34,11 @@ int cmd_demo(const CommandArgs& argv) {
                               phantom + "/geometry.json", "--groundtruth", phantom + "/groundtruth.csv", "--out",
                               results, "--backend", backend, "--report"});
     if (rc != 0) return rc;
-    std::printf("demo: done. Results: %s/track.csv, %s/summary.json, report PNGs in %s/report/\n",
-                results.c_str(), results.c_str(), results.c_str());
-    std::printf("demo: to inspect them in the workstation: lungtrack view --geometry %s/geometry.json --results %s\n",
-                phantom.c_str(), results.c_str());
+    // The results remember their inputs: the view needs only the folder (quoted for a shell).
+    const std::string abs = fs::absolute(results).lexically_normal().string();
+    std::printf("demo: done. Results: %s/track.csv, %s/summary.json, QA report %s/report/report.pdf\n", results.c_str(),
+                results.c_str(), results.c_str());
+    std::printf("demo: to inspect them in the workstation: %s\n", command_line("view", {"--results", abs}).c_str());
     return 0;
 }
 

@@ -10,6 +10,7 @@
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/results_inputs.h"
 #include "app/track_csv.h"
 #include "app/ui/font.h"
 #include "app/ui/rgba_image.h"
@@ -62,13 +63,20 @@ int cmd_view(const CommandArgs& argv) {
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
     const std::string results = args.has("results") ? args.str("results") : args.str("out");
-    const std::string geometry_path = args.str("geometry");
+    // Inputs the results remember (summary.json) unless given here; app/results_inputs.h.
+    std::vector<std::string> warnings;
+    const auto remembered = read_summary_json(results);
+    const std::string geometry_path = *remembered_input(args, "geometry", remembered, results, true, warnings);
+    const auto groundtruth_path = remembered_input(args, "groundtruth", remembered, results, false, warnings);
+    const auto ct_path = remembered_input(args, "ct", remembered, results, false, warnings);
+    const auto tumor_path = remembered_input(args, "tumor", remembered, results, false, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "lungtrack view: warning: %s\n", w.c_str());
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
     const int width = args.int_or("width", 1600, 320, 8192);
     const int height = args.int_or("height", 1000, 240, 8192);
     const int forced_scale = args.int_or("ui-scale", 0, 1, 8);
-    const bool with_tracker = args.has("ct");
-    if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
+    const bool with_tracker = ct_path.has_value();
+    if (with_tracker != tumor_path.has_value()) throw UsageError("view: --ct and --tumor go together");
     // gl: the window's own context runs the tracker's compute passes between frames (one context
     // for compute and UI); cpu: the tracker runs on a background thread.
     const std::string backend_name = args.str_or("backend", "gl");
@@ -86,11 +94,11 @@ int cmd_view(const CommandArgs& argv) {
         throw InputError(csv_path, "missing (run 'lungtrack track' first, or give --ct and --tumor to track here)");
     std::vector<TrackRow> rows = have_csv ? read_track_csv(csv_path) : pending_rows(geometry);
     std::vector<GroundTruthRow> truth;
-    if (args.has("groundtruth")) truth = read_groundtruth_csv(args.str("groundtruth"));
+    if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
     if (with_tracker) {
-        const VolumeF ct = read_ct_input(args.str("ct"));
-        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(args.str("tumor"), "", ct)));
+        const VolumeF ct = read_ct_input(*ct_path);
+        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(*tumor_path, "", ct)));
     }
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
@@ -106,7 +114,7 @@ int cmd_view(const CommandArgs& argv) {
     std::vector<TruthPoint> truth_points;
     if (!truth.empty()) {
         try {
-            truth_points = match_truth(args.str("groundtruth"), truth, geometry);
+            truth_points = match_truth(*groundtruth_path, truth, geometry);
         } catch (const InputError&) {
             truth_points.clear();  // the view shows what matches; the file gets no truth columns
         }

@@ -5,29 +5,45 @@
 #include <string>
 
 #include "app/commands.h"
+#include "app/help.h"
 #include "core/errors.h"
 
 namespace {
 
-const char* kUsage =
-    "usage: lungtrack <command> [options]\n"
-    "  synth  --out DIR [--preset small|clinical] [--variant NAME] [--seed N] ...\n"
-    "  drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
-    "         [--method exact|trilinear] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n"
-    "  track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
-    "         [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report]\n"
-    "  view   [same inputs as track] [--results DIR]\n"
-    "  report --results DIR --geometry G --out DIR [--groundtruth GT.csv]\n"
-    "  bench  [--out DIR] [--quick] [--repeats N] [--preset small|clinical] [--variant V] [--no-gl] [--no-peers]\n"
-    "  demo\n";
+std::string usage() { return "usage: lungtrack <command> [options]   (lungtrack help COMMAND for one)\n" + lt::command_list(); }
+
+// `lungtrack help [COMMAND]`, `lungtrack help --man`.
+int help(int argc, char** argv) {
+    if (argc < 3) {
+        std::fputs(usage().c_str(), stdout);
+        return 0;
+    }
+    const std::string what = argv[2];
+    if (what == "--man") {
+        std::fputs(lt::man_page().c_str(), stdout);
+        return 0;
+    }
+    const std::string text = lt::command_help(what);
+    if (text.empty()) {
+        std::fprintf(stderr, "lungtrack help: unknown command '%s'\n%s", what.c_str(), usage().c_str());
+        return 2;
+    }
+    std::fputs(text.c_str(), stdout);
+    return 0;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-        std::fputs(kUsage, argc < 2 ? stderr : stdout);
+        std::fputs(usage().c_str(), argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;
     }
+    if (!std::strcmp(argv[1], "--version")) {
+        std::printf("lungtrack %s\n", LT_VERSION);
+        return 0;
+    }
+    if (!std::strcmp(argv[1], "help")) return help(argc, argv);
     const std::string cmd = argv[1];
     lt::CommandArgs args(argv + 2, argv + argc);
     try {
@@ -38,7 +54,7 @@ int main(int argc, char** argv) {
         if (cmd == "report") return lt::cmd_report(args);
         if (cmd == "bench") return lt::cmd_bench(args);
         if (cmd == "demo") return lt::cmd_demo(args);
-        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", cmd.c_str(), kUsage);
+        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", cmd.c_str(), usage().c_str());
         return 2;
     } catch (const lt::InputError& e) {
         std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());

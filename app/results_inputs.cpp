@@ -2,9 +2,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <thread>
 
+#include "app/system_info.h"
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "core/sha256.h"
 #include "tracking/intensify.h"
 
@@ -93,14 +94,7 @@ nlohmann::json tracker_settings(const TrackerOptions& o) {
 }
 
 std::string cpu_description() {
-    std::ifstream in("/proc/cpuinfo");
-    std::string line, model = "unknown model";
-    while (std::getline(in, line))
-        if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
-            model = line.substr(line.find(':') + 2);
-            break;
-        }
-    return "CPU: " + model + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+    return "CPU: " + cpu_model() + ", " + std::to_string(hardware_threads()) + " hardware threads";
 }
 
 std::string command_line(const std::string& command, const CommandArgs& args) {

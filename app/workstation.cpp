@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "app/format.h"
+#include "app/plot/axis.h"
 #include "app/ui/font.h"
 #include "core/errors.h"
 #include "io/projection_io.h"
@@ -66,9 +67,16 @@ Workstation::Workstation(SeriesData data, std::string annotations_path, Projecti
         tu_.push_back(data_.truth_u(i));
         tv_.push_back(data_.truth_v(i));
     }
-    a_min_ = *std::min_element(angle_.begin(), angle_.end());
-    a_max_ = *std::max_element(angle_.begin(), angle_.end());
-    if (!(a_max_ > a_min_)) a_max_ = a_min_ + 1.0;
+    // The plots' angle axis follows the scan (app/plot/axis.h): angles unwrapped along it, axis
+    // from the first to the last (a_min_ left, a_max_ right, decreasing for a 90 -> -270 scan),
+    // lines broken between rows that are not neighbouring frames.
+    const plot::AngleAxis axis = plot::angle_axis(angle_);
+    angle_ = axis.unwrapped_deg;
+    a_min_ = axis.start_deg;
+    a_max_ = axis.end_deg;
+    std::vector<int> frames;
+    for (const TrackRow& r : rows) frames.push_back(r.index);
+    for (bool b : plot::segment_breaks(angle_, std::vector<double>(angle_.size(), 0.0), frames, 90.0)) plot_breaks_.push_back(b);
     compute_ranges();
     rebuild_marker_series();
 }
@@ -538,19 +546,22 @@ void Workstation::draw_plots(ui::Context& ui, const WorkstationLayout& L) {
         p.title = title;
         p.x_label = "gantry angle (deg)";
         p.cursor_x = cursor;
-        p.series.push_back(ui::PlotSeries{angle_.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false});
-        if (data_.have_truth()) p.series.push_back(ui::PlotSeries{angle_.data(), ty.data(), n, palette::kTruth, false});
+        p.series.push_back(ui::PlotSeries{angle_.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false, 3, plot_breaks_.data()});
+        if (data_.have_truth())
+            p.series.push_back(ui::PlotSeries{angle_.data(), ty.data(), n, palette::kTruth, false, 3, plot_breaks_.data()});
         p.series.push_back(ui::PlotSeries{auto_x_.data(), ay.data(), auto_x_.size(), palette::kAutoMiss, true, 5});
         p.series.push_back(ui::PlotSeries{marked_x_.data(), my.data(), marked_x_.size(), palette::kMarkedMiss, true, 7});
         return p;
     };
     const std::string u_title = data_.have_truth() ? "u (px): tracked (blue), truth (green)" : "u (px): tracked (blue)";
-    const std::string v_title = data_.have_truth() ? "v (px): misses marked (red), automatic (orange)"
-                                                   : "v (px): marked misses (red)";
+    // The legend names only what is drawn.
+    const std::string v_title = "v (px)" + std::string(!marked_x_.empty() || !auto_x_.empty() ? ": " : "") +
+                                (marked_x_.empty() ? "" : "marked misses (red)") +
+                                (!marked_x_.empty() && !auto_x_.empty() ? ", " : "") + (auto_x_.empty() ? "" : "automatic (orange)");
     if (auto x = ui.plot("plot_u", spec(u_title.c_str(), u_, tu_, marked_u_, auto_u_, u_min_, u_max_), h))
-        current_ = data_.nearest_row_by_angle(*x);
+        current_ = plot::nearest_index(angle_, *x);
     if (auto x = ui.plot("plot_v", spec(v_title.c_str(), v_, tv_, marked_v_, auto_v_, v_min_, v_max_), h))
-        current_ = data_.nearest_row_by_angle(*x);
+        current_ = plot::nearest_index(angle_, *x);
     ui.end_panel();
 }
 

@@ -145,7 +145,8 @@ private:
     double ui_ms_ = 0.0, draw_ms_ = 0.0, load_ms_ = 0.0;
 
     // Plot series (angle on x).
-    std::vector<double> angle_, u_, v_, tu_, tv_;
+    std::vector<double> angle_, u_, v_, tu_, tv_;  // angle_: unwrapped along the scan (plot x)
+    std::vector<std::uint8_t> plot_breaks_;        // 1: do not join row i to row i - 1
     std::vector<double> marked_x_, marked_u_, marked_v_, auto_x_, auto_u_, auto_v_;
     TrackingStatus tracking_;
     float rerun_window_scale_ = 3.0f;

@@ -190,14 +190,4 @@ MissCounts SeriesData::counts(const Annotations& marks) const {
     return c;
 }
 
-std::size_t SeriesData::nearest_row_by_angle(double angle_deg) const {
-    std::size_t best = 0;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < rows_.size(); ++i) {
-        const double d = std::fabs(rows_[i].angle_deg - angle_deg);
-        if (d < best_d) best_d = d, best = i;
-    }
-    return best;
-}
-
 }  // namespace lt

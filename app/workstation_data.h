@@ -78,8 +78,6 @@ public:
     // Returns its position, or size() when no row has that index.
     std::size_t set_row(const TrackRow& row);
     std::size_t position_of(int index) const;
-    // Row whose angle is nearest to angle_deg (a plot click).
-    std::size_t nearest_row_by_angle(double angle_deg) const;
     // Seconds between projections (median of time_s steps; 1/15 s when times are missing).
     double frame_interval_s() const { return frame_interval_s_; }
 

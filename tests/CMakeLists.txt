@@ -18,3 +18,8 @@ foreach(area core io renderer sim tracking gl app numerics)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
   endif()
 endforeach()
+
+# The installed program on its own (cmake --install into a scratch prefix; tests/install_test.cmake).
+add_test(NAME install_runs_from_another_folder
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DWORK=${LT_TEST_TMP}/install -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_runs_from_another_folder PROPERTIES TIMEOUT 300)

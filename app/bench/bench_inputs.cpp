@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/progress.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
@@ -86,6 +87,7 @@ SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const Tr
     Tracker tracker(backend, in.scene, in.geometry, opts);
     std::vector<double> per, errors;
     SeriesResult out;
+    Progress bar("  series", n, log == nullptr, log ? log : stderr);
     for (std::size_t i = 0; i < n; ++i) {
         const ImageF proj = load_projection(in.geometry, i);
         const auto t0 = std::chrono::steady_clock::now();
@@ -94,10 +96,7 @@ SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const Tr
         out.full_searches += r.full_search;
         out.tracked += std::isfinite(r.u_px) && std::isfinite(r.v_px);
         errors.push_back(error_at_iso_mm(in.geometry, r.u_px, r.v_px, in.truth_u_px[i], in.truth_v_px[i]));
-        if (log && n >= 100 && (i + 1) % 50 == 0) {
-            std::fprintf(log, "  %zu/%zu projections\n", i + 1, n);
-            std::fflush(log);
-        }
+        bar.update(i + 1);
     }
     for (double s : per) out.total_s += s;
     out.per_projection = summarize(per);

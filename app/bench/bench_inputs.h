@@ -39,7 +39,7 @@ struct SeriesResult {
     int full_searches = 0, tracked = 0;
     double within_2mm = NAN, median_mm = NAN, p95_mm = NAN;
 };
-// Progress lines go to `log` (when not null) for long series.
+// Progress (app/progress.h) goes to `log` when not null: a bar on a terminal, lines in a log.
 SeriesResult run_series(ComputeBackend& backend, const BenchInputs& in, const TrackerOptions& opts, std::size_t n,
                         std::FILE* log = nullptr);
 

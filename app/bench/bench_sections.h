@@ -17,6 +17,7 @@ struct BenchConfig {
     int repeats = 5, warmup = 1;
     std::string work_dir;         // scratch for peers' files (under --out)
     std::FILE* log = stderr;
+    bool quiet = false;           // no progress bars (the section lines stay)
     GlContext* gl = nullptr;      // null: no GL rows (the reason is in the report)
     std::string gl_engine;        // engine label of GL rows, e.g. "gl-llvmpipe"
     bool plastimatch = false;     // found on PATH

@@ -48,7 +48,7 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
     say("cpu, defaults", n);
     {
         CpuBackend b(in.scene, track_defaults());
-        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu", run_series(b, in, {}, n, cfg.log), n);
+        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu", run_series(b, in, {}, n, cfg.quiet ? nullptr : cfg.log), n);
         r.peer = "cpu+opencv: two-stage tracker, defaults";
         r.note += "; window scale " + format_double("%g", TrackerOptions{}.window_scale) + ", radius " +
                   std::to_string(TrackerOptions{}.search_radius_px) + " px, trilinear DRR step 1";
@@ -59,7 +59,7 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
         CpuBackendOptions o = track_defaults();
         o.ncc = NccMethod::OpenCv;
         CpuBackend b(in.scene, o);
-        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu+opencv", run_series(b, in, {}, n, cfg.log), n);
+        BenchRow r = series_row("series", "two-stage tracker, defaults", "cpu+opencv", run_series(b, in, {}, n, cfg.quiet ? nullptr : cfg.log), n);
         r.note += "; every search by cv::matchTemplate";
         rep.rows.push_back(r);
     }
@@ -73,7 +73,7 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
             o.drr_method = method;
             auto b = make_gl_backend(in.scene, *cfg.gl, o);
             BenchRow r = series_row("series", std::string("two-stage tracker, ") + name, cfg.gl_engine,
-                                    run_series(*b, in, {}, ng, cfg.log), ng);
+                                    run_series(*b, in, {}, ng, cfg.quiet ? nullptr : cfg.log), ng);
             rep.rows.push_back(r);
         }
     }
@@ -83,7 +83,7 @@ void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
                      const CpuBackendOptions& bopt) {
         say("sweep " + variant, ns);
         CpuBackend b(in.scene, bopt);
-        BenchRow r = series_row("sweep-track", variant, "cpu", run_series(b, in, topt, ns, cfg.log), ns);
+        BenchRow r = series_row("sweep-track", variant, "cpu", run_series(b, in, topt, ns, cfg.quiet ? nullptr : cfg.log), ns);
         r.knob_name = knob;
         r.knob = value;
         rep.rows.push_back(r);

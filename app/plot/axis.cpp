@@ -50,6 +50,13 @@ std::vector<Run> segment_runs(const std::vector<double>& x, const std::vector<do
     return runs;
 }
 
+std::size_t nearest_index(const std::vector<double>& values, double v) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < values.size(); ++i)
+        if (std::abs(values[i] - v) < std::abs(values[best] - v)) best = i;
+    return best;
+}
+
 std::vector<double> nice_ticks(double a, double b, int target, double* step_out) {
     std::vector<double> t;
     const double lo = std::min(a, b), hi = std::max(a, b);

@@ -37,6 +37,9 @@ struct Run {
 std::vector<Run> segment_runs(const std::vector<double>& x, const std::vector<double>& y, const std::vector<int>& frame,
                               double max_dx = std::numeric_limits<double>::infinity());
 
+// Index of the value nearest to v (a click on a plot); 0 for an empty list.
+std::size_t nearest_index(const std::vector<double>& values, double v);
+
 // Tick positions on 1, 2, 5 × 10^k steps inside [min(a, b), max(a, b)], about `target` of
 // them, in increasing order; step_out gets the step. Empty when the range is not finite.
 std::vector<double> nice_ticks(double a, double b, int target = 6, double* step_out = nullptr);

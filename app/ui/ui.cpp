@@ -393,7 +393,7 @@ std::optional<double> Context::plot(std::string_view name, const PlotSpec& spec,
         draw_text(inner.x - text_width_px(top, s) - 3 * s, inner.y, top, style_.text_dim);
         draw_text(inner.x - text_width_px(bottom, s) - 3 * s, inner.y + inner.h - lh, bottom, style_.text_dim);
     }
-    if (xr > 0) {
+    if (xr != 0) {
         const std::string a = tick(spec.x_min), b = tick(spec.x_max);
         draw_text(inner.x, inner.y + inner.h + 2 * s, a, style_.text_dim);
         draw_text(inner.x + inner.w - text_width_px(b, s), inner.y + inner.h + 2 * s, b, style_.text_dim);
@@ -404,12 +404,12 @@ std::optional<double> Context::plot(std::string_view name, const PlotSpec& spec,
     }
 
     std::optional<double> clicked;
-    if (active_ == id && mouse_down_ && xr > 0) {
+    if (active_ == id && mouse_down_ && xr != 0) {
         const double t = std::clamp(double(mouse_x_ - inner.x) / double(inner.w - 1), 0.0, 1.0);
         clicked = spec.x_min + t * xr;
     }
 
-    if (xr > 0 && yr > 0) {
+    if (xr != 0 && yr > 0) {
         push_clip(inner);
         for (const PlotSeries& ser : spec.series) {
             if (!ser.x || !ser.y) continue;
@@ -417,6 +417,7 @@ std::optional<double> Context::plot(std::string_view name, const PlotSpec& spec,
             int px0 = 0, py0 = 0;
             for (std::size_t i = 0; i < ser.count; ++i) {
                 const double x = ser.x[i], y = ser.y[i];
+                if (ser.breaks && ser.breaks[i]) have_prev = false;  // not neighbouring frames
                 if (!std::isfinite(x) || !std::isfinite(y)) {
                     have_prev = false;  // a gap, not a line through missing data
                     continue;

@@ -55,10 +55,11 @@ struct PlotSeries {
     Color color;
     bool markers = false;  // false: a line through finite points; true: a small square per point
     int marker_px = 3;     // at scale 1
+    const std::uint8_t* breaks = nullptr;  // optional, count entries: 1 = do not join point i to i - 1
 };
 
 struct PlotSpec {
-    double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
+    double x_min = 0, x_max = 1, y_min = 0, y_max = 1;  // x_min is the left end: x_min > x_max runs right to left
     std::vector<PlotSeries> series;
     std::optional<double> cursor_x;  // vertical line (the current projection)
     std::string title;               // drawn in the top-left corner

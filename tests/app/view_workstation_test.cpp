@@ -219,12 +219,12 @@ TEST(ViewWorkstation, PlotClickScrubsToTheNearestAngle) {
     Harness h;
     h.frame();
     const WorkstationLayout L = WorkstationLayout::compute(800, 600, 1, 64, 48);
-    // Right end of the upper plot = the largest angle (90 deg, row 0); left end = 40 deg (row 5).
+    // The axis follows the scan (90 deg down to 40): left end = row 0, right end = row 5.
     const int y = L.plot_area.y + 40;
     h.click(L.plot_area.x + L.plot_area.w - 10, y);
-    EXPECT_EQ(h.ws.current_row(), 0u);
-    h.click(L.plot_area.x + 70, y);
     EXPECT_EQ(h.ws.current_row(), 5u);
+    h.click(L.plot_area.x + 70, y);
+    EXPECT_EQ(h.ws.current_row(), 0u);
 }
 
 TEST(ViewWorkstation, OverlaysAreDrawnWhereTheDetectorSaysAndToggleOff) {

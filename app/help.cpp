@@ -1,0 +1,94 @@
+#include "app/help.h"
+
+#include <utility>
+#include <vector>
+
+namespace lt {
+namespace {
+
+struct Entry {
+    const char* name;
+    const char* synopsis;  // as in the README block (continuation lines indented)
+    const char* details;
+};
+
+const std::vector<Entry>& entries() {
+    static const std::vector<Entry> e = {
+        {"synth",
+         "lungtrack synth  --out DIR [--preset small|clinical] [--variant fast-breathing|small-tumor-low-dose|near-spine] ...\n",
+         "Simulates a CBCT scan of the digital dynamic thorax phantom: DIR/ct.mha, tumor.mha, geometry.json,\n"
+         "projections and groundtruth.csv. Motion, tumour and dose options: --seed, --tumor-diameter-mm,\n"
+         "--amplitude-si-mm, --period-s, --photons, --projections, --arc-deg, --start-deg, --no-noise, --no-motion.\n"},
+        {"drr",
+         "lungtrack drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
+         "                 [--method exact|trilinear|slices] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n",
+         "Digitally reconstructed radiographs of the CT at the geometry's angles (line integrals).\n"},
+        {"track",
+         "lungtrack track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
+         "                 [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n",
+         "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
+         "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
+         "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"},
+        {"view",
+         "lungtrack view   [--results DIR] [same inputs as track] [--backend gl|cpu] [--script F] [--screenshot P]\n",
+         "The QA workstation window over DIR: scrub the angles, mark misses (M) with notes. The inputs the\n"
+         "results remember are used unless given again (a changed file is reported as a warning).\n"},
+        {"report",
+         "lungtrack report --results DIR --out DIR [--geometry G] [--groundtruth GT.csv] [--quiet]\n",
+         "The QA report of tracked results with the physicist's marks: OUT/report.pdf (cover with inputs and\n"
+         "their SHA-256, success rate, positions against time and angle, CCs, errors, contact sheet of the\n"
+         "misses, 3D motion), the same plots as PNG, marks.csv. Inputs are those the results remember.\n"},
+        {"bench",
+         "lungtrack bench  [--out DIR] [--quick] [--quiet]\n",
+         "The paper's Table I on this machine, with the peers and the speed/accuracy trade.\n"},
+        {"demo",
+         "lungtrack demo   [--preset small|clinical] [--out DIR]\n",
+         "Simulates the phantom scan, tracks it, scores it and writes the QA report; prints the command\n"
+         "that opens the results in the workstation.\n"},
+        {"help", "lungtrack help   [COMMAND]   |   lungtrack --version\n", "This text; the version.\n"},
+    };
+    return e;
+}
+
+std::string troff_escape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        if (c == '\\') o += "\\e";
+        else if (c == '-') o += "\\-";
+        else o += c;
+    }
+    return o;
+}
+
+}  // namespace
+
+const std::string& command_list() {
+    static const std::string list = [] {
+        std::string s;
+        for (const Entry& e : entries()) s += e.synopsis;
+        return s;
+    }();
+    return list;
+}
+
+std::string command_help(const std::string& command) {
+    for (const Entry& e : entries())
+        if (command == e.name) return std::string(e.synopsis) + "\n" + e.details;
+    return {};
+}
+
+std::string man_page() {
+    std::string m = ".TH LUNGTRACK 1 \"\" \"lungtrack " LT_VERSION "\" \"User Commands\"\n"
+                    ".SH NAME\nlungtrack \\- lung tumour tracking QA on CBCT projections\n.SH SYNOPSIS\n.nf\n";
+    m += troff_escape(command_list());
+    m += ".fi\n.SH COMMANDS\n";
+    for (const Entry& e : entries()) {
+        m += ".TP\n.B " + std::string(e.name) + "\n";
+        for (char c : troff_escape(e.details)) m += c == '\n' ? ' ' : c;
+        m += "\n";
+    }
+    m += ".SH EXIT STATUS\n0 success; 2 bad input or usage (one line naming the file and the problem); 3 GL or memory.\n";
+    return m;
+}
+
+}  // namespace lt

@@ -15,7 +15,7 @@ target_link_libraries(lungtrack PRIVATE lt_app)
 include(GNUInstallDirs)
 install(TARGETS lungtrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/lungtrack.1
-  COMMAND sh -c "\"$<TARGET_FILE:lungtrack>\" help --man > lungtrack.1"
-  DEPENDS lungtrack WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} COMMENT "lungtrack.1 from lungtrack help --man")
+  COMMAND lungtrack help --man ${CMAKE_CURRENT_BINARY_DIR}/lungtrack.1
+  DEPENDS lungtrack COMMENT "lungtrack.1 from lungtrack help --man" VERBATIM)
 add_custom_target(lungtrack_man ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/lungtrack.1)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lungtrack.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

@@ -6,21 +6,23 @@
 
 #include "app/commands.h"
 #include "app/help.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 
 namespace {
 
 std::string usage() { return "usage: lungtrack <command> [options]   (lungtrack help COMMAND for one)\n" + lt::command_list(); }
 
-// `lungtrack help [COMMAND]`, `lungtrack help --man`.
+// `lungtrack help [COMMAND]`, `lungtrack help --man [FILE]`.
 int help(int argc, char** argv) {
     if (argc < 3) {
         std::fputs(usage().c_str(), stdout);
         return 0;
     }
     const std::string what = argv[2];
-    if (what == "--man") {
-        std::fputs(lt::man_page().c_str(), stdout);
+    if (what == "--man") {  // to stdout, or into the file named next (the build installs it)
+        if (argc > 3) lt::write_text_atomically(argv[3], lt::man_page());
+        else std::fputs(lt::man_page().c_str(), stdout);
         return 0;
     }
     const std::string text = lt::command_help(what);
@@ -43,10 +45,10 @@ int main(int argc, char** argv) {
         std::printf("lungtrack %s\n", LT_VERSION);
         return 0;
     }
-    if (!std::strcmp(argv[1], "help")) return help(argc, argv);
     const std::string cmd = argv[1];
     lt::CommandArgs args(argv + 2, argv + argc);
     try {
+        if (cmd == "help") return help(argc, argv);
         if (cmd == "synth") return lt::cmd_synth(args);
         if (cmd == "drr") return lt::cmd_drr(args);
         if (cmd == "track") return lt::cmd_track(args);

@@ -491,15 +491,17 @@ void contact_sheet(cairo_t* cr, const ReportData& d, std::size_t first, std::siz
     }
 }
 
-void sheet_legend(cairo_t* cr, double y) {
+// Names only what the tiles show (no truth cross without truth).
+void sheet_legend(cairo_t* cr, double y, bool truth) {
     set_font(cr, Font::Sans, 8);
-    draw_text(cr, kM, y, "cyan: matching window as found;  yellow: tumour box;  red cross: tracked centroid;  green cross: truth");
+    draw_text(cr, kM, y, std::string("cyan: matching window as found;  yellow: tumour box;  red cross: tracked centroid") +
+                             (truth ? ";  green cross: truth" : ""));
 }
 
 void sheet_page(cairo_t* cr, const ReportData& d, std::size_t first, std::size_t count) {
     page_header(cr, d, "Misses: contact sheet (" + std::to_string(first + 1) + "-" + std::to_string(first + count) + " of " +
                            std::to_string(d.sheet.size()) + ")");
-    sheet_legend(cr, kM + 28);
+    sheet_legend(cr, kM + 28, d.s.have_truth);
     contact_sheet(cr, d, first, count, kM, kM + 38, kCW);
 }
 
@@ -708,7 +710,7 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
     });
 
     // The PNGs, by the same drawing code.
-    write_png((fs::path(q.out_dir) / "trajectory.png").string(), 1190, 842 * 2 - 200, 2.0,
+    write_png((fs::path(q.out_dir) / "trajectory.png").string(), int(2 * (kCW + 16)), 2 * 418, 2.0,
               [&](cairo_t* cr) {
                   cairo_translate(cr, -kM + 8, -kM + 4);
                   draw_chart(cr, position_chart(d.s, true, true), Box{kM, kM, kCW, 200});
@@ -723,7 +725,7 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
         write_png((fs::path(q.out_dir) / "misses_contact_sheet.png").string(), int(2 * (kCW + 16)), int(2 * h), 2.0,
                   [&](cairo_t* cr) {
                       cairo_translate(cr, -kM + 8, -kM + 12);
-                      sheet_legend(cr, kM + 6);
+                      sheet_legend(cr, kM + 6, d.s.have_truth);
                       contact_sheet(cr, d, 0, n, kM, kM + 16, kCW);
                   },
                   meta);

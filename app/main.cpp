@@ -8,6 +8,7 @@
 #include "app/help.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace {
 
@@ -27,7 +28,7 @@ int help(int argc, char** argv) {
     }
     const std::string text = lt::command_help(what);
     if (text.empty()) {
-        std::fprintf(stderr, "lungtrack help: unknown command '%s'\n%s", what.c_str(), usage().c_str());
+        std::fprintf(stderr, "lungtrack help: unknown command '%s'\n%s", lt::printable(what, 60).c_str(), usage().c_str());
         return 2;
     }
     std::fputs(text.c_str(), stdout);
@@ -56,13 +57,13 @@ int main(int argc, char** argv) {
         if (cmd == "report") return lt::cmd_report(args);
         if (cmd == "bench") return lt::cmd_bench(args);
         if (cmd == "demo") return lt::cmd_demo(args);
-        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", cmd.c_str(), usage().c_str());
+        std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", lt::printable(cmd, 60).c_str(), usage().c_str());
         return 2;
     } catch (const lt::InputError& e) {
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), e.what());
         return 2;
-    } catch (const lt::UsageError& e) {
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", cmd.c_str(), e.what());
+    } catch (const lt::UsageError& e) {  // may quote what the user typed: escaped too
+        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), lt::printable(e.what()).c_str());
         return 2;
     } catch (const lt::GlError& e) {
         std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());

@@ -8,6 +8,7 @@
 #include "app/commands.h"
 #include "app/qa_report.h"
 #include "app/results_inputs.h"
+#include "core/printable.h"
 
 namespace lt {
 
@@ -23,7 +24,7 @@ int cmd_report(const CommandArgs& argv) {
     const auto summary = read_summary_json(q.results_dir);
     q.geometry_path = *remembered_input(a, "geometry", summary, q.results_dir, true, q.warnings);
     q.groundtruth_path = remembered_input(a, "groundtruth", summary, q.results_dir, false, q.warnings);
-    for (const auto& w : q.warnings) std::fprintf(stderr, "lungtrack report: warning: %s\n", w.c_str());
+    for (const auto& w : q.warnings) std::fprintf(stderr, "lungtrack report: warning: %s\n", printable(w).c_str());
     const QaReportOutcome r = write_qa_report(q);
     std::printf("report: %s (%d pages), %d projection images, %zu marked / %zu automatic misses, success %.1f%%\n",
                 r.pdf_path.c_str(), r.pages, r.images, r.counts.marked, r.counts.automatic, 100.0 * r.counts.success_rate());

@@ -20,6 +20,7 @@
 #include "app/workstation_tracking.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/case_inputs.h"
 #include "io/geometry_json.h"
 #include "io/groundtruth.h"
@@ -70,7 +71,7 @@ int cmd_view(const CommandArgs& argv) {
     const auto groundtruth_path = remembered_input(args, "groundtruth", remembered, results, false, warnings);
     const auto ct_path = remembered_input(args, "ct", remembered, results, false, warnings);
     const auto tumor_path = remembered_input(args, "tumor", remembered, results, false, warnings);
-    for (const auto& w : warnings) std::fprintf(stderr, "lungtrack view: warning: %s\n", w.c_str());
+    for (const auto& w : warnings) std::fprintf(stderr, "lungtrack view: warning: %s\n", printable(w).c_str());
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
     const int width = args.int_or("width", 1600, 320, 8192);
     const int height = args.int_or("height", 1000, 240, 8192);

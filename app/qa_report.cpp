@@ -237,7 +237,7 @@ void status_strip(cairo_t* cr, const ReportData& d, Box box) {
         else cell(1, Rgb{0.80, 0.90, 0.82}, "not marked");
         if (d.counts.have_truth) {
             if (d.data->automatic_miss(i)) cell(2, colors::kMissed, "error > tolerance");
-            else if (std::isfinite(d.s.err[i])) cell(2, colors::kOk, "within tolerance");
+            else if (std::isfinite(d.s.err[i])) cell(2, Rgb{0.15, 0.55, 0.60}, "within tolerance");
         }
     }
     set_font(cr, Font::SansBold, 9.5);

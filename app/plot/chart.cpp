@@ -12,7 +12,25 @@ void rgb(cairo_t* cr, Rgb c) { cairo_set_source_rgb(cr, c.r, c.g, c.b); }
 
 bool inside(const Axis& a, double v) { return v >= std::min(a.from, a.to) && v <= std::max(a.from, a.to); }
 
-constexpr double kTitle = 9.5, kLabel = 8.0, kTick = 7.0;
+constexpr double kTitle = 9.5, kLabel = 8.0, kTick = 7.0, kLegendRow = 12.0;
+
+struct Entry {
+    std::string name;
+    Rgb color;
+    int kind;  // 0 line, 1 dashed line, 2 box, 3 dots, 4 line with dots
+};
+
+// The legend: series with something drawn, then the named reference lines.
+std::vector<Entry> legend_entries(const Chart& c) {
+    std::vector<Entry> entries;
+    if (!c.legend) return entries;
+    for (const Series& s : c.series)
+        if (!s.name.empty() && drawn_points(c, s) > 0)
+            entries.push_back({s.name, s.color, s.mark == Mark::Line ? 0 : s.mark == Mark::Bars ? 2 : s.mark == Mark::Dots ? 3 : 4});
+    for (const RefLine& l : c.lines)
+        if (!l.name.empty()) entries.push_back({l.name, l.color, 1});
+    return entries;
+}
 
 }  // namespace
 
@@ -78,7 +96,8 @@ std::size_t drawn_points(const Chart& c, const Series& s) {
 }
 
 Frame chart_frame(const Chart& c, Box o) {
-    const double left = 44, right = 8, top = c.title.empty() ? 6 : 16, bottom = 28;
+    const double left = 44, right = 8, top = c.title.empty() ? 6 : 16;
+    const double bottom = 28 + (legend_entries(c).empty() ? 0.0 : kLegendRow);  // a legend row under the axis label
     Frame f;
     f.area = Box{o.x + left, o.y + top, std::max(1.0, o.w - left - right), std::max(1.0, o.h - top - bottom)};
     f.x = c.x;
@@ -183,53 +202,28 @@ void draw_chart(cairo_t* cr, const Chart& c, Box outer) {
     cairo_rectangle(cr, a.x, a.y, a.w, a.h);
     cairo_stroke(cr);
 
-    // Legend: only series with something drawn, and the reference lines; top right inside the
-    // area on a white card (the title keeps the top left).
-    if (c.legend) {
-        struct Entry {
-            std::string name;
-            Rgb color;
-            int kind;  // 0 line, 1 dashed line, 2 box, 3 dots, 4 line with dots
-        };
-        std::vector<Entry> entries;
-        for (const Series& s : c.series)
-            if (!s.name.empty() && drawn_points(c, s) > 0)
-                entries.push_back({s.name, s.color, s.mark == Mark::Line ? 0 : s.mark == Mark::Bars ? 2 : s.mark == Mark::Dots ? 3 : 4});
-        for (const RefLine& l : c.lines)
-            if (!l.name.empty()) entries.push_back({l.name, l.color, 1});
-        if (!entries.empty()) {
-            set_font(cr, Font::Sans, kTick);
-            double w = 0;
-            for (const Entry& e : entries) w = std::max(w, text_width(cr, e.name));
-            const double lh = 9.5, bw = w + 24, bh = lh * double(entries.size()) + 5;
-            const double bx = a.x + a.w - bw - 4, by = a.y + 4;
-            cairo_set_source_rgba(cr, 1, 1, 1, 0.88);
-            cairo_rectangle(cr, bx, by, bw, bh);
-            cairo_fill_preserve(cr);
-            cairo_set_source_rgb(cr, 0.7, 0.7, 0.72);
-            cairo_set_line_width(cr, 0.4);
-            cairo_stroke(cr);
-            for (std::size_t k = 0; k < entries.size(); ++k) {
-                const Entry& e = entries[k];
-                const double ly = by + 3 + lh * double(k) + lh / 2, lx = bx + 4;
-                rgb(cr, e.color);
-                if (e.kind == 2) {
-                    cairo_rectangle(cr, lx, ly - 3, 12, 6);
-                    cairo_fill(cr);
-                } else if (e.kind == 3) {
-                    cairo_rectangle(cr, lx + 4.8, ly - 1.2, 2.4, 2.4);
-                    cairo_fill(cr);
-                } else {
-                    cairo_set_line_width(cr, 1.3);
-                    const double dash[2] = {3, 2};
-                    if (e.kind == 1) cairo_set_dash(cr, dash, 2, 0);
-                    cairo_move_to(cr, lx, ly), cairo_line_to(cr, lx + 12, ly), cairo_stroke(cr);
-                    cairo_set_dash(cr, nullptr, 0, 0);
-                    if (e.kind == 4) cairo_rectangle(cr, lx + 4.8, ly - 1.2, 2.4, 2.4), cairo_fill(cr);
-                }
-                draw_text(cr, lx + 16, ly + 2.5, e.name);
-            }
+    // Legend: one row under the x-axis label, never over the data.
+    const std::vector<Entry> entries = legend_entries(c);
+    set_font(cr, Font::Sans, kTick);
+    double lx = a.x;
+    const double ly = a.y + a.h + 23 + kLegendRow - 1;
+    for (const Entry& e : entries) {
+        rgb(cr, e.color);
+        if (e.kind == 2) {
+            cairo_rectangle(cr, lx, ly - 5.5, 12, 6);
+            cairo_fill(cr);
+        } else if (e.kind == 3) {
+            cairo_rectangle(cr, lx + 4.8, ly - 3.7, 2.4, 2.4);
+            cairo_fill(cr);
+        } else {
+            cairo_set_line_width(cr, 1.3);
+            const double dash[2] = {3, 2};
+            if (e.kind == 1) cairo_set_dash(cr, dash, 2, 0);
+            cairo_move_to(cr, lx, ly - 2.5), cairo_line_to(cr, lx + 12, ly - 2.5), cairo_stroke(cr);
+            cairo_set_dash(cr, nullptr, 0, 0);
+            if (e.kind == 4) cairo_rectangle(cr, lx + 4.8, ly - 3.7, 2.4, 2.4), cairo_fill(cr);
         }
+        lx += 16 + draw_text(cr, lx + 16, ly, e.name) + 14;
     }
     cairo_restore(cr);
 }

@@ -31,6 +31,14 @@ foreach(f track-small/track.csv track-small/summary.json track-small/report/repo
     message(FATAL_ERROR "demo did not write ${f}\n${out}")
   endif()
 endforeach()
+# The results remember their inputs (absolute paths with SHA-256) and the settings.
+file(READ ${WORK}/elsewhere/demo/track-small/summary.json summary)
+foreach(key "\"inputs\"" "\"sha256\"" "\"settings\"" "\"path\": \"${WORK}/elsewhere/demo/phantom-small/ct.mha\"")
+  string(FIND "${summary}" "${key}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "summary.json lacks ${key}")
+  endif()
+endforeach()
 # The printed view command names the results by an absolute path (it runs from any folder).
 if(NOT out MATCHES "lungtrack view --results ${WORK}/elsewhere/demo/track-small\n")
   message(FATAL_ERROR "demo's view command is not the absolute one:\n${out}")

@@ -76,6 +76,8 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
     d.warnings = q.warnings;
     d.command = q.command;
     d.results_dir = fs::absolute(q.results_dir).lexically_normal().string();
+    d.used_inputs.push_back({"geometry", q.geometry_path});
+    if (q.groundtruth_path) d.used_inputs.push_back({"groundtruth", *q.groundtruth_path});
     d.tolerance_mm = q.tolerance_mm;
     d.patient = jstr(d.summary, {"case", "patient_id"}, "not recorded");
     const std::string traj3d = (fs::path(q.results_dir) / "trajectory3d.csv").string();

@@ -187,11 +187,17 @@ void cover(cairo_t* cr, const ReportData& d) {
     if (s.contains("inputs") && s["inputs"].is_object())
         for (const auto& [k, e] : s["inputs"].items())
             inputs.push_back({k, jstr(e, {"path"}, "?") + "\nsha256 " + jstr(e, {"sha256"}, "?")});
+    // What this report read where it is not the recorded file (given again on its command line).
+    for (const auto& [name, path] : d.used_inputs) {
+        const std::string abs = fs::absolute(path).lexically_normal().string();
+        if (abs != jstr(s, {"inputs", name.c_str(), "path"}, ""))
+            inputs.push_back({name + " (report)", abs + "\nsha256 " + sha256_of_path(path)});
+    }
     for (const char* f : {"track.csv", "annotations.json"}) {
         const fs::path p = fs::path(d.results_dir) / f;
         inputs.push_back({f, fs::exists(p) ? p.string() + "\nsha256 " + sha256_of_path(p.string()) : p.string() + " (absent)"});
     }
-    y = kv_block(cr, y, "Inputs (SHA-256)", inputs, Font::Mono, 80);
+    y = kv_block(cr, y, "Inputs (SHA-256)", inputs, Font::Mono, 100);
     std::vector<std::pair<std::string, std::string>> settings;
     const nlohmann::json& st = s.contains("settings") ? s["settings"] : s.contains("options") ? s["options"] : nlohmann::json::object();
     std::string line;

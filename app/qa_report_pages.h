@@ -5,6 +5,7 @@
 
 #include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +26,7 @@ struct ReportData {
     nlohmann::json summary;
     std::vector<std::string> warnings;
     std::string command, results_dir, patient;
+    std::vector<std::pair<std::string, std::string>> used_inputs;  // (name, path) this report read
     ReportSeries s;
     std::vector<Motion3dRow> motion;
     MissCounts counts;

@@ -1,6 +1,7 @@
 // `lungtrack view`: the QA workstation window over the results of `lungtrack track`. Here the
 // options and inputs are read and checked (all before a window opens); the window's frames are
 // a ViewSession's.
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -8,12 +9,14 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/motion3d_panel.h"
+#include "app/results_inputs.h"
 #include "app/track_csv.h"
 #include "app/view_session.h"
 #include "app/workstation.h"
 #include "app/workstation_script.h"
 #include "app/workstation_tracking.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/case_inputs.h"
 #include "io/groundtruth.h"
 #include "io/projection_io.h"
@@ -55,12 +58,19 @@ int cmd_view(const CommandArgs& argv) {
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
     const std::string results = args.has("results") ? args.str("results") : args.str("out");
-    const std::string geometry_path = args.str("geometry");
+    // Inputs the results remember (summary.json) unless given here; app/results_inputs.h.
+    std::vector<std::string> warnings;
+    const auto remembered = read_summary_json(results);
+    const std::string geometry_path = *remembered_input(args, "geometry", remembered, results, true, warnings);
+    const auto groundtruth_path = remembered_input(args, "groundtruth", remembered, results, false, warnings);
+    const auto ct_path = remembered_input(args, "ct", remembered, results, false, warnings);
+    const auto tumor_path = remembered_input(args, "tumor", remembered, results, false, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "lungtrack view: warning: %s\n", printable(w).c_str());
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
     const WindowOptions window = window_options(args, results, args.has("script") || !args.str_or("screenshot", "").empty());
     const int forced_scale = args.int_or("ui-scale", 0, 1, 8);
-    const bool with_tracker = args.has("ct");
-    if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
+    const bool with_tracker = ct_path.has_value();
+    if (with_tracker != tumor_path.has_value()) throw UsageError("view: --ct and --tumor go together");
     // gl: the window's own context runs the tracker's compute passes between frames (one context
     // for compute and UI); cpu: the tracker runs on a background thread.
     const BackendKind backend_kind = parse_backend(args, BackendKind::Gl);
@@ -76,11 +86,11 @@ int cmd_view(const CommandArgs& argv) {
         throw InputError(csv_path, "missing (run 'lungtrack track' first, or give --ct and --tumor to track here)");
     std::vector<TrackRow> rows = have_csv ? read_track_csv(csv_path) : pending_rows(geometry);
     std::vector<GroundTruthRow> truth;
-    if (args.has("groundtruth")) truth = read_groundtruth_csv(args.str("groundtruth"));
+    if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
     if (with_tracker) {
-        const VolumeF ct = read_ct_input(args.str("ct"));
-        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(args.str("tumor"), "", ct)));
+        const VolumeF ct = read_ct_input(*ct_path);
+        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(*tumor_path, "", ct)));
     }
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
@@ -94,7 +104,7 @@ int cmd_view(const CommandArgs& argv) {
     ViewSessionOptions so;
     so.results = results;
     so.geometry = &geometry;
-    so.truth = truth_for_csv(args.str_or("groundtruth", ""), truth, geometry);
+    so.truth = truth_for_csv(groundtruth_path.value_or(""), truth, geometry);
     so.scene = scene.get();
     so.tracker_on_gl = backend_kind == BackendKind::Gl;
     so.track_at_start = with_tracker && !have_csv;

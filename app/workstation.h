@@ -90,8 +90,11 @@ public:
 private:
     // The plots' series (gantry angle on x) and their ranges.
     struct PlotSeriesSet {
-        std::vector<double> angle, u, v, tu, tv;
+        std::vector<double> angle, u, v, tu, tv;  // angle: unwrapped along the scan (app/plot/axis.h)
+        std::vector<std::uint8_t> breaks;         // 1: do not join row i to row i - 1 (not neighbouring frames)
         std::vector<double> marked_x, marked_u, marked_v, auto_x, auto_u, auto_v;
+        // a_min is the axis's left end (the scan's first angle), a_max its right end: a_min > a_max for
+        // a scan whose angles decrease.
         double u_min = 0, u_max = 1, v_min = 0, v_max = 1, a_min = 0, a_max = 1;
     };
     struct RerunSettings {

@@ -38,6 +38,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
+# The QA report (PDF and PNG from the same drawing code); fonts through fontconfig.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-pdf)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glfw3 3.3 REQUIRED)
@@ -58,3 +60,18 @@ add_subdirectory(tests)
 if(LT_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# A Debian package (scripts/make-deb): shared-library dependencies found by dpkg-shlibdeps, plus
+# what is loaded at run time without being linked: the DejaVu fonts the report asks fontconfig
+# for, and Mesa's EGL/GL drivers behind libglvnd.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME lungtrack)
+set(CPACK_PACKAGE_VENDOR "lungtrack")
+set(CPACK_PACKAGE_CONTACT "lungtrack maintainers <lungtrack@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Lung tumour tracking QA on CBCT projections (two-stage NCC, CPU and OpenGL)")
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core, libegl-mesa0, libgl1-mesa-dri, libglx-mesa0")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "plastimatch, xvfb")
+include(CPack)

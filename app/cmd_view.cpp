@@ -1,17 +1,22 @@
 // `lungtrack view`: the QA workstation window over the results of `lungtrack track`. Here the
 // options and inputs are read and checked (all before a window opens); the window's frames are
 // a ViewSession's.
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
+#include "app/backend_args.h"
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/motion3d_panel.h"
+#include "app/results_inputs.h"
 #include "app/track_csv.h"
 #include "app/view_session.h"
 #include "app/workstation.h"
 #include "app/workstation_script.h"
 #include "app/workstation_tracking.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/case_inputs.h"
 #include "io/groundtruth.h"
 #include "io/projection_io.h"
@@ -53,17 +58,22 @@ int cmd_view(const CommandArgs& argv) {
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
     const std::string results = args.has("results") ? args.str("results") : args.str("out");
-    const std::string geometry_path = args.str("geometry");
+    // Inputs the results remember (summary.json) unless given here; app/results_inputs.h.
+    std::vector<std::string> warnings;
+    const auto remembered = read_summary_json(results);
+    const std::string geometry_path = *remembered_input(args, "geometry", remembered, results, true, warnings);
+    const auto groundtruth_path = remembered_input(args, "groundtruth", remembered, results, false, warnings);
+    const auto ct_path = remembered_input(args, "ct", remembered, results, false, warnings);
+    const auto tumor_path = remembered_input(args, "tumor", remembered, results, false, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "lungtrack view: warning: %s\n", printable(w).c_str());
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
     const WindowOptions window = window_options(args, results, args.has("script") || !args.str_or("screenshot", "").empty());
     const int forced_scale = args.int_or("ui-scale", 0, 1, 8);
-    const bool with_tracker = args.has("ct");
-    if (with_tracker != args.has("tumor")) throw UsageError("view: --ct and --tumor go together");
+    const bool with_tracker = ct_path.has_value();
+    if (with_tracker != tumor_path.has_value()) throw UsageError("view: --ct and --tumor go together");
     // gl: the window's own context runs the tracker's compute passes between frames (one context
     // for compute and UI); cpu: the tracker runs on a background thread.
-    const std::string backend_name = args.str_or("backend", "gl");
-    if (backend_name != "cpu" && backend_name != "gl")
-        throw UsageError("option --backend: '" + backend_name + "' is not cpu or gl");
+    const BackendKind backend_kind = parse_backend(args, BackendKind::Gl);
     TrackerOptions topt;
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
@@ -76,11 +86,11 @@ int cmd_view(const CommandArgs& argv) {
         throw InputError(csv_path, "missing (run 'lungtrack track' first, or give --ct and --tumor to track here)");
     std::vector<TrackRow> rows = have_csv ? read_track_csv(csv_path) : pending_rows(geometry);
     std::vector<GroundTruthRow> truth;
-    if (args.has("groundtruth")) truth = read_groundtruth_csv(args.str("groundtruth"));
+    if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
     if (with_tracker) {
-        const VolumeF ct = read_ct_input(args.str("ct"));
-        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(args.str("tumor"), "", ct)));
+        const VolumeF ct = read_ct_input(*ct_path);
+        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(*tumor_path, "", ct)));
     }
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
@@ -94,9 +104,9 @@ int cmd_view(const CommandArgs& argv) {
     ViewSessionOptions so;
     so.results = results;
     so.geometry = &geometry;
-    so.truth = truth_for_csv(args.str_or("groundtruth", ""), truth, geometry);
+    so.truth = truth_for_csv(groundtruth_path.value_or(""), truth, geometry);
     so.scene = scene.get();
-    so.tracker_on_gl = backend_name == "gl";
+    so.tracker_on_gl = backend_kind == BackendKind::Gl;
     so.track_at_start = with_tracker && !have_csv;
     so.tracker = topt;
     so.screenshot_path = screenshot_path;
@@ -104,9 +114,10 @@ int cmd_view(const CommandArgs& argv) {
     so.window = window;
     so.script = std::move(script);
 
-    SeriesData data(geometry, std::move(rows), std::move(truth), tolerance_mm);
+    SeriesData data(geometry, std::move(rows), truth, tolerance_mm);
     Workstation ws(std::move(data), results + "/annotations.json",
                    [geometry](std::size_t index) { return load_projection(geometry, index); });
+    ws.add_panel_section(motion3d_panel_section(std::move(truth)));  // LR/AP/SI against time (issue #13)
     ws.set_status_line("results: " + std::filesystem::path(results).filename().string());
     ws.set_rerun_defaults(topt.window_scale, topt.search_radius_px);
     ViewSession session(ws, std::move(so));

@@ -1,4 +1,4 @@
-// What the workstation shows: the tracker's per-projection results (track.csv), optional
+// What the workstation shows: the tracker's per-projection results (track.csv, app/track_csv.h), optional
 // ground truth, the marks, and the numbers derived from them (errors at the isocentre,
 // automatic misses, success rates).
 #pragma once
@@ -8,22 +8,12 @@
 #include <vector>
 
 #include "app/annotations.h"
+#include "app/track_csv.h"
 #include "core/geometry.h"
 #include "core/image.h"
 #include "io/groundtruth.h"
 
 namespace lt {
-
-struct TrackRow {
-    int index = 0;
-    double angle_deg = 0.0;
-    double u_px = 0.0, v_px = 0.0;  // NaN when the tracker found no tumour
-    double cc_first = 0.0, cc_second = 0.0;
-    std::string status;             // the tracker's; "pending" while a background run has not reached it
-    RectI first, second;            // matching window and tumour box as found (detector pixels)
-    bool tracked() const;           // finite centroid
-    bool pending() const { return status == "pending"; }
-};
 
 // What the tracker saw for one projection (TrackerOptions::keep_images).
 struct TrackImages {
@@ -36,16 +26,12 @@ struct TrackImages {
     ImageF ncc_second;   // NCC of the tumour template over the intensified region (every position)
 };
 
-// Strict reader of `lungtrack track`'s track.csv: a header naming at least the DESIGN.md
-// columns (any order, extra columns ignored), one row per projection, indices unique.
-// u/v/cc may be "nan" (no tumour); everything else must be finite. InputError otherwise.
-std::vector<TrackRow> read_track_csv(const std::string& path);
-
 struct MissCounts {
     std::size_t projections = 0;
     std::size_t marked = 0;        // misses the physicist marked
     std::size_t automatic = 0;     // error > tolerance against ground truth (or untracked)
     std::size_t disagree = 0;      // marked xor automatic
+    std::size_t untrusted = 0;     // the tracker's own weak / lost frames
     bool have_truth = false;
     double success_rate() const { return projections ? double(projections - marked) / double(projections) : 0.0; }
     double automatic_success_rate() const {
@@ -78,8 +64,6 @@ public:
     // Returns its position, or size() when no row has that index.
     std::size_t set_row(const TrackRow& row);
     std::size_t position_of(int index) const;
-    // Row whose angle is nearest to angle_deg (a plot click).
-    std::size_t nearest_row_by_angle(double angle_deg) const;
     // Seconds between projections (median of time_s steps; 1/15 s when times are missing).
     double frame_interval_s() const { return frame_interval_s_; }
 

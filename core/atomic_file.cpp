@@ -4,9 +4,12 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include "core/errors.h"
 
 namespace lt {
 
@@ -27,10 +30,11 @@ namespace {
 // the rename can leave `path` empty or short on filesystems that reorder (ext4 delalloc, xfs).
 void sync_file(const std::string& file, const std::string& path_for_errors) {
     const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw std::runtime_error(path_for_errors + ": cannot reopen to flush it to disk");
+    if (fd < 0) throw OutputError(path_for_errors, "cannot reopen to flush it to disk (" + last_system_error() + ")");
     const bool ok = ::fsync(fd) == 0;
+    const std::string why = ok ? std::string() : last_system_error();
     ::close(fd);
-    if (!ok) throw std::runtime_error(path_for_errors + ": cannot flush to disk (fsync failed)");
+    if (!ok) throw OutputError(path_for_errors, "cannot flush to disk (" + why + ")");
 }
 
 // The rename itself is durable once the folder's entry is on disk; failing to sync the folder
@@ -50,7 +54,9 @@ void write_atomically(const std::string& path, const std::function<void(const st
     try {
         write(tmp);
         sync_file(tmp, path);
-        fs::rename(tmp, path);
+        std::error_code ec;
+        fs::rename(tmp, path, ec);
+        if (ec) throw OutputError(path, "cannot put the file in place (" + ec.message() + ")");
         sync_folder_of(path);
     } catch (...) {
         std::error_code ec;
@@ -61,11 +67,12 @@ void write_atomically(const std::string& path, const std::function<void(const st
 
 void write_text_atomically(const std::string& path, const std::string& contents) {
     write_atomically(path, [&](const std::string& tmp) {
+        errno = 0;
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
+        if (!out) throw OutputError(path, "cannot open for writing (" + last_system_error() + ")");
         out.write(contents.data(), std::streamsize(contents.size()));
         out.flush();
-        if (!out) throw std::runtime_error(tmp + ": write failed");
+        if (!out) throw OutputError(path, "write failed (" + last_system_error() + ")");
     });
 }
 

@@ -45,7 +45,7 @@ void draw_plot_ticks(Context& ui, const PlotSpec& spec, Rect inner) {
         ui.draw_text(inner.x - text_width_px(top, s) - 3 * s, inner.y, top, dim);
         ui.draw_text(inner.x - text_width_px(bottom, s) - 3 * s, inner.y + inner.h - lh, bottom, dim);
     }
-    if (spec.x_max - spec.x_min > 0) {
+    if (spec.x_max != spec.x_min) {  // x_min is the left end, also when it is the larger (a scan running down)
         const std::string a = tick(spec.x_min), b = tick(spec.x_max);
         ui.draw_text(inner.x, inner.y + inner.h + 2 * s, a, dim);
         ui.draw_text(inner.x + inner.w - text_width_px(b, s), inner.y + inner.h + 2 * s, b, dim);
@@ -67,6 +67,7 @@ void draw_plot_data(Context& ui, const PlotSpec& spec, Rect inner) {
         int px0 = 0, py0 = 0;
         for (std::size_t i = 0; i < ser.count; ++i) {
             const double x = ser.x[i], y = ser.y[i];
+            if (ser.breaks && ser.breaks[i]) have_prev = false;  // not neighbouring frames
             if (!std::isfinite(x) || !std::isfinite(y)) {
                 have_prev = false;  // a gap, not a line through missing data
                 continue;
@@ -449,12 +450,12 @@ std::optional<double> Context::plot(std::string_view name, const PlotSpec& spec,
     draw_plot_ticks(*this, spec, inner);
 
     std::optional<double> clicked;
-    if (active_ == id && mouse_down_ && xr > 0) {
+    if (active_ == id && mouse_down_ && xr != 0) {
         const double t = std::clamp(double(mouse_x_ - inner.x) / double(inner.w - 1), 0.0, 1.0);
         clicked = spec.x_min + t * xr;
     }
 
-    if (xr > 0 && yr > 0) draw_plot_data(*this, spec, inner);
+    if (xr != 0 && yr > 0) draw_plot_data(*this, spec, inner);
     last_rect_ = r;
     return clicked;
 }

@@ -21,6 +21,8 @@ pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glfw3 3.3 REQUIRED)
+# DICOM (io/dicom_*.cpp, io/rtstruct.cpp): Debian's libdcmtk-dev, linked PRIVATE to lt_io.
+find_package(DCMTK CONFIG REQUIRED)
 
 # Every library sees the repository root, so includes read "core/volume.h", "io/metaimage.h".
 set(LT_ROOT ${CMAKE_CURRENT_SOURCE_DIR})

@@ -54,7 +54,8 @@ std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
 }  // namespace
 
 int cmd_drr(const CommandArgs& argv) {
-    const Args a(argv, {"ct", "geometry", "out", "tumor", "mode", "method", "step-vox", "roi", "mu-water", "backend"});
+    const Args a(argv, {"ct", "series", "geometry", "out", "tumor", "structure", "mode", "method", "step-vox", "roi", "mu-water",
+                  "backend"});
     const std::string backend = a.str_or("backend", "cpu");
     if (backend != "cpu" && backend != "gl") throw UsageError("--backend: expected cpu or gl, got '" + backend + "'");
     const std::string ct_path = a.str("ct"), geometry_path = a.str("geometry"), out_dir = a.str("out");
@@ -69,6 +70,7 @@ int cmd_drr(const CommandArgs& argv) {
     opts.roi = a.rect_or_empty("roi");
     const double mu_water = a.number_or("mu-water", kMuWaterPerMm, 1e-6, 1.0);
     if (mode != DrrMode::Full && !a.has("tumor")) throw UsageError("--mode " + a.str("mode") + " needs --tumor MASK");
+    if (a.has("structure") && !a.has("tumor")) throw UsageError("--structure names a structure of the --tumor RTSTRUCT");
 
     // Read and check every input before anything is written.
     const CbctGeometry g = read_geometry_input(geometry_path);
@@ -76,9 +78,10 @@ int cmd_drr(const CommandArgs& argv) {
     if (!opts.roi.empty() && !detector.contains(opts.roi))
         throw UsageError("--roi " + a.str("roi") + " is not inside the " + std::to_string(g.detector.cols) + "x" +
                          std::to_string(g.detector.rows) + " detector of " + geometry_path);
-    VolumeF hu = read_ct_input(ct_path);
+    CaseInfo case_info;
+    VolumeF hu = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
     VolumeU8 label;
-    if (a.has("tumor")) label = read_tumor_input(a.str("tumor"), "", hu);
+    if (a.has("tumor")) label = read_tumor_input(a.str("tumor"), a.str_or("structure", ""), hu, case_info);
     if (mode == DrrMode::TumorFree) hu = make_tumor_free_hu(hu, label);
     if (mode == DrrMode::TumorOnly) hu = make_tumor_only_hu(hu, label);
     const MuVolume vol = make_mu_volume(hu_volume_to_mu(hu, mu_water));

@@ -66,7 +66,7 @@ nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 
 int cmd_track(const CommandArgs& argv) {
     const Args a(argv,
-                 {"ct", "tumor", "geometry", "out", "groundtruth", "backend", "window-scale", "search-radius-px",
+                 {"ct", "series", "tumor", "structure", "geometry", "out", "groundtruth", "backend", "window-scale", "search-radius-px",
                   "intensification", "drr-method", "step-vox", "ncc", "max-projections", "recover-below-cc",
                   "motion-margin-mm"},
                  {"report", "quiet"});
@@ -109,8 +109,9 @@ int cmd_track(const CommandArgs& argv) {
     // Inputs: everything is read and checked before anything is written.
     const auto t_setup = Clock::now();
     const CbctGeometry geometry = read_geometry_input(geometry_path);
-    const VolumeF ct = read_ct_input(ct_path);
-    const VolumeU8 label = read_tumor_input(tumor_path, "", ct);
+    CaseInfo case_info;
+    const VolumeF ct = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
+    const VolumeU8 label = read_tumor_input(tumor_path, a.str_or("structure", ""), ct, case_info);
     std::vector<TruthPoint> truth;
     if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
     std::size_t n = geometry.projections.size();

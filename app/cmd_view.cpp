@@ -57,7 +57,7 @@ void save_screenshot(const std::string& path, int w, int h) {
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
-                     "height", "ui-scale", "ct", "tumor", "backend", "window-scale", "search-radius-px"},
+                     "height", "ui-scale", "ct", "series", "tumor", "structure", "backend", "window-scale", "search-radius-px"},
                     {"hidden"});
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
@@ -88,9 +88,11 @@ int cmd_view(const CommandArgs& argv) {
     std::vector<GroundTruthRow> truth;
     if (args.has("groundtruth")) truth = read_groundtruth_csv(args.str("groundtruth"));
     std::unique_ptr<Scene> scene;
+    CaseInfo case_info;
     if (with_tracker) {
-        const VolumeF ct = read_ct_input(args.str("ct"));
-        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(args.str("tumor"), "", ct)));
+        const VolumeF ct = read_ct_input(args.str("ct"), args.str_or("series", ""), &case_info);
+        scene = std::make_unique<Scene>(
+            make_scene(ct, read_tumor_input(args.str("tumor"), args.str_or("structure", ""), ct, case_info)));
     }
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
@@ -127,7 +129,7 @@ int cmd_view(const CommandArgs& argv) {
     WindowOptions wo;
     wo.width = width;
     wo.height = height;
-    wo.title = "lungtrack view - " + results;
+    wo.title = "lungtrack view - " + (case_title(case_info).empty() ? "" : case_title(case_info) + " - ") + results;
     wo.visible = !args.flag("hidden");
     wo.vsync = !script && screenshot_path.empty();
     Window win(wo);

@@ -15,5 +15,6 @@ int cmd_view(const CommandArgs& args);
 int cmd_report(const CommandArgs& args);
 int cmd_bench(const CommandArgs& args);
 int cmd_demo(const CommandArgs& args);
+int cmd_convert(const CommandArgs& args);
 
 }  // namespace lt

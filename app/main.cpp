@@ -19,7 +19,11 @@ const char* kUsage =
     "  view   [same inputs as track] [--results DIR]\n"
     "  report --results DIR --geometry G --out DIR [--groundtruth GT.csv]\n"
     "  bench  [--out DIR] [--quick] [--repeats N] [--preset small|clinical] [--variant V] [--no-gl] [--no-peers]\n"
-    "  demo\n";
+    "  convert --ct DICOM_DIR [--series UID] [--rtstruct RS.dcm --structure NAME] --out DIR\n"
+    "  convert --projections SCAN_DIR --out DIR\n"
+    "  demo\n"
+    "Inputs: --ct takes a MetaImage or a folder of DICOM CT files (--series UID picks one of several);\n"
+    "  --tumor takes a label MetaImage or an RTSTRUCT with --structure NAME.\n";
 
 }  // namespace
 
@@ -38,6 +42,7 @@ int main(int argc, char** argv) {
         if (cmd == "report") return lt::cmd_report(args);
         if (cmd == "bench") return lt::cmd_bench(args);
         if (cmd == "demo") return lt::cmd_demo(args);
+        if (cmd == "convert") return lt::cmd_convert(args);
         std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", cmd.c_str(), kUsage);
         return 2;
     } catch (const lt::InputError& e) {

@@ -1,20 +1,50 @@
 #include "io/case_inputs.h"
 
 #include <algorithm>
+#include <filesystem>
 
 #include "core/errors.h"
+#include "io/dicom_ct.h"
+#include "io/dicom_dataset.h"
 #include "io/geometry_json.h"
 #include "io/metaimage.h"
+#include "io/rtstruct.h"
 
 namespace lt {
 
+std::string case_title(const CaseInfo& info) {
+    if (info.patient_id.empty()) return info.series_description;
+    if (info.series_description.empty()) return info.patient_id;
+    return info.patient_id + " - " + info.series_description;
+}
+
 VolumeF read_ct_input(const std::string& path, const std::string& series, CaseInfo* info) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+        DicomCtSeries s = read_dicom_ct(path, series);
+        if (info) *info = CaseInfo{s.patient_id, s.series_description, s.frame_of_reference_uid};
+        return std::move(s.hu);
+    }
+    if (dicom::has_dicom_magic(path))
+        throw InputError(path, "a single DICOM file: give --ct the folder holding the CT series");
     if (!series.empty()) throw InputError(path, "--series applies to a folder of DICOM files");
     if (info) *info = CaseInfo{};
     return read_ct_hu(path);
 }
 
-VolumeU8 read_tumor_input(const std::string& path, const std::string& structure, const VolumeF& ct) {
+VolumeU8 read_tumor_input(const std::string& path, const std::string& structure, const VolumeF& ct,
+                          const CaseInfo& ct_info) {
+    if (dicom::has_dicom_magic(path)) {
+        if (structure.empty()) {
+            std::string names;
+            for (const std::string& n : rtstruct_structure_names(path)) names += (names.empty() ? "'" : ", '") + n + "'";
+            throw InputError(path, "an RTSTRUCT: name the tumour with --structure NAME (structures: " + names + ")");
+        }
+        if (ct_info.frame_of_reference_uid.empty())
+            throw InputError(path, "an RTSTRUCT needs the DICOM CT series it was drawn on as --ct (a MetaImage CT has "
+                                   "no frame of reference to check it against)");
+        return read_rtstruct_mask(path, structure, ct.grid, ct_info.frame_of_reference_uid);
+    }
     if (!structure.empty()) throw InputError(path, "--structure applies to an RTSTRUCT file");
     VolumeU8 label = read_label(path, ct.grid);
     if (std::none_of(label.voxels.begin(), label.voxels.end(), [](std::uint8_t v) { return v != 0; }))

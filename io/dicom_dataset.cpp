@@ -138,6 +138,7 @@ File::File(const std::string& path, bool lazy) : path_(path), file_(std::make_un
     }
     const Uint32 max_read = lazy ? 4096 : DCM_MaxReadLength;
     const OFCondition c = file_->loadFile(path.c_str(), EXS_Unknown, EGL_noChange, max_read, ERM_fileOnly);
+    if (c == EC_StreamNotifyClient) throw InputError(path, "truncated: the file ends inside a data element");
     if (c.bad()) throw InputError(path, std::string("unreadable DICOM file: ") + c.text());
 }
 

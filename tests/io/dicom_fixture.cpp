@@ -1,7 +1,11 @@
 #include "io/dicom_fixture.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <random>
 #include <stdexcept>
 
 namespace lt::test::dcm {
@@ -209,6 +213,31 @@ DataSet rtstruct_dataset(const std::vector<Structure>& structures, const std::st
     d.seq(0x3006, 0x0020, rois);
     d.seq(0x3006, 0x0039, roi_contours);
     return d;
+}
+
+std::string plastimatch_dicom(const std::string& ct_mha, const std::string& ss_img, const std::string& ss_list,
+                              const std::string& dir, const std::string& extra_args, unsigned seed) {
+    namespace fs = std::filesystem;
+    fs::remove_all(dir);
+    const std::string log = dir + ".plastimatch.log";
+    const std::string cmd = "plastimatch convert --input '" + ct_mha + "' --input-ss-img '" + ss_img +
+                            "' --input-ss-list '" + ss_list + "' --output-dicom '" + dir + "' " + extra_args + " > '" +
+                            log + "' 2>&1";
+    if (std::system(cmd.c_str()) != 0) throw std::runtime_error("plastimatch failed (see " + log + "): " + cmd);
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    std::vector<int> names(files.size());
+    for (std::size_t i = 0; i < names.size(); ++i) names[i] = int(i);
+    std::shuffle(names.begin(), names.end(), std::mt19937(seed));
+    std::string rtstruct;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        const fs::path to = fs::path(dir) / ("f" + std::to_string(names[i]));
+        fs::rename(files[i], to);
+        if (files[i].filename().string().rfind("rtss", 0) == 0) rtstruct = to.string();
+    }
+    if (rtstruct.empty()) throw std::runtime_error("plastimatch wrote no rtss file into " + dir);
+    return rtstruct;
 }
 
 }  // namespace lt::test::dcm

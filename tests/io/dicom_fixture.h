@@ -77,4 +77,13 @@ struct Structure {
 DataSet rtstruct_dataset(const std::vector<Structure>& structures,
                          const std::string& frame_of_reference_uid = "1.2.826.0.1.3680043.9.7777.2");
 
+// ---- an independent writer: plastimatch ----
+
+// `plastimatch convert --input CT --input-ss-img SS --input-ss-list LIST --output-dicom DIR
+// [extra]`, then every file of DIR renamed to a shuffled meaningless name ("f<n>"), so that
+// neither the name order nor anything in the names tells the slice order. Returns the
+// RTSTRUCT's new path. std::runtime_error when plastimatch fails.
+std::string plastimatch_dicom(const std::string& ct_mha, const std::string& ss_img, const std::string& ss_list,
+                              const std::string& dir, const std::string& extra_args = "", unsigned seed = 1);
+
 }  // namespace lt::test::dcm

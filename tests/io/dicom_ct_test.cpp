@@ -1,4 +1,4 @@
-// The DICOM CT series reader on series built byte by byte (tests/io/dicom_fixture.h): values,
+// The DICOM CT series reader on series built byte by byte (tests/support/dicom_fixture.h): values,
 // geometry for HFS/FFS/HFP/FFP, ordering by position, several series, the refusals (tilt,
 // uneven spacing, missing slices) and bad files (magic, truncation, sizes, missing tags, memory).
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@
 #include "core/errors.h"
 #include "io/case_inputs.h"
 #include "io/dicom_ct.h"
-#include "io/dicom_fixture.h"
+#include "support/dicom_fixture.h"
 #include "io/metaimage.h"
 #include "support/test_support.h"
 
@@ -106,6 +106,38 @@ TEST(DicomCt, ByteLevelSeriesIsReadWithRescaleAndSpacing) {
     }
 }
 
+// 12 bits stored in 16: the bits above BitsStored (overlays, garbage) are not part of the value,
+// and a signed 12-bit value carries its sign in bit 11.
+TEST(DicomCt, BitsStoredMasksAndSignExtends) {
+    for (const bool is_signed : {false, true}) {
+        const std::string dir = test::scratch_dir("dicom_ct_bits_stored");
+        std::vector<CtSlice> sl = series(2, kHfs, {0, 0, 0});
+        const std::uint16_t words[4] = {0xf123, 0x0fff, 0x0800, 0xa7ff};
+        for (CtSlice& s : sl) {
+            s.bits_stored = 12;
+            s.is_signed = is_signed;
+            for (std::size_t i = 0; i < s.pixels.size(); ++i) s.pixels[i] = std::int16_t(words[i % 4]);
+        }
+        write_series(dir, sl);
+        const VolumeF ct = read_ct_input(dir);
+        const float expect_unsigned[4] = {0x123, 0xfff, 0x800, 0x7ff}, expect_signed[4] = {0x123, -1, -2048, 2047};
+        for (int i = 0; i < 4; ++i) EXPECT_EQ(ct.voxels[std::size_t(i)], (is_signed ? expect_signed : expect_unsigned)[i]) << i;
+    }
+}
+
+TEST(DicomCt, CompressedPixelDataIsRefusedByTransferSyntax) {
+    const std::string dir = test::scratch_dir("dicom_ct_compressed");
+    const std::vector<CtSlice> sl = series(2, kHfs, {0, 0, 0});
+    for (std::size_t k = 0; k < sl.size(); ++k) {
+        test::dcm::DataSet d = test::dcm::ct_slice_dataset(sl[k]);
+        d.encapsulated(0x7fe0, 0x0010, std::string("\xff\xd8\xff\xc3 not really a JPEG stream", 32));
+        test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(d, test::dcm::kJpegLossless));
+    }
+    const std::string msg = error_of([&] { read_ct_input(dir); });
+    EXPECT_NE(msg.find("compressed transfer syntax"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("IM0: "), std::string::npos) << msg;
+}
+
 TEST(DicomCt, PatientPositionsMapVoxelsToTheirLpsPositions) {
     const std::pair<const char*, std::vector<double>> cases[] = {{"HFS", kHfs}, {"FFS", kFfs}, {"HFP", kHfp}, {"FFP", kFfp}};
     for (const auto& [name, iop] : cases) {
@@ -180,7 +212,7 @@ TEST(DicomCt, TiltUnevenSpacingAndMissingSlicesAreRefusedByName) {
     }
 }
 
-TEST(DicomCt, SeriesBesideAnRtstructAndADicomdirIsRead) {
+TEST(DicomCt, SeriesBesideAnRtstructIsRead) {
     const std::string dir = test::scratch_dir("dicom_ct_with_rtstruct");
     write_series(dir, series(3, kHfs, {0, 0, 0}));
     test::dcm::write_bytes(dir + "/RS1", test::dcm::part10(test::dcm::rtstruct_dataset({})));

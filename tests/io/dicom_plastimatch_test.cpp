@@ -8,7 +8,7 @@
 
 #include "core/errors.h"
 #include "io/case_inputs.h"
-#include "io/dicom_fixture.h"
+#include "support/dicom_fixture.h"
 #include "io/metaimage.h"
 #include "support/test_support.h"
 

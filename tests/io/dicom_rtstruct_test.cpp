@@ -1,4 +1,4 @@
-// The RTSTRUCT reader on structure sets built byte by byte (tests/io/dicom_fixture.h), against
+// The RTSTRUCT reader on structure sets built byte by byte (tests/support/dicom_fixture.h), against
 // masks computed from the shapes themselves: several contours on a slice, a hole, an empty
 // slice between two contoured ones, on HFS and FFS grids; and its refusals.
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 
 #include "core/errors.h"
 #include "io/case_inputs.h"
-#include "io/dicom_fixture.h"
+#include "support/dicom_fixture.h"
 #include "io/rtstruct.h"
 #include "support/test_support.h"
 

@@ -20,6 +20,8 @@ public:
     DataSet& us(std::uint16_t g, std::uint16_t e, std::uint16_t value);
     DataSet& raw(std::uint16_t g, std::uint16_t e, const char* vr, const std::string& bytes);  // OB/OW value
     DataSet& seq(std::uint16_t g, std::uint16_t e, const std::vector<DataSet>& items);
+    // Encapsulated pixel data (PS3.5 A.4): OB of undefined length, an empty offset table, one fragment.
+    DataSet& encapsulated(std::uint16_t g, std::uint16_t e, const std::string& fragment);
     DataSet& remove(std::uint16_t g, std::uint16_t e);
     std::string value(std::uint16_t g, std::uint16_t e) const;  // a string element's value, padding removed
     // The encoded elements (explicit or implicit VR, little endian).
@@ -29,13 +31,14 @@ private:
     struct Element {
         std::string vr, value;  // value already padded to even length (strings), or bytes
         std::vector<DataSet> items;
-        bool is_seq = false;
+        bool is_seq = false, is_encapsulated = false;
     };
     std::map<std::uint32_t, Element> elements_;
 };
 
 inline constexpr const char* kExplicitLittle = "1.2.840.10008.1.2.1";
 inline constexpr const char* kImplicitLittle = "1.2.840.10008.1.2";
+inline constexpr const char* kJpegLossless = "1.2.840.10008.1.2.4.70";
 inline constexpr const char* kCtImage = "1.2.840.10008.5.1.4.1.1.2";
 inline constexpr const char* kRtStruct = "1.2.840.10008.5.1.4.1.1.481.3";
 
@@ -57,8 +60,10 @@ struct CtSlice {
     std::vector<double> orientation{1, 0, 0, 0, 1, 0};   // ImageOrientationPatient
     double row_spacing_mm = 1.0, col_spacing_mm = 1.0;   // PixelSpacing
     double slope = 1.0, intercept = 0.0;
+    int bits_stored = 16;  // BitsAllocated is 16; HighBit = BitsStored - 1
+    bool is_signed = true;
     std::optional<double> tilt_deg;
-    std::vector<std::int16_t> pixels;                    // rows x cols, signed
+    std::vector<std::int16_t> pixels;                    // rows x cols, the 16-bit words as stored
 };
 DataSet ct_slice_dataset(const CtSlice& s);
 

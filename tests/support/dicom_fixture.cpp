@@ -1,4 +1,4 @@
-#include "io/dicom_fixture.h"
+#include "support/dicom_fixture.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -68,6 +68,16 @@ DataSet& DataSet::seq(std::uint16_t g, std::uint16_t e, const std::vector<DataSe
     return *this;
 }
 
+DataSet& DataSet::encapsulated(std::uint16_t g, std::uint16_t e, const std::string& fragment) {
+    Element el;
+    el.vr = "OB";
+    el.is_encapsulated = true;
+    el.value = fragment;
+    if (el.value.size() % 2) el.value.push_back('\0');
+    elements_[tag_key(g, e)] = el;
+    return *this;
+}
+
 DataSet& DataSet::remove(std::uint16_t g, std::uint16_t e) {
     elements_.erase(tag_key(g, e));
     return *this;
@@ -86,7 +96,8 @@ std::string DataSet::encode(bool explicit_vr) const {
     for (const auto& [key, el] : elements_) {
         put16(out, std::uint16_t(key >> 16));
         put16(out, std::uint16_t(key & 0xffff));
-        const std::uint32_t length = el.is_seq ? kUndefinedLength : std::uint32_t(el.value.size());
+        const std::uint32_t length =
+            el.is_seq || el.is_encapsulated ? kUndefinedLength : std::uint32_t(el.value.size());
         if (explicit_vr) {
             out += el.vr;
             if (long_form(el.vr)) {
@@ -98,6 +109,13 @@ std::string DataSet::encode(bool explicit_vr) const {
             }
         } else {
             put32(out, length);
+        }
+        if (el.is_encapsulated) {
+            put16(out, 0xfffe), put16(out, 0xe000), put32(out, 0);  // the basic offset table, empty
+            put16(out, 0xfffe), put16(out, 0xe000), put32(out, std::uint32_t(el.value.size()));
+            out += el.value;
+            put16(out, 0xfffe), put16(out, 0xe0dd), put32(out, 0);
+            continue;
         }
         if (!el.is_seq) {
             out += el.value;
@@ -170,9 +188,9 @@ DataSet ct_slice_dataset(const CtSlice& s) {
         .us(0x0028, 0x0011, std::uint16_t(s.cols))
         .str(0x0028, 0x0030, "DS", ds_values({s.row_spacing_mm, s.col_spacing_mm}))
         .us(0x0028, 0x0100, 16)
-        .us(0x0028, 0x0101, 16)
-        .us(0x0028, 0x0102, 15)
-        .us(0x0028, 0x0103, 1)
+        .us(0x0028, 0x0101, std::uint16_t(s.bits_stored))
+        .us(0x0028, 0x0102, std::uint16_t(s.bits_stored - 1))
+        .us(0x0028, 0x0103, s.is_signed ? 1 : 0)
         .str(0x0028, 0x1052, "DS", ds_values({s.intercept}))
         .str(0x0028, 0x1053, "DS", ds_values({s.slope}));
     if (s.tilt_deg) d.str(0x0018, 0x1120, "DS", ds_values({*s.tilt_deg}));

@@ -63,17 +63,6 @@ void write_series(const std::string& dir, const std::vector<CtSlice>& slices, un
                                test::dcm::part10(test::dcm::ct_slice_dataset(slices[i]), ts));
 }
 
-// The InputError's message, "" when none is thrown.
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
-
 const std::vector<double> kHfs{1, 0, 0, 0, 1, 0}, kFfs{-1, 0, 0, 0, 1, 0}, kHfp{-1, 0, 0, 0, -1, 0}, kFfp{1, 0, 0, 0, -1, 0};
 
 TEST(DicomCt, ByteLevelSeriesIsReadWithRescaleAndSpacing) {
@@ -133,7 +122,7 @@ TEST(DicomCt, CompressedPixelDataIsRefusedByTransferSyntax) {
         d.encapsulated(0x7fe0, 0x0010, std::string("\xff\xd8\xff\xc3 not really a JPEG stream", 32));
         test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(d, test::dcm::kJpegLossless));
     }
-    const std::string msg = error_of([&] { read_ct_input(dir); });
+    const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
     EXPECT_NE(msg.find("compressed transfer syntax"), std::string::npos) << msg;
     EXPECT_NE(msg.find("IM0: "), std::string::npos) << msg;
 }
@@ -174,13 +163,13 @@ TEST(DicomCt, SeveralSeriesAreListedAndOneIsChosenBySeriesUid) {
     }
     write_series(dir, a, 1, test::dcm::kExplicitLittle, "a");
     write_series(dir, b, 2, test::dcm::kExplicitLittle, "b");
-    const std::string msg = error_of([&] { read_ct_input(dir); });
+    const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
     EXPECT_NE(msg.find("--series"), std::string::npos) << msg;
     EXPECT_NE(msg.find("1.2.826.0.1.3680043.9.7777.1 'Planning CT' (3 slices)"), std::string::npos) << msg;
     EXPECT_NE(msg.find("1.2.826.0.1.3680043.9.7777.1.2 'Thorax 3mm' (2 slices)"), std::string::npos) << msg;
     EXPECT_EQ(read_ct_input(dir, "1.2.826.0.1.3680043.9.7777.1.2").grid.size[2], 2);
     EXPECT_EQ(read_ct_input(dir, "1.2.826.0.1.3680043.9.7777.1").grid.size[2], 3);
-    const std::string unknown = error_of([&] { read_ct_input(dir, "9.9.9"); });
+    const std::string unknown = test::dcm::input_error_of([&] { read_ct_input(dir, "9.9.9"); });
     EXPECT_NE(unknown.find("no CT series with SeriesInstanceUID 9.9.9"), std::string::npos) << unknown;
 }
 
@@ -207,7 +196,7 @@ TEST(DicomCt, TiltUnevenSpacingAndMissingSlicesAreRefusedByName) {
             sl[k].tilt_deg = c.tilt_deg;
         }
         write_series(dir, sl);
-        const std::string msg = error_of([&] { read_ct_input(dir); });
+        const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
         EXPECT_NE(msg.find(c.expected), std::string::npos) << c.name << ": " << msg;
     }
 }
@@ -219,7 +208,7 @@ TEST(DicomCt, SeriesBesideAnRtstructIsRead) {
     EXPECT_EQ(read_ct_input(dir).grid.size[2], 3);
     const std::string only_rs = test::scratch_dir("dicom_ct_only_rtstruct");
     test::dcm::write_bytes(only_rs + "/RS1", test::dcm::part10(test::dcm::rtstruct_dataset({})));
-    const std::string msg = error_of([&] { read_ct_input(only_rs); });
+    const std::string msg = test::dcm::input_error_of([&] { read_ct_input(only_rs); });
     EXPECT_NE(msg.find("no DICOM CT image in the folder (found 1 RTSTRUCT)"), std::string::npos) << msg;
 }
 
@@ -233,7 +222,7 @@ std::string bad_series_error(const std::string& name, const std::function<void(s
     for (std::size_t k = 0; k < sl.size(); ++k)
         test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(test::dcm::ct_slice_dataset(sl[k])));
     if (edit_file) edit_file(dir + "/IM1");
-    return error_of([&] { read_ct_input(dir); });
+    return test::dcm::input_error_of([&] { read_ct_input(dir); });
 }
 
 std::string read_all(const std::string& path) {
@@ -277,7 +266,7 @@ TEST(DicomCt, BadFilesAreRefusedNamingTheFile) {
             if (k == 2) d.remove(0x0020, 0x0032);
             test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(d));
         }
-        const std::string msg = error_of([&] { read_ct_input(dir); });
+        const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
         EXPECT_NE(msg.find("IM2: missing required tag ImagePositionPatient (0020,0032)"), std::string::npos) << msg;
     }
     {  // a rescale slope that is not a number
@@ -293,13 +282,13 @@ TEST(DicomCt, BadFilesAreRefusedNamingTheFile) {
     {  // the cap is the caller's
         const std::string dir = test::scratch_dir("dicom_ct_cap");
         write_series(dir, series(3, kHfs, {0, 0, 0}));
-        const std::string msg = error_of([&] { read_dicom_ct(dir, "", 100); });
+        const std::string msg = test::dcm::input_error_of([&] { read_dicom_ct(dir, "", 100); });
         EXPECT_NE(msg.find("needs"), std::string::npos) << msg;
     }
     {  // a single DICOM file instead of its folder
         const std::string dir = test::scratch_dir("dicom_ct_single_file");
         write_series(dir, series(2, kHfs, {0, 0, 0}));
-        const std::string msg = error_of([&] { read_ct_input(dir + "/IM0"); });
+        const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir + "/IM0"); });
         EXPECT_NE(msg.find("give --ct the folder"), std::string::npos) << msg;
     }
 }

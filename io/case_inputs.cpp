@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/dicom_ct.h"
 #include "io/dicom_dataset.h"
 #include "io/geometry_json.h"
@@ -13,9 +14,11 @@
 namespace lt {
 
 std::string case_title(const CaseInfo& info) {
-    if (info.patient_id.empty()) return info.series_description;
-    if (info.series_description.empty()) return info.patient_id;
-    return info.patient_id + " - " + info.series_description;
+    // Text from the files: escaped (core/printable.h) and cut to DICOM's 64-character LO.
+    const std::string id = printable(info.patient_id, 64), desc = printable(info.series_description, 64);
+    if (id.empty()) return desc;
+    if (desc.empty()) return id;
+    return id + " - " + desc;
 }
 
 VolumeF read_ct_input(const std::string& path, const std::string& series, CaseInfo* info) {

@@ -22,7 +22,7 @@ struct CaseInfo {
     std::string frame_of_reference_uid;  // of a DICOM CT; empty for a MetaImage
 };
 
-// "PATIENT_ID - SERIES DESCRIPTION" (the parts present), "" when neither is.
+// "PATIENT_ID - SERIES DESCRIPTION" (the parts present, escaped for printing), "" when neither is.
 std::string case_title(const CaseInfo& info);
 
 // CT in HU. `series` picks one series of a folder holding several (empty: the only one).

@@ -95,6 +95,15 @@ TEST(DicomCt, ByteLevelSeriesIsReadWithRescaleAndSpacing) {
     }
 }
 
+// What the window title shows: the patient ID and the series description, escaped.
+TEST(DicomCt, CaseTitleShowsPatientIdAndSeriesDescriptionOnly) {
+    EXPECT_EQ(case_title(CaseInfo{"PHANTOM-01", "Planning CT", "1.2.3"}), "PHANTOM-01 - Planning CT");
+    EXPECT_EQ(case_title(CaseInfo{"", "Planning CT", ""}), "Planning CT");
+    EXPECT_EQ(case_title(CaseInfo{}), "");
+    const std::string t = case_title(CaseInfo{"P1", "CT\x1b[2J", ""});
+    EXPECT_EQ(t.find('\x1b'), std::string::npos) << t;
+}
+
 // 12 bits stored in 16: the bits above BitsStored (overlays, garbage) are not part of the value,
 // and a signed 12-bit value carries its sign in bit 11.
 TEST(DicomCt, BitsStoredMasksAndSignExtends) {

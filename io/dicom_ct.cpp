@@ -147,12 +147,17 @@ DicomCtSeries read_dicom_ct(const std::string& dir, const std::string& series_ui
     for (const std::string& p : paths) {
         const dicom::File f(p);
         const dicom::Item ds = f.dataset();
-        const std::string sop = ds.required_str(tags::SopClassUid);
+        const std::string sop = f.sop_class();
         if (sop == dicom::kEnhancedCtImageStorage)
             ds.fail("an Enhanced (multi-frame) CT image: not supported, export the series as one CT image per slice");
         if (sop != dicom::kCtImageStorage) {
             const std::string modality = ds.str(tags::Modality);
             ++other_classes[modality.empty() ? sop : modality];
+            continue;
+        }
+        // A scout (topogram) filed in the CT's series is not a slice of it.
+        if (ds.str(tags::ImageType).find("LOCALIZER") != std::string::npos) {
+            ++other_classes["CT localizer"];
             continue;
         }
         FileEntry entry;

@@ -2,8 +2,8 @@
 //
 // Read: every regular file of the folder (not its subfolders; names starting with '.' are
 // skipped) must be a DICOM Part 10 file. CT Image Storage files are grouped by
-// SeriesInstanceUID; other SOP classes (an RTSTRUCT beside the series, a DICOMDIR...) are
-// skipped. A folder with several CT series needs `series_uid` (the error lists each series'
+// SeriesInstanceUID; other SOP classes (an RTSTRUCT beside the series, a DICOMDIR...) and CT
+// localizers (ImageType LOCALIZER: the scout) are skipped. A folder with several CT series needs `series_uid` (the error lists each series'
 // UID, description and slice count).
 //  - Slices are ordered by ImagePositionPatient projected on the slice normal
 //    (row direction x column direction of ImageOrientationPatient), never by file name or

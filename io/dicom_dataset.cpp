@@ -146,6 +146,16 @@ File::~File() = default;
 
 Item File::dataset() const { return Item(file_->getDataset(), &path_); }
 
+std::string File::sop_class() const {
+    std::string sop = dataset().str(tags::SopClassUid);
+    if (sop.empty()) {
+        OFString meta;
+        if (file_->getMetaInfo()->findAndGetOFString(DCM_MediaStorageSOPClassUID, meta).good()) sop = trimmed(meta.c_str());
+    }
+    if (sop.empty()) dataset().fail("missing required tag " + tag_text(tags::SopClassUid));
+    return sop;
+}
+
 std::string File::transfer_syntax() const { return DcmXfer(file_->getDataset()->getOriginalXfer()).getXferName(); }
 
 bool File::encapsulated() const { return DcmXfer(file_->getDataset()->getOriginalXfer()).isEncapsulated(); }

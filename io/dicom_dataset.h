@@ -21,6 +21,7 @@ std::string tag_text(const Tag& t);  // "ImagePositionPatient (0020,0032)"
 
 // The tags we read (PS3.6 keywords).
 namespace tags {
+inline constexpr Tag ImageType{0x0008, 0x0008, "ImageType"};
 inline constexpr Tag SopClassUid{0x0008, 0x0016, "SOPClassUID"};
 inline constexpr Tag Modality{0x0008, 0x0060, "Modality"};
 inline constexpr Tag SeriesDescription{0x0008, 0x103e, "SeriesDescription"};
@@ -113,6 +114,9 @@ public:
 
     Item dataset() const;
     const std::string& path() const { return path_; }
+    // The data set's SOPClassUID, else the meta header's MediaStorageSOPClassUID (a DICOMDIR
+    // has only the latter); InputError when neither is there.
+    std::string sop_class() const;
     std::string transfer_syntax() const;  // its name, e.g. "Little Endian Explicit"
     bool encapsulated() const;            // a compressed transfer syntax
     // The PixelData element's length in bytes; nullopt when there is none.

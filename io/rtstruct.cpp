@@ -31,8 +31,9 @@ std::string fmt_mm(double v) {
     return buf;
 }
 
-void require_rtstruct(const dicom::Item& ds) {
-    const std::string sop = ds.required_str(tags::SopClassUid);
+void require_rtstruct(const dicom::File& f) {
+    const dicom::Item ds = f.dataset();
+    const std::string sop = f.sop_class();
     if (sop != dicom::kRtStructureSetStorage)
         ds.fail("not an RTSTRUCT (SOPClassUID " + sop + ", Modality '" + ds.str(tags::Modality) + "')");
 }
@@ -82,7 +83,7 @@ void fill_slice(const std::vector<std::vector<glm::dvec2>>& polygons, VolumeU8& 
 
 std::vector<std::string> rtstruct_structure_names(const std::string& path) {
     const dicom::File f(path, false);
-    require_rtstruct(f.dataset());
+    require_rtstruct(f);
     std::vector<std::string> names;
     for (const Roi& r : read_rois(f.dataset())) names.push_back(r.name);
     return names;
@@ -92,7 +93,7 @@ VolumeU8 read_rtstruct_mask(const std::string& path, const std::string& structur
                             const std::string& ct_frame_of_reference_uid) {
     const dicom::File f(path, false);
     const dicom::Item ds = f.dataset();
-    require_rtstruct(ds);
+    require_rtstruct(f);
     const std::vector<Roi> rois = read_rois(ds);
     std::vector<const Roi*> match;
     for (const Roi& r : rois)

@@ -210,10 +210,18 @@ TEST(DicomCt, TiltUnevenSpacingAndMissingSlicesAreRefusedByName) {
     }
 }
 
-TEST(DicomCt, SeriesBesideAnRtstructIsRead) {
+TEST(DicomCt, SeriesBesideAnRtstructADicomdirAndAScoutIsRead) {
     const std::string dir = test::scratch_dir("dicom_ct_with_rtstruct");
     write_series(dir, series(3, kHfs, {0, 0, 0}));
     test::dcm::write_bytes(dir + "/RS1", test::dcm::part10(test::dcm::rtstruct_dataset({})));
+    // A DICOMDIR names its SOP class only in the meta header.
+    test::dcm::write_bytes(dir + "/DICOMDIR", test::dcm::part10(test::dcm::DataSet().str(0x0004, 0x1130, "CS", "FILESET"),
+                                                               test::dcm::kExplicitLittle, "1.2.840.10008.1.3.10"));
+    // The scout, in the CT's series, with another orientation and size.
+    CtSlice scout = series(1, {0, 1, 0, 0, 0, -1}, {0, -50, 100}, 1.0, 3, 6)[0];
+    scout.image_type = "ORIGINAL\\PRIMARY\\LOCALIZER";
+    scout.sop_instance_uid += ".99";
+    test::dcm::write_bytes(dir + "/SCOUT", test::dcm::part10(test::dcm::ct_slice_dataset(scout)));
     EXPECT_EQ(read_ct_input(dir).grid.size[2], 3);
     const std::string only_rs = test::scratch_dir("dicom_ct_only_rtstruct");
     test::dcm::write_bytes(only_rs + "/RS1", test::dcm::part10(test::dcm::rtstruct_dataset({})));

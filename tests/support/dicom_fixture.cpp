@@ -132,10 +132,10 @@ std::string DataSet::encode(bool explicit_vr) const {
     return out;
 }
 
-std::string part10(const DataSet& ds, const std::string& transfer_syntax) {
+std::string part10(const DataSet& ds, const std::string& transfer_syntax, const std::string& meta_sop_class) {
     DataSet meta;
     meta.raw(0x0002, 0x0001, "OB", std::string("\0\1", 2))
-        .str(0x0002, 0x0002, "UI", ds.value(0x0008, 0x0016))
+        .str(0x0002, 0x0002, "UI", meta_sop_class.empty() ? ds.value(0x0008, 0x0016) : meta_sop_class)
         .str(0x0002, 0x0003, "UI", ds.value(0x0008, 0x0018))
         .str(0x0002, 0x0010, "UI", transfer_syntax)
         .str(0x0002, 0x0012, "UI", "1.2.826.0.1.3680043.9.7777.99");
@@ -169,7 +169,8 @@ std::string ds_values(const std::vector<double>& v) {
 
 DataSet ct_slice_dataset(const CtSlice& s) {
     DataSet d;
-    d.str(0x0008, 0x0016, "UI", kCtImage)
+    d.str(0x0008, 0x0008, "CS", s.image_type)
+        .str(0x0008, 0x0016, "UI", kCtImage)
         .str(0x0008, 0x0018, "UI", s.sop_instance_uid)
         .str(0x0008, 0x0060, "CS", "CT")
         .str(0x0008, 0x103e, "LO", s.description)

@@ -45,7 +45,9 @@ inline constexpr const char* kCtImage = "1.2.840.10008.5.1.4.1.1.2";
 inline constexpr const char* kRtStruct = "1.2.840.10008.5.1.4.1.1.481.3";
 
 // Preamble, "DICM", meta group (with its group length), then the data set in `transfer_syntax`.
-std::string part10(const DataSet& ds, const std::string& transfer_syntax = kExplicitLittle);
+// `meta_sop_class`: the meta header's MediaStorageSOPClassUID when the data set has no SOPClassUID.
+std::string part10(const DataSet& ds, const std::string& transfer_syntax = kExplicitLittle,
+                   const std::string& meta_sop_class = "");
 void write_bytes(const std::string& path, const std::string& bytes);
 
 // "a\b\c" of numbers with enough digits.
@@ -56,6 +58,7 @@ struct CtSlice {
     std::string series_uid = "1.2.826.0.1.3680043.9.7777.1";
     std::string frame_of_reference_uid = "1.2.826.0.1.3680043.9.7777.2";
     std::string description = "Planning CT", patient_id = "PHANTOM-01";
+    std::string image_type = "ORIGINAL\\PRIMARY\\AXIAL";
     std::string sop_instance_uid = "1.2.826.0.1.3680043.9.7777.3.1";
     int rows = 4, cols = 5, instance_number = 1;
     glm::dvec3 position{0.0};                            // ImagePositionPatient

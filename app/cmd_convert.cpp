@@ -43,6 +43,7 @@ int cmd_convert(const CommandArgs& argv) {
 
     // ---- the CT series and its tumour ----
     const Args a(argv, {"ct", "series", "rtstruct", "structure", "out"}, {"quiet"});
+    if (!a.has("ct")) throw UsageError("convert: give --ct DICOM_DIR or --projections SCAN_DIR");
     const std::string ct_path = a.str("ct"), out = a.str("out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     if (a.has("rtstruct") != a.has("structure"))

@@ -37,17 +37,17 @@ int cmd_convert(const CommandArgs& argv) {
     // ---- the vendor projection formats: their own options and writer ----
     if (names_projections(argv)) {
         if (std::any_of(argv.begin(), argv.end(), [](const std::string& a) { return a.rfind("--ct", 0) == 0; }))
-            throw UsageError("convert: --ct and --projections are converted by separate runs (the same --out is fine)");
+            throw UsageError("--ct and --projections are converted by separate runs (the same --out is fine)");
         return convert_projections(argv);
     }
 
     // ---- the CT series and its tumour ----
     const Args a(argv, {"ct", "series", "rtstruct", "structure", "out"}, {"quiet"});
-    if (!a.has("ct")) throw UsageError("convert: give --ct DICOM_DIR or --projections SCAN_DIR");
+    if (!a.has("ct")) throw UsageError("give --ct DICOM_DIR or --projections SCAN_DIR");
     const std::string ct_path = a.str("ct"), out = a.str("out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     if (a.has("rtstruct") != a.has("structure"))
-        throw UsageError("convert: --rtstruct RS.dcm and --structure NAME go together");
+        throw UsageError("--rtstruct RS.dcm and --structure NAME go together");
 
     // Everything is read and checked before anything is written.
     CaseInfo info;

@@ -16,8 +16,8 @@
 //  - Refused, with the reason: gantry tilt (GantryDetectorTilt != 0, or slice positions
 //    that do not stack along the normal), uneven slice spacing, missing slices (a gap that is
 //    a multiple of the spacing), two slices at one position, slices that differ in size,
-//    pixel spacing, orientation or frame of reference, a single slice, multi-frame or
-//    compressed images, colour, BitsAllocated other than 8/16, PixelData whose length is not
+//    pixel spacing, orientation or frame of reference, a single slice, multi-frame images,
+//    compressed pixel data that does not decode (RLE, JPEG, JPEG-LS are decoded), colour, BitsAllocated other than 8/16, PixelData whose length is not
 //    Rows x Columns x BitsAllocated/8, a missing required tag, a volume over the memory cap
 //    (checked before anything is allocated).
 #pragma once

@@ -9,7 +9,10 @@
 #include <stdexcept>
 
 #include <dcmtk/config/osconfig.h>
+#include <dcmtk/dcmdata/dcrledrg.h>
 #include <dcmtk/dcmdata/dctk.h>
+#include <dcmtk/dcmjpeg/djdecode.h>
+#include <dcmtk/dcmjpls/djdecode.h>
 #include <dcmtk/oflog/oflog.h>
 
 #include "core/errors.h"
@@ -21,10 +24,16 @@ namespace {
 DcmTagKey key(const Tag& t) { return DcmTagKey(t.group, t.element); }
 
 // DCMTK logs its parser's complaints to stderr; we report one line per file ourselves. Its
-// data dictionary (a Debian file) names the VRs of implicit-VR files: without it nothing parses.
+// decoders (RLE, JPEG, JPEG-LS) live in a process-wide registry, filled once. Its data
+// dictionary (a Debian file) names the VRs of implicit-VR files: without it nothing parses.
 void init_dcmtk() {
     static std::once_flag once;
-    std::call_once(once, [] { OFLog::configure(OFLogger::FATAL_LOG_LEVEL); });
+    std::call_once(once, [] {
+        OFLog::configure(OFLogger::FATAL_LOG_LEVEL);
+        DcmRLEDecoderRegistration::registerCodecs();
+        DJDecoderRegistration::registerCodecs();
+        DJLSDecoderRegistration::registerCodecs();
+    });
     if (!dcmDataDict.isDictionaryLoaded())
         throw std::runtime_error("DCMTK's data dictionary is not loaded (" DCM_DICT_DEFAULT_PATH
                                  " missing? set DCMDICTPATH)");
@@ -160,17 +169,18 @@ std::string File::transfer_syntax() const { return DcmXfer(file_->getDataset()->
 
 bool File::encapsulated() const { return DcmXfer(file_->getDataset()->getOriginalXfer()).isEncapsulated(); }
 
-std::optional<std::uint64_t> File::pixel_data_length() const {
-    DcmElement* el = nullptr;
-    if (file_->getDataset()->findAndGetElement(DCM_PixelData, el).bad() || !el) return std::nullopt;
-    return std::uint64_t(el->getLength());
-}
-
 std::vector<std::int32_t> File::pixel_samples(const PixelFormat& fmt) const {
     const Item ds = dataset();
-    if (encapsulated())
-        ds.fail("compressed transfer syntax '" + transfer_syntax() +
-                "' is not supported (decompress first, e.g. dcmdjpeg or dcmdrle)");
+    if (encapsulated()) {
+        // Decoded in memory to the native representation; its size is Rows x Columns x
+        // BitsAllocated, which the caller has checked against the memory cap.
+        DcmDataset* d = file_->getDataset();
+        const OFCondition c = d->chooseRepresentation(EXS_LittleEndianExplicit, nullptr);
+        if (c.bad() || !d->canWriteXfer(EXS_LittleEndianExplicit))
+            ds.fail("cannot decode the compressed pixel data (transfer syntax '" + transfer_syntax() + "'" +
+                    (c.bad() ? std::string(": ") + c.text() : std::string()) +
+                    "; RLE, JPEG and JPEG-LS are decoded, others must be decompressed first)");
+    }
     DcmElement* el = nullptr;
     if (file_->getDataset()->findAndGetElement(DCM_PixelData, el).bad() || !el)
         ds.fail("missing required tag " + tag_text(tags::PixelData));
@@ -190,15 +200,13 @@ std::vector<std::int32_t> File::pixel_samples(const PixelFormat& fmt) const {
         if (fmt.is_signed && (v & sign_bit)) v -= std::int32_t(mask) + 1;
         return v;
     };
-    const DcmEVR vr = el->getVR();
+    // PixelData is DCMTK's OB/OW polymorph: either array view works whatever the VR it was stored with.
     if (fmt.bits_allocated == 16) {
-        if (vr != EVR_OW) ds.fail("16-bit PixelData stored with VR " + std::string(DcmVR(vr).getVRName()) + " (expected OW)");
         Uint16* words = nullptr;
         const OFCondition c = el->getUint16Array(words);  // reads the value from the file when lazy
         if (c.bad() || !words) ds.fail(std::string("cannot read PixelData: ") + c.text());
         for (std::uint64_t i = 0; i < n; ++i) out[i] = sample(words[i]);
     } else {
-        if (vr != EVR_OB) ds.fail("8-bit PixelData stored with VR " + std::string(DcmVR(vr).getVRName()) + " (expected OB)");
         Uint8* bytes = nullptr;
         const OFCondition c = el->getUint8Array(bytes);
         if (c.bad() || !bytes) ds.fail(std::string("cannot read PixelData: ") + c.text());

@@ -119,9 +119,8 @@ public:
     std::string sop_class() const;
     std::string transfer_syntax() const;  // its name, e.g. "Little Endian Explicit"
     bool encapsulated() const;            // a compressed transfer syntax
-    // The PixelData element's length in bytes; nullopt when there is none.
-    std::optional<std::uint64_t> pixel_data_length() const;
-    // Pixel samples as integers (row-major), checked against `fmt`.
+    // Pixel samples as integers (row-major), checked against `fmt`. Compressed pixel data
+    // (RLE, JPEG, JPEG-LS) is decoded first; InputError when it cannot be.
     std::vector<std::int32_t> pixel_samples(const PixelFormat& fmt) const;
 
 private:

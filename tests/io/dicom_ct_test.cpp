@@ -123,7 +123,28 @@ TEST(DicomCt, BitsStoredMasksAndSignExtends) {
     }
 }
 
-TEST(DicomCt, CompressedPixelDataIsRefusedByTransferSyntax) {
+// RLE, JPEG lossless and JPEG-LS lossless (compressed by DCMTK's command-line tools from the
+// byte-level files) decode to the same HU as the uncompressed series.
+TEST(DicomCt, LosslessCompressedSeriesReadAsTheUncompressedOne) {
+    const std::string plain = test::scratch_dir("dicom_ct_plain");
+    std::vector<CtSlice> sl = series(3, kHfs, {-7.0, 4.0, -3.0}, 2.0, 6, 7);
+    for (CtSlice& s : sl) s.intercept = -1024.0;
+    write_series(plain, sl);
+    const VolumeF ref = read_ct_input(plain);
+    for (const char* tool : {"dcmcrle", "dcmcjpeg", "dcmcjpls"}) {
+        const std::string dir = test::scratch_dir(std::string("dicom_ct_") + tool);
+        for (const auto& e : fs::directory_iterator(plain)) {
+            const std::string cmd = std::string(tool) + " '" + e.path().string() + "' '" + dir + "/" +
+                                    e.path().filename().string() + "' 2>&1";
+            ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+        }
+        const VolumeF ct = read_ct_input(dir);
+        EXPECT_TRUE(ct.grid.same_grid(ref.grid, 1e-9)) << tool;
+        EXPECT_EQ(ct.voxels, ref.voxels) << tool;
+    }
+}
+
+TEST(DicomCt, UndecodableCompressedPixelDataIsRefused) {
     const std::string dir = test::scratch_dir("dicom_ct_compressed");
     const std::vector<CtSlice> sl = series(2, kHfs, {0, 0, 0});
     for (std::size_t k = 0; k < sl.size(); ++k) {
@@ -132,7 +153,7 @@ TEST(DicomCt, CompressedPixelDataIsRefusedByTransferSyntax) {
         test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(d, test::dcm::kJpegLossless));
     }
     const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
-    EXPECT_NE(msg.find("compressed transfer syntax"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("cannot decode the compressed pixel data (transfer syntax 'JPEG Lossless"), std::string::npos) << msg;
     EXPECT_NE(msg.find("IM0: "), std::string::npos) << msg;
 }
 

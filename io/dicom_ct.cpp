@@ -97,9 +97,11 @@ double check_stacking(const std::vector<SliceHeader>& slices, const std::vector<
             throw InputError(dir, "two slices at the same position (" + mm(s[k]) + " mm along the normal): " +
                                       slices[k].path + " and " + slices[k + 1].path);
     }
+    // The lower median: with one slice missing out of three, the gaps (s, 2s) give s.
     std::vector<double> sorted = gaps;
-    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
-    const double median = sorted[sorted.size() / 2];
+    const std::size_t mid = (sorted.size() - 1) / 2;
+    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(mid), sorted.end());
+    const double median = sorted[mid];
     const double tol = std::max(kGapAbsTolMm, kGapRelTol * median);
     for (std::size_t k = 0; k + 1 < n; ++k) {
         // Gantry tilt: consecutive slice origins are offset within the slice plane.

@@ -216,6 +216,7 @@ TEST(DicomCt, TiltUnevenSpacingAndMissingSlicesAreRefusedByName) {
         {"tilt_sheared", {0, 2, 4, 6}, std::tan(10.0 * M_PI / 180.0), std::nullopt, "gantry tilt: the slice positions"},
         {"uneven", {0, 2, 4, 6.5, 8.5}, 0.0, std::nullopt, "uneven slice spacing: a gap of 2.500 mm"},
         {"missing", {0, 2, 4, 8, 10}, 0.0, std::nullopt, "missing slices: 1 slice(s) missing"},
+        {"missing_of_three", {0, 2, 6}, 0.0, std::nullopt, "missing slices: 1 slice(s) missing between 2.000 and 6.000"},
         {"duplicate", {0, 2, 2, 4}, 0.0, std::nullopt, "two slices at the same position"},
     };
     for (const Case& c : cases) {

@@ -14,6 +14,7 @@
 #include "core/errors.h"
 #include "io/case_inputs.h"
 #include "io/dicom_ct.h"
+#include "io/geometry_json.h"
 #include "support/dicom_fixture.h"
 #include "io/metaimage.h"
 #include "support/test_support.h"
@@ -201,6 +202,27 @@ TEST(DicomCt, SeveralSeriesAreListedAndOneIsChosenBySeriesUid) {
     EXPECT_EQ(read_ct_input(dir, "1.2.826.0.1.3680043.9.7777.1").grid.size[2], 3);
     const std::string unknown = test::dcm::input_error_of([&] { read_ct_input(dir, "9.9.9"); });
     EXPECT_NE(unknown.find("no CT series with SeriesInstanceUID 9.9.9"), std::string::npos) << unknown;
+}
+
+// The commands take --series (here drr; track and view read the CT through the same call).
+TEST(DicomCt, DrrAsksForSeriesAndTakesIt) {
+    const std::string dir = test::scratch_dir("dicom_ct_drr_series");
+    std::vector<CtSlice> a = series(3, kHfs, {0, 0, 0}), b = series(2, kHfs, {0, 0, 0}, 3.0);
+    for (CtSlice& s : b) {
+        s.series_uid = "1.2.826.0.1.3680043.9.7777.1.2";
+        s.sop_instance_uid += ".2";
+    }
+    write_series(dir, a, 1, test::dcm::kExplicitLittle, "a");
+    write_series(dir, b, 2, test::dcm::kExplicitLittle, "b");
+    const std::string geometry = test::scratch_dir("dicom_ct_drr_series_geo") + "/geometry.json";
+    write_geometry_json(geometry, test::stack_geometry(16, 12, 1, "unused.mha"));
+    const std::string out = test::scratch_dir("dicom_ct_drr_series_out");
+    const test::RunResult asked = test::run_lungtrack("drr --ct " + dir + " --geometry " + geometry + " --out " + out);
+    EXPECT_EQ(asked.exit_status, 2) << asked.output;
+    EXPECT_NE(asked.output.find("choose one with --series UID"), std::string::npos) << asked.output;
+    const test::RunResult chosen = test::run_lungtrack("drr --ct " + dir + " --series 1.2.826.0.1.3680043.9.7777.1.2 --geometry " +
+                                                       geometry + " --out " + out);
+    EXPECT_EQ(chosen.exit_status, 0) << chosen.output;
 }
 
 TEST(DicomCt, TiltUnevenSpacingAndMissingSlicesAreRefusedByName) {

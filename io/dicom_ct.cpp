@@ -23,6 +23,7 @@ constexpr double kDirectionTol = 1e-3;  // direction cosines: unit length, ortho
 constexpr double kSpacingRelTol = 1e-3;  // pixel spacing across slices
 constexpr double kGapAbsTolMm = 0.01, kGapRelTol = 0.01;  // slice gaps against their median
 constexpr double kTiltTolDeg = 0.01;
+constexpr double kShearStepTolMm = 0.02, kShearTotalTolMm = 0.1;  // in-plane offsets of slice origins
 
 struct SliceHeader {
     std::string path, series_uid, description, patient_id, frame_of_reference_uid;
@@ -103,17 +104,18 @@ double check_stacking(const std::vector<SliceHeader>& slices, const std::vector<
     std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(mid), sorted.end());
     const double median = sorted[mid];
     const double tol = std::max(kGapAbsTolMm, kGapRelTol * median);
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-        // Gantry tilt: consecutive slice origins are offset within the slice plane.
-        const glm::dvec3 d = slices[k + 1].position - slices[k].position;
+    // Gantry tilt: slice origins offset within the slice plane, from one slice to the next (beyond
+    // what a few decimals of DS rounding explain) or accumulated over the stack (a small tilt).
+    auto sheared = [&](std::size_t a, std::size_t b, double tol_mm) {
+        const glm::dvec3 d = slices[b].position - slices[a].position;
         const double along = glm::dot(d, normal), across = glm::length(d - along * normal);
-        if (across > tol) {
-            const double angle_deg = std::atan2(across, std::abs(along)) * 180.0 / M_PI;
-            throw InputError(dir, "gantry tilt: the slice positions do not stack along the slice normal (sheared by " +
-                                      mm(angle_deg) + " deg between " + slices[k].path + " and " +
-                                      slices[k + 1].path + ")");
-        }
-    }
+        if (!(across > tol_mm)) return;
+        const double angle_deg = std::atan2(across, std::abs(along)) * 180.0 / M_PI;
+        throw InputError(dir, "gantry tilt: the slice positions do not stack along the slice normal (sheared by " +
+                                  mm(angle_deg) + " deg between " + slices[a].path + " and " + slices[b].path + ")");
+    };
+    for (std::size_t k = 0; k + 1 < n; ++k) sheared(k, k + 1, std::max(kShearStepTolMm, kGapRelTol * median));
+    sheared(0, n - 1, kShearTotalTolMm);
     for (std::size_t k = 0; k + 1 < n; ++k) {
         const double g = gaps[k];
         if (std::abs(g - median) <= tol) continue;

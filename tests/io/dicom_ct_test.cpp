@@ -236,6 +236,9 @@ TEST(DicomCt, TiltUnevenSpacingAndMissingSlicesAreRefusedByName) {
     const Case cases[] = {
         {"tilt_tag", {0, 2, 4, 6}, 0.0, 15.0, "gantry tilt of 15.000 deg"},
         {"tilt_sheared", {0, 2, 4, 6}, std::tan(10.0 * M_PI / 180.0), std::nullopt, "gantry tilt: the slice positions"},
+        // 0.3 deg: 0.01 mm a step (DS rounding could do that), 0.31 mm over the stack.
+        {"tilt_small", {0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38, 40, 42, 44, 46, 48, 50, 52, 54, 56, 58, 60},
+         std::tan(0.3 * M_PI / 180.0), std::nullopt, "gantry tilt: the slice positions"},
         {"uneven", {0, 2, 4, 6.5, 8.5}, 0.0, std::nullopt, "uneven slice spacing: a gap of 2.500 mm"},
         {"missing", {0, 2, 4, 8, 10}, 0.0, std::nullopt, "missing slices: 1 slice(s) missing"},
         {"missing_of_three", {0, 2, 6}, 0.0, std::nullopt, "missing slices: 1 slice(s) missing between 2.000 and 6.000"},

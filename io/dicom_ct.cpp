@@ -201,7 +201,7 @@ DicomCtSeries read_dicom_ct(const std::string& dir, const std::string& series_ui
         throw InputError(dir, "the series has one slice: a planning CT needs at least two (" + slices[0].path + ")");
 
     // The slices must share a grid.
-    const SliceHeader& ref = slices[0];
+    const SliceHeader ref = slices[0];  // a copy: the slices are sorted below
     for (const SliceHeader& h : slices) {
         auto differs = [&](const std::string& what) {
             throw InputError(h.path, what + " differs from " + ref.path + " of the same series");

@@ -23,6 +23,7 @@ constexpr double kDirectionTol = 1e-3;  // direction cosines: unit length, ortho
 constexpr double kSpacingRelTol = 1e-3;  // pixel spacing across slices
 constexpr double kGapAbsTolMm = 0.01, kGapRelTol = 0.01;  // slice gaps against their median
 constexpr double kTiltTolDeg = 0.01;
+constexpr double kMaxCoordinateMm = 1e5, kMaxSpacingMm = 1e3;  // sanity: keeps every difference finite
 constexpr double kShearStepTolMm = 0.02, kShearTotalTolMm = 0.1;  // in-plane offsets of slice origins
 
 struct SliceHeader {
@@ -55,6 +56,8 @@ SliceHeader read_header(const dicom::Item& ds) {
     h.frame_of_reference_uid = ds.required_str(tags::FrameOfReferenceUid);
     const auto ipp = ds.required_numbers(tags::ImagePositionPatient, 3);
     h.position = {ipp[0], ipp[1], ipp[2]};
+    for (double v : ipp)
+        if (std::abs(v) > kMaxCoordinateMm) ds.fail(tag_text(tags::ImagePositionPatient) + " lies beyond 100 m");
     const auto iop = ds.required_numbers(tags::ImageOrientationPatient, 6);
     const glm::dvec3 r{iop[0], iop[1], iop[2]}, c{iop[3], iop[4], iop[5]};
     if (std::abs(glm::length(r) - 1.0) > kDirectionTol || std::abs(glm::length(c) - 1.0) > kDirectionTol ||
@@ -64,7 +67,8 @@ SliceHeader read_header(const dicom::Item& ds) {
     h.row_dir = glm::normalize(r);
     h.col_dir = glm::normalize(c - glm::dot(c, h.row_dir) * h.row_dir);
     const auto ps = ds.required_numbers(tags::PixelSpacing, 2);
-    if (!(ps[0] > 0.0) || !(ps[1] > 0.0)) ds.fail(tag_text(tags::PixelSpacing) + " must be positive");
+    if (!(ps[0] > 0.0) || !(ps[1] > 0.0) || ps[0] > kMaxSpacingMm || ps[1] > kMaxSpacingMm)
+        ds.fail(tag_text(tags::PixelSpacing) + " must be positive and at most 1 m");
     h.row_spacing_mm = ps[0];
     h.col_spacing_mm = ps[1];
     h.slope = ds.required_numbers(tags::RescaleSlope, 1)[0];

@@ -73,7 +73,9 @@ void fill_slice(const std::vector<std::vector<glm::dvec2>>& polygons, VolumeU8& 
         }
         std::sort(xs.begin(), xs.end());
         for (std::size_t c = 0; c + 1 < xs.size(); c += 2) {
-            const int i0 = std::max(0, int(std::ceil(xs[c]))), i1 = std::min(nx - 1, int(std::ceil(xs[c + 1])) - 1);
+            // Clamped in double first: a contour may reach far outside the grid.
+            const int i0 = int(std::max(0.0, std::ceil(xs[c])));
+            const int i1 = int(std::min(double(nx - 1), std::ceil(xs[c + 1]) - 1.0));
             for (int i = i0; i <= i1; ++i) mask.at(i, j, k) = 1;
         }
     }
@@ -151,10 +153,10 @@ VolumeU8 read_rtstruct_mask(const std::string& path, const std::string& structur
         const double k = std::round(k_mean);
         double worst_mm = 0.0;
         for (const glm::dvec3& q : ijk) worst_mm = std::max(worst_mm, std::abs(q.z - k) * ct_grid.spacing_mm.z);
-        if (worst_mm > slice_tol_mm)
+        if (!(worst_mm <= slice_tol_mm))  // NaN-safe: coordinates far beyond the grid
             ds.fail(what + " is off the CT's slice planes: a point lies " + fmt_mm(worst_mm) +
                     " mm from the slice it is drawn on (tolerance " + fmt_mm(slice_tol_mm) + " mm)");
-        if (k < 0 || k > double(nz - 1))
+        if (!(k >= 0.0 && k <= double(nz - 1)))
             ds.fail(what + " lies outside the CT's slices (at slice index " + fmt_mm(k_mean) + " of 0.." +
                     std::to_string(nz - 1) + ")");
         std::vector<glm::dvec2> poly(n);

@@ -139,6 +139,15 @@ TEST(DicomRtstruct, RefusalsNameTheProblem) {
         const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
         EXPECT_NE(msg.find("contour 5 of 'GTV' lies outside the CT's slices"), std::string::npos) << msg;
     }
+    {  // a contour reaching far beyond the grid is clipped to it, not overflowed
+        Structure s = gtv();
+        s.contours.push_back(rect(-1e12, 15.5, 1e12, 17.5, 2.0));
+        const std::string rs = write_rs("far", {s});
+        const VolumeU8 m = read_rtstruct_mask(rs, "GTV", g, kFor);
+        EXPECT_EQ(m.at(0, 16, 1), 1);
+        EXPECT_EQ(m.at(19, 17, 1), 1);
+        EXPECT_EQ(m.at(0, 18, 1), 0);
+    }
     {
         Structure s = gtv();
         s.contours[0].declared_points = 5;

@@ -4,7 +4,9 @@
 //   CT        a MetaImage file (HU), or a folder of DICOM CT files (io/dicom_ct.h)
 //   tumour    a label MetaImage on the CT grid, or an RTSTRUCT file with a structure name
 //             (io/rtstruct.h; the CT must then be the DICOM series it was drawn on)
-//   geometry  geometry.json                    [later: RTK geometry XML, a vendor scan folder]
+//   geometry  geometry.json; an RTK geometry XML (with the MetaImage projections beside it);
+//             a vendor scan folder (Elekta XVI: _Frames.xml + .his; Varian: Scan.xml + .xim/.hnd)
+//             or its _Frames.xml / Scan.xml; a folder holding geometry.json
 // Every problem is an InputError naming the file.
 #pragma once
 #include <string>

@@ -15,6 +15,7 @@
 #include "io/case_inputs.h"
 #include "io/dicom_ct.h"
 #include "io/geometry_json.h"
+#include "io/vendor_writers.h"  // test::input_error
 #include "support/dicom_fixture.h"
 #include "io/metaimage.h"
 #include "support/test_support.h"
@@ -153,7 +154,7 @@ TEST(DicomCt, UndecodableCompressedPixelDataIsRefused) {
         d.encapsulated(0x7fe0, 0x0010, std::string("\xff\xd8\xff\xc3 not really a JPEG stream", 32));
         test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(d, test::dcm::kJpegLossless));
     }
-    const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
+    const std::string msg = test::input_error([&] { read_ct_input(dir); });
     EXPECT_NE(msg.find("cannot decode the compressed pixel data (transfer syntax 'JPEG Lossless"), std::string::npos) << msg;
     EXPECT_NE(msg.find("IM0: "), std::string::npos) << msg;
 }
@@ -194,13 +195,13 @@ TEST(DicomCt, SeveralSeriesAreListedAndOneIsChosenBySeriesUid) {
     }
     write_series(dir, a, 1, test::dcm::kExplicitLittle, "a");
     write_series(dir, b, 2, test::dcm::kExplicitLittle, "b");
-    const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
+    const std::string msg = test::input_error([&] { read_ct_input(dir); });
     EXPECT_NE(msg.find("--series"), std::string::npos) << msg;
     EXPECT_NE(msg.find("1.2.826.0.1.3680043.9.7777.1 'Planning CT' (3 slices)"), std::string::npos) << msg;
     EXPECT_NE(msg.find("1.2.826.0.1.3680043.9.7777.1.2 'Thorax 3mm' (2 slices)"), std::string::npos) << msg;
     EXPECT_EQ(read_ct_input(dir, "1.2.826.0.1.3680043.9.7777.1.2").grid.size[2], 2);
     EXPECT_EQ(read_ct_input(dir, "1.2.826.0.1.3680043.9.7777.1").grid.size[2], 3);
-    const std::string unknown = test::dcm::input_error_of([&] { read_ct_input(dir, "9.9.9"); });
+    const std::string unknown = test::input_error([&] { read_ct_input(dir, "9.9.9"); });
     EXPECT_NE(unknown.find("no CT series with SeriesInstanceUID 9.9.9"), std::string::npos) << unknown;
 }
 
@@ -252,7 +253,7 @@ TEST(DicomCt, TiltUnevenSpacingAndMissingSlicesAreRefusedByName) {
             sl[k].tilt_deg = c.tilt_deg;
         }
         write_series(dir, sl);
-        const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
+        const std::string msg = test::input_error([&] { read_ct_input(dir); });
         EXPECT_NE(msg.find(c.expected), std::string::npos) << c.name << ": " << msg;
     }
 }
@@ -272,7 +273,7 @@ TEST(DicomCt, SeriesBesideAnRtstructADicomdirAndAScoutIsRead) {
     EXPECT_EQ(read_ct_input(dir).grid.size[2], 3);
     const std::string only_rs = test::scratch_dir("dicom_ct_only_rtstruct");
     test::dcm::write_bytes(only_rs + "/RS1", test::dcm::part10(test::dcm::rtstruct_dataset({})));
-    const std::string msg = test::dcm::input_error_of([&] { read_ct_input(only_rs); });
+    const std::string msg = test::input_error([&] { read_ct_input(only_rs); });
     EXPECT_NE(msg.find("no DICOM CT image in the folder (found 1 RTSTRUCT)"), std::string::npos) << msg;
 }
 
@@ -286,7 +287,7 @@ std::string bad_series_error(const std::string& name, const std::function<void(s
     for (std::size_t k = 0; k < sl.size(); ++k)
         test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(test::dcm::ct_slice_dataset(sl[k])));
     if (edit_file) edit_file(dir + "/IM1");
-    return test::dcm::input_error_of([&] { read_ct_input(dir); });
+    return test::input_error([&] { read_ct_input(dir); });
 }
 
 std::string read_all(const std::string& path) {
@@ -330,7 +331,7 @@ TEST(DicomCt, BadFilesAreRefusedNamingTheFile) {
             if (k == 2) d.remove(0x0020, 0x0032);
             test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(d));
         }
-        const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir); });
+        const std::string msg = test::input_error([&] { read_ct_input(dir); });
         EXPECT_NE(msg.find("IM2: missing required tag ImagePositionPatient (0020,0032)"), std::string::npos) << msg;
     }
     {  // a rescale slope that is not a number
@@ -346,13 +347,13 @@ TEST(DicomCt, BadFilesAreRefusedNamingTheFile) {
     {  // the cap is the caller's
         const std::string dir = test::scratch_dir("dicom_ct_cap");
         write_series(dir, series(3, kHfs, {0, 0, 0}));
-        const std::string msg = test::dcm::input_error_of([&] { read_dicom_ct(dir, "", 100); });
+        const std::string msg = test::input_error([&] { read_dicom_ct(dir, "", 100); });
         EXPECT_NE(msg.find("needs"), std::string::npos) << msg;
     }
     {  // a single DICOM file instead of its folder
         const std::string dir = test::scratch_dir("dicom_ct_single_file");
         write_series(dir, series(2, kHfs, {0, 0, 0}));
-        const std::string msg = test::dcm::input_error_of([&] { read_ct_input(dir + "/IM0"); });
+        const std::string msg = test::input_error([&] { read_ct_input(dir + "/IM0"); });
         EXPECT_NE(msg.find("give --ct the folder"), std::string::npos) << msg;
     }
 }

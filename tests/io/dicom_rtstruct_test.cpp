@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "io/case_inputs.h"
+#include "io/vendor_writers.h"  // test::input_error
 #include "support/dicom_fixture.h"
 #include "io/rtstruct.h"
 #include "support/test_support.h"
@@ -113,14 +114,14 @@ TEST(DicomRtstruct, RefusalsNameTheProblem) {
     const GridGeometry g = hfs_grid();
     {
         const std::string rs = write_rs("missing", {lung(), gtv()});
-        const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "PTV", g, kFor); });
+        const std::string msg = test::input_error([&] { read_rtstruct_mask(rs, "PTV", g, kFor); });
         EXPECT_NE(msg.find("no structure 'PTV' (structures: 'Lung L', 'GTV')"), std::string::npos) << msg;
     }
     {
         Structure s = gtv();
         s.frame_of_reference_uid = "1.2.3.4.5";
         const std::string rs = write_rs("for", {s});
-        const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
+        const std::string msg = test::input_error([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
         EXPECT_NE(msg.find("1.2.3.4.5"), std::string::npos) << msg;
         EXPECT_NE(msg.find(kFor), std::string::npos) << msg;
     }
@@ -128,7 +129,7 @@ TEST(DicomRtstruct, RefusalsNameTheProblem) {
         Structure s = gtv();
         s.contours[2].points[1].z = 2.3;
         const std::string rs = write_rs("off_plane", {s});
-        const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
+        const std::string msg = test::input_error([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
         EXPECT_NE(msg.find("contour 3 of 'GTV' is off the CT's slice planes: a point lies 0.300 mm"), std::string::npos)
             << msg;
     }
@@ -136,7 +137,7 @@ TEST(DicomRtstruct, RefusalsNameTheProblem) {
         Structure s = gtv();
         s.contours.push_back(rect(1, 1, 3, 3, 40.0));
         const std::string rs = write_rs("outside", {s});
-        const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
+        const std::string msg = test::input_error([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
         EXPECT_NE(msg.find("contour 5 of 'GTV' lies outside the CT's slices"), std::string::npos) << msg;
     }
     {  // a contour reaching far beyond the grid is clipped to it, not overflowed
@@ -152,7 +153,7 @@ TEST(DicomRtstruct, RefusalsNameTheProblem) {
         Structure s = gtv();
         s.contours[0].declared_points = 5;
         const std::string rs = write_rs("count", {s});
-        const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
+        const std::string msg = test::input_error([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
         EXPECT_NE(msg.find("NumberOfContourPoints (3006,0046) is 5 but ContourData (3006,0050) holds 4 points"),
                   std::string::npos)
             << msg;
@@ -161,7 +162,7 @@ TEST(DicomRtstruct, RefusalsNameTheProblem) {
         Structure s = gtv();
         for (Contour& c : s.contours) c.type = "POINT";
         const std::string rs = write_rs("points", {s});
-        const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
+        const std::string msg = test::input_error([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
         EXPECT_NE(msg.find("has no CLOSED_PLANAR contour"), std::string::npos) << msg;
     }
     {  // truncated
@@ -169,7 +170,7 @@ TEST(DicomRtstruct, RefusalsNameTheProblem) {
         std::ifstream f(rs, std::ios::binary);
         const std::string b(std::istreambuf_iterator<char>(f), {});
         test::dcm::write_bytes(rs, b.substr(0, b.size() - 40));
-        const std::string msg = test::dcm::input_error_of([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
+        const std::string msg = test::input_error([&] { read_rtstruct_mask(rs, "GTV", g, kFor); });
         EXPECT_EQ(msg.rfind(rs + ": ", 0), 0u) << msg;
     }
 }
@@ -193,11 +194,11 @@ TEST(DicomRtstruct, TumorInputNeedsTheStructureNameAndTheDicomCt) {
     EXPECT_EQ(m.at(3, 3, 1), 1);
     EXPECT_EQ(m.at(7, 7, 1), 0);  // the hole
 
-    const std::string no_name = test::dcm::input_error_of([&] { read_tumor_input(rs, "", ct, info); });
+    const std::string no_name = test::input_error([&] { read_tumor_input(rs, "", ct, info); });
     EXPECT_NE(no_name.find("--structure NAME (structures: 'Lung L', 'GTV')"), std::string::npos) << no_name;
-    const std::string no_for = test::dcm::input_error_of([&] { read_tumor_input(rs, "GTV", ct, CaseInfo{}); });
+    const std::string no_for = test::input_error([&] { read_tumor_input(rs, "GTV", ct, CaseInfo{}); });
     EXPECT_NE(no_for.find("needs the DICOM CT series"), std::string::npos) << no_for;
-    const std::string not_rs = test::dcm::input_error_of([&] { read_tumor_input(ct_dir + "/CT0", "GTV", ct, info); });
+    const std::string not_rs = test::input_error([&] { read_tumor_input(ct_dir + "/CT0", "GTV", ct, info); });
     EXPECT_NE(not_rs.find("CT0: not an RTSTRUCT"), std::string::npos) << not_rs;
 }
 

@@ -11,7 +11,6 @@
 
 #include <glm/glm.hpp>
 
-#include "core/errors.h"
 
 namespace lt::test::dcm {
 
@@ -86,17 +85,6 @@ struct Structure {
 };
 DataSet rtstruct_dataset(const std::vector<Structure>& structures,
                          const std::string& frame_of_reference_uid = "1.2.826.0.1.3680043.9.7777.2");
-
-// The message of the InputError that f() throws, "" when it throws none.
-template <class F>
-std::string input_error_of(F&& f) {
-    try {
-        f();
-    } catch (const InputError& e) {
-        return e.what();
-    }
-    return "";
-}
 
 // ---- an independent writer: plastimatch ----
 

@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
         if (cmd == "report") return lt::cmd_report(args);
         if (cmd == "bench") return lt::cmd_bench(args);
         if (cmd == "demo") return lt::cmd_demo(args);
+        if (cmd == "convert") return lt::cmd_convert(args);
         std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", lt::printable(cmd, 60).c_str(), usage().c_str());
         return 2;
     } catch (const lt::InputError& e) {

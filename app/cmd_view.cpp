@@ -53,7 +53,7 @@ WindowOptions window_options(const Args& args, const std::string& results, bool 
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
-                     "height", "ui-scale", "ct", "tumor", "backend", "window-scale", "search-radius-px"},
+                     "height", "ui-scale", "ct", "series", "tumor", "structure", "backend", "window-scale", "search-radius-px"},
                     {"hidden"});
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
@@ -67,7 +67,7 @@ int cmd_view(const CommandArgs& argv) {
     const auto tumor_path = remembered_input(args, "tumor", remembered, results, false, warnings);
     for (const auto& w : warnings) std::fprintf(stderr, "lungtrack view: warning: %s\n", printable(w).c_str());
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
-    const WindowOptions window = window_options(args, results, args.has("script") || !args.str_or("screenshot", "").empty());
+    WindowOptions window = window_options(args, results, args.has("script") || !args.str_or("screenshot", "").empty());
     const int forced_scale = args.int_or("ui-scale", 0, 1, 8);
     const bool with_tracker = ct_path.has_value();
     if (with_tracker != tumor_path.has_value()) throw UsageError("view: --ct and --tumor go together");
@@ -88,9 +88,12 @@ int cmd_view(const CommandArgs& argv) {
     std::vector<GroundTruthRow> truth;
     if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
+    CaseInfo case_info;
     if (with_tracker) {
-        const VolumeF ct = read_ct_input(*ct_path);
-        scene = std::make_unique<Scene>(make_scene(ct, read_tumor_input(*tumor_path, "", ct)));
+        const VolumeF ct = read_ct_input(*ct_path, args.str_or("series", ""), &case_info);
+        scene = std::make_unique<Scene>(
+            make_scene(ct, read_tumor_input(*tumor_path, args.str_or("structure", ""), ct, case_info)));
+        if (!case_title(case_info).empty()) window.title = "lungtrack view - " + case_title(case_info) + " - " + results;
     }
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));

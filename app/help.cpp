@@ -42,6 +42,12 @@ const std::vector<Entry>& entries() {
          "The QA report of tracked results with the physicist's marks: OUT/report.pdf (cover with inputs and\n"
          "their SHA-256, success rate, positions against time and angle, CCs, errors, contact sheet of the\n"
          "misses, 3D motion), the same plots as PNG, marks.csv. Inputs are those the results remember.\n"},
+        {"convert",
+         "lungtrack convert --ct DICOM_DIR [--series UID] [--rtstruct RS.dcm --structure NAME] --out DIR\n"
+         "lungtrack convert --projections SCAN_DIR --out DIR\n",
+         "Writes the native set from the clinic's files: ct.mha (HU) and tumor.mha from a DICOM CT series and an\n"
+         "RTSTRUCT; geometry.json with EXR line integrals from an Elekta XVI or Varian scan folder or an RTK XML\n"
+         "(--isocenter-mm X,Y,Z places the isocentre in the CT; a scan folder does not say where it is).\n"},
         {"bench",
          "lungtrack bench  [--out DIR] [--quick] [--quiet]\n",
          "The paper's Table I on this machine, with the peers and the speed/accuracy trade.\n"},

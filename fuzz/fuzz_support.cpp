@@ -34,4 +34,13 @@ std::string companion_dir(const std::string& name) {
     return made;
 }
 
+std::string write_into_companions(const std::string& companions, const std::string& file_name, const uint8_t* data,
+                                  size_t size) {
+    const std::string dir = companion_dir(companions);
+    const std::string written = write_input(data, size, ".in");
+    std::filesystem::copy_file(written, std::filesystem::path(dir) / file_name,
+                               std::filesystem::copy_options::overwrite_existing);
+    return dir;
+}
+
 }  // namespace lt::fuzz

@@ -23,6 +23,10 @@ inline constexpr std::size_t kFuzzMemoryCapBytes = std::size_t(256) << 20;
 // folder reader needs beside the fuzzed one); made once, returned on every call.
 std::string companion_dir(const std::string& name);
 
+// The input written as `file_name` inside companion_dir(companions): the fuzzed member of a folder.
+std::string write_into_companions(const std::string& companions, const std::string& file_name, const uint8_t* data,
+                                  size_t size);
+
 }  // namespace lt::fuzz
 
 // The body every target shares: a reader either returns or throws InputError; anything else

@@ -97,7 +97,11 @@ std::string man_page() {
         for (char c : troff_escape(e.details)) m += c == '\n' ? ' ' : c;
         m += "\n";
     }
-    m += ".SH EXIT STATUS\n0 success; 2 bad input or usage (one line naming the file and the problem); 3 GL or memory.\n";
+    m += ".SH OPTIONS\n.TP\n.B \\-\\-memory\\-budget\\-gb G\nAny command: the most one input may make lungtrack allocate, in GiB "
+         "(default: half of the machine's memory). Larger volumes, stacks or images are refused before anything is allocated.\n";
+    m += ".SH ENVIRONMENT\n.TP\n.B LT_MEMORY_BUDGET_GB\nThe memory budget, as \\-\\-memory\\-budget\\-gb.\n"
+         ".TP\n.B LT_GL_DISABLE\nSet to 1: no GL context is created, as on a machine without OpenGL 4.5 (tests).\n";
+    m += ".SH EXIT STATUS\n0 success; 2 bad input or usage (one line naming the file and the problem); 3 GL, memory, or a file that cannot be written.\n";
     return m;
 }
 

@@ -6,7 +6,8 @@ target_compile_options(lt_core PRIVATE ${LT_FUZZ_COVERAGE})
 target_compile_options(lt_io PRIVATE ${LT_FUZZ_COVERAGE})
 # The workstation's two readers are compiled into their targets (instrumented there) so those
 # targets need only lt_io, not the whole application.
-set(LT_FUZZ_EXTRA_track_csv ${LT_ROOT}/app/workstation_data.cpp)
+set(LT_FUZZ_EXTRA_track_csv ${LT_ROOT}/app/track_csv.cpp)
+set(LT_FUZZ_LIBS_track_csv lt_tracking)  # track_csv.cpp scores with tracking/metrics
 set(LT_FUZZ_EXTRA_annotations ${LT_ROOT}/app/annotations.cpp)
 
 add_library(lt_fuzz_support STATIC fuzz_support.cpp)
@@ -20,7 +21,7 @@ foreach(src ${fuzz_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(fuzz_${name} ${src} ${LT_FUZZ_EXTRA_${name}})
   target_compile_options(fuzz_${name} PRIVATE ${LT_FUZZ_COVERAGE})
-  target_link_libraries(fuzz_${name} PRIVATE lt_fuzz_support)
+  target_link_libraries(fuzz_${name} PRIVATE lt_fuzz_support ${LT_FUZZ_LIBS_${name}})
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   list(APPEND LT_FUZZ_TARGETS fuzz_${name})
 endforeach()

@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/ascii.h"
+#include "io/exr_header.h"
 #include "io/metaimage.h"
 #include "io/vendor_frames.h"
 
@@ -34,6 +35,7 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     using OIIO::TypeDesc;
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw InputError(path, "cannot open file (missing or not a regular file)");
+    if (lower_ext(path) == ".exr") check_exr_header(path);  // before OpenEXR trusts its sizes
     // Keep stored values: OIIO would otherwise premultiply colour by alpha (PNG, TIFF).
     (void)OIIO::geterror();  // drop stale global errors so they are not blamed on this file
     OIIO::ImageSpec config;

@@ -77,7 +77,7 @@ void expect_same_tracking(const std::vector<TrackResult>& native, const std::vec
     int ok = 0, within = 0;
     double worst = 0.0;
     for (std::size_t i = 0; i < native.size(); ++i) {
-        ok += native[i].status == "ok" || native[i].status == "recovered";
+        ok += native[i].status == TrackStatus::Ok || native[i].status == TrackStatus::Recovered;
         const double d = std::hypot(vendor[i].u_px - shift.x - native[i].u_px, vendor[i].v_px - shift.y - native[i].v_px);
         within += d <= 0.25;
         worst = std::max(worst, std::isnan(d) ? 1e9 : d);

@@ -1,5 +1,5 @@
 // Faults (#17 item 4): a writer killed with SIGKILL at random points, hundreds of times, while
-// it rewrites track.csv, summary.json, the trajectory report and annotations.json through the
+// it rewrites track.csv, summary.json, a report PNG and annotations.json through the
 // writers lungtrack uses. After every kill each file must be a complete earlier version: the
 // readers accept it and every row carries one version number. A forked child does the writing
 // (the parent never touches OpenImageIO or threads, so the fork is clean).
@@ -44,7 +44,7 @@ void write_version(const std::string& dir, int v, const CbctGeometry& g) {
         r.u_px = v;
         r.v_px = i;
         r.cc_first = r.cc_second = 0.5;
-        r.status = "ok";
+        r.status = TrackStatus::Ok;
         r.first = RectI{1, 2, 10, 10};
         r.second = RectI{3, 4, 5, 5};
     }
@@ -52,7 +52,11 @@ void write_version(const std::string& dir, int v, const CbctGeometry& g) {
     nlohmann::json s = {{"version_written", v}, {"projections", kProjections},
                         {"padding", std::string(std::size_t(20000), 'x')}};
     write_text_atomically(dir + "/summary.json", s.dump(2) + "\n");
-    write_trajectory_png(dir + "/trajectory.png", results, {});
+    ImageF projection;
+    projection.width = 64;
+    projection.height = 48;
+    projection.px.assign(std::size_t(64 * 48), float(v % 7));
+    write_projection_report_png(dir + "/trajectory.png", projection, results[0], TruthPoint{}, "version " + std::to_string(v));
     Annotations a;
     for (int i = 0; i < kProjections; i += 3) a.set_miss(i, "version " + std::to_string(v));
     a.save(dir + "/annotations.json");

@@ -151,7 +151,7 @@ TEST(DicomCt, UndecodableCompressedPixelDataIsRefused) {
     const std::vector<CtSlice> sl = series(2, kHfs, {0, 0, 0});
     for (std::size_t k = 0; k < sl.size(); ++k) {
         test::dcm::DataSet d = test::dcm::ct_slice_dataset(sl[k]);
-        d.encapsulated(0x7fe0, 0x0010, std::string("\xff\xd8\xff\xc3 not really a JPEG stream", 32));
+        d.encapsulated(0x7fe0, 0x0010, std::string("\xff\xd8\xff\xc3 not really a JPEG stream...", 32));
         test::dcm::write_bytes(dir + "/IM" + std::to_string(k), test::dcm::part10(d, test::dcm::kJpegLossless));
     }
     const std::string msg = test::input_error([&] { read_ct_input(dir); });

@@ -32,6 +32,7 @@ add_subdirectory(renderer)
 add_subdirectory(sim)
 add_subdirectory(tracking)
 add_subdirectory(app)
+add_subdirectory(tools/gpucheck)
 
 enable_testing()
 add_subdirectory(tests)

@@ -28,3 +28,8 @@ foreach(area core io renderer sim tracking gl app numerics)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
   endif()
 endforeach()
+
+# The self-contained GPU check (scripts/gpu-bundle) built and run at its small size on llvmpipe.
+add_test(NAME gpu_bundle_small
+  COMMAND bash ${LT_ROOT}/tools/gpucheck/bundle_test.sh ${LT_ROOT} $<TARGET_FILE:lungtrack-gpucheck> ${LT_TEST_TMP}/gpu_bundle)
+set_tests_properties(gpu_bundle_small PROPERTIES TIMEOUT 120)

@@ -62,4 +62,11 @@ NccPeak CpuBackend::search(const BackendImage& templ, const BackendImage& target
     return find_peak(map, exclusion_px);
 }
 
+// The image overload of intensify (tracking/intensify.h) lives here, with the backend it runs on,
+// so that GL-only programs linking intensify.cpp pull in no CPU NCC (and no OpenCV).
+ImageF intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude) {
+    CpuBackend cpu;
+    return cpu.download(intensify(cpu, cpu.upload(proj), cpu.upload(drr), variant, exclude));
+}
+
 }  // namespace lt

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "core/errors.h"
-#include "tracking/cpu_backend.h"
+#include "tracking/backend.h"
 
 namespace lt {
 
@@ -194,11 +194,6 @@ BackendImage intensify(ComputeBackend& backend, const BackendImage& proj, const 
         }
     }
     return {};
-}
-
-ImageF intensify(const ImageF& proj, const ImageF& drr, Intensification variant, const RectI& exclude) {
-    CpuBackend cpu;
-    return cpu.download(intensify(cpu, cpu.upload(proj), cpu.upload(drr), variant, exclude));
 }
 
 }  // namespace lt

@@ -8,6 +8,7 @@
 // No correlation exists for a flat template or a flat window: CC is 0 there, with a flag;
 // never NaN, never a fake 1. Clamping to [-1, 1] happens only after the arithmetic.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,10 @@ enum class NccMethod {
 // Standard deviation at or below this fraction of |mean| counts as flat (float data carries
 // ~6e-8 relative precision: variation below that is rounding, not structure).
 inline constexpr double kNccFlatRelative = 1e-7;
+// Flat: no variance, or a standard deviation within kNccFlatRelative of |mean|.
+inline bool ncc_is_flat(double sum_sq_dev, double n, double mean) {
+    return !(sum_sq_dev > 0.0) || std::sqrt(sum_sq_dev / n) <= kNccFlatRelative * std::abs(mean);
+}
 
 // A search's result: the best position and its rival (what a ComputeBackend's search returns).
 struct NccPeak {

@@ -27,23 +27,25 @@ std::optional<DrrMethod> parse_drr_method(const Args& a, const std::string& opti
 }
 
 void parse_ncc(const Args& a, BackendChoice& c) {
-    // Ours (SAT + direct/Fourier numerator) or OpenCV on the CPU; direct or tiled on GL.
+    // Ours (SAT + direct/Fourier numerator) or OpenCV on the CPU; a GlNccStrategy on GL.
     const bool gl = c.kind == BackendKind::Gl;
     const std::string ncc = a.str_or("ncc", gl ? "direct" : "ours");
-    if (!gl && ncc == "ours")
+    if (gl) {
+        try {
+            c.gl_ncc = parse_gl_ncc_strategy(ncc);
+        } catch (const UsageError& e) {
+            throw UsageError(std::string("option --ncc: ") + e.what());
+        }
+    } else if (ncc == "ours")
         c.cpu_ncc = NccMethod::Auto;
-    else if (!gl && ncc == "opencv")
+    else if (ncc == "opencv")
         c.cpu_ncc = NccMethod::OpenCv;
-    else if (gl && ncc == "direct")
-        c.gl_ncc = GlNccStrategy::Direct;
-    else if (gl && ncc == "tiled")
-        c.gl_ncc = GlNccStrategy::Tiled;
     else
-        throw UsageError("option --ncc: '" + ncc + "' is not " + (gl ? "direct or tiled (GL)" : "ours or opencv (CPU)"));
+        throw UsageError("option --ncc: '" + ncc + "' is not ours or opencv (CPU)");
 }
 
 std::string ncc_name(const BackendChoice& c) {
-    if (c.kind == BackendKind::Gl) return c.gl_ncc == GlNccStrategy::Tiled ? "tiled" : "direct";
+    if (c.kind == BackendKind::Gl) return to_string(c.gl_ncc);
     return c.cpu_ncc == NccMethod::OpenCv ? "opencv" : "ours";
 }
 

@@ -2,7 +2,9 @@
 // NCC map over candidate top-left positions (paper, section V, eq. 4), two numerator strategies:
 //  - default: direct, one invocation per candidate summing f'(s,t)·(w - c) over the template;
 //  - TILED: 16x16 candidates per workgroup share the target tile and a 16x16 template block
-//    in shared memory, the template walked block by block (any template size).
+//    in shared memory, the template walked block by block (any template size);
+//  - NUMERATOR_TEXTURE: the numerator sum f'·(w - shift) computed elsewhere (the blend
+//    strategy's render target, texel = map entry); this pass only adds the denominators.
 // f' is the zero-mean template (float). The target w is the raw float image; c is a shift close
 // to the window mean so float products stay small; the exact covariance is recovered as
 //   sum f'(w - mean) = sum f'(w - c) - (mean - c)·sum f'      (sum f' in double, ~0).
@@ -58,6 +60,10 @@ void window_stats(int x, int y, out double mean_s, out double var_n) {
     }
 }
 
+#ifdef NUMERATOR_TEXTURE
+layout(binding = 0) uniform sampler2D num_tex;
+#endif
+
 #ifdef TILED
 const int B = 16;                 // candidates per side = template block side
 shared float tile_w[(2 * B - 1) * (2 * B - 1)];
@@ -98,6 +104,9 @@ void main() {
             barrier();
         }
     }
+#elif defined(NUMERATOR_TEXTURE)
+    float c = float(shift);
+    double acc = inside ? double(texelFetch(num_tex, m, 0).r) : 0.0;
 #else
     float c = float(mean);
     double acc = 0.0;

@@ -14,11 +14,23 @@ namespace {
 
 unsigned groups(int n, int size) { return unsigned((n + size - 1) / size); }
 
-bool is_flat(double sum_sq_dev, double n, double mean) {
-    return !(sum_sq_dev > 0.0) || std::sqrt(sum_sq_dev / n) <= kNccFlatRelative * std::abs(mean);
+}  // namespace
+
+GlNccStrategy parse_gl_ncc_strategy(const std::string& name) {
+    if (name == "direct") return GlNccStrategy::Direct;
+    if (name == "tiled") return GlNccStrategy::Tiled;
+    if (name == "blend") return GlNccStrategy::Blend;
+    throw UsageError("unknown GL NCC strategy '" + name + "' (direct, tiled, blend)");
 }
 
-}  // namespace
+std::string to_string(GlNccStrategy s) {
+    switch (s) {
+        case GlNccStrategy::Direct: return "direct";
+        case GlNccStrategy::Tiled: return "tiled";
+        case GlNccStrategy::Blend: return "blend";
+    }
+    return "?";
+}
 
 GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
     sat_prog_ = make_compute_program("sat_build.comp.glsl");
@@ -28,6 +40,12 @@ GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
     direct_prog_ = make_compute_program("ncc_map.comp.glsl");
     tiled_prog_ = make_compute_program("ncc_map.comp.glsl", "#define TILED\n");
     peak_prog_ = make_compute_program("ncc_peak.comp.glsl");
+    scan_prog_ = make_compute_program("sat_scan.comp.glsl");
+    blend_prog_ = make_graphics_program("ncc_blend.vert.glsl", "ncc_blend.frag.glsl");
+    finish_tex_prog_ = make_compute_program("ncc_map.comp.glsl", "#define NUMERATOR_TEXTURE\n");
+    unsigned vao = 0;
+    glCreateVertexArrays(1, &vao);  // attribute-less: the quads come from gl_VertexID
+    vao_ = GlVertexArray::adopt(vao);
     templ_sum_prog_ = make_compute_program("image_sums.comp.glsl", "#define CENTROID\n");
     templ_prog_ = make_compute_program("image_sums.comp.glsl", "#define ZERO_MEAN\n");
     stats_ = make_buffer(4 * sizeof(double));
@@ -36,12 +54,15 @@ GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
 }
 
 void GlNcc::build_sat(const GlBuffer& target, int width, int height, double shift, SatPrecision precision,
-                      GlBuffer& s1, GlBuffer& s2) {
+                      SatBuild build, GlBuffer& s1, GlBuffer& s2) {
+    if (build == SatBuild::ParallelScan && precision != SatPrecision::ShiftedDouble)
+        throw UsageError("GL NCC: the parallel SAT scan sums in double only");
     const std::size_t cells = std::size_t(width + 1) * std::size_t(height + 1);
     const std::size_t bytes = cells * (precision == SatPrecision::ShiftedDouble ? sizeof(double) : sizeof(float));
     s1 = make_buffer(bytes);
     s2 = make_buffer(bytes);
-    const GlProgram& p = precision == SatPrecision::ShiftedDouble ? sat_prog_ : sat_naive_prog_;
+    const bool scan = build == SatBuild::ParallelScan;
+    const GlProgram& p = scan ? scan_prog_ : precision == SatPrecision::ShiftedDouble ? sat_prog_ : sat_naive_prog_;
     p.use();
     glProgramUniform2i(p.id(), p.uniform("size"), width, height);
     if (precision == SatPrecision::ShiftedDouble) glProgramUniform1d(p.id(), p.uniform("shift"), shift);
@@ -49,10 +70,10 @@ void GlNcc::build_sat(const GlBuffer& target, int width, int height, double shif
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, s1.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, s2.id());
     glProgramUniform1i(p.id(), p.uniform("phase"), 0);
-    glDispatchCompute(groups(height + 1, 64), 1, 1);
+    glDispatchCompute(scan ? unsigned(height + 1) : groups(height + 1, 64), 1, 1);  // scan: a workgroup per row
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glProgramUniform1i(p.id(), p.uniform("phase"), 1);
-    glDispatchCompute(groups(width + 1, 64), 1, 1);
+    glDispatchCompute(scan ? unsigned(width + 1) : groups(width + 1, 64), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     ctx_.check("summed-area tables");
 }
@@ -63,7 +84,8 @@ void GlNcc::set_target_gpu(const GlBuffer& target, int width, int height, double
     tw_ = width;
     th_ = height;
     shift_ = mean;
-    build_sat(target, width, height, shift_, SatPrecision::ShiftedDouble, sat1_, sat2_);
+    target_tex_valid_ = false;
+    build_sat(target, width, height, shift_, SatPrecision::ShiftedDouble, sat_build_, sat1_, sat2_);
     const std::size_t last = std::size_t(width + 1) * std::size_t(height + 1) - 1;
     read_buffer(sat2_, last * sizeof(double), sizeof(double), &total_sq_);  // one number back
 }
@@ -124,7 +146,7 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     double ts[4] = {0, 0, 0, 0};
     read_buffer(result_, 0, sizeof ts, ts);
     const double fmean = ts[0], a2_exact = ts[1], fsum = ts[2], a2 = ts[3];
-    const bool flat_template = is_flat(a2_exact, n, fmean);
+    const bool flat_template = ncc_is_flat(a2_exact, n, fmean);
     peak.flat_template = flat_template;
 
     const std::size_t cells = std::size_t(cand.w) * std::size_t(cand.h);
@@ -134,7 +156,10 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
         flat_ = make_buffer(cells * sizeof(unsigned));
     }
 
-    const GlProgram& p = strategy == GlNccStrategy::Tiled ? tiled_prog_ : direct_prog_;
+    if (strategy == GlNccStrategy::Blend && !flat_template) blend_numerator(cand, templ_w, templ_h);
+    const GlProgram& p = strategy == GlNccStrategy::Tiled   ? tiled_prog_
+                         : strategy == GlNccStrategy::Blend ? finish_tex_prog_
+                                                            : direct_prog_;
     glProgramUniform2i(p.id(), p.uniform("tsize"), tw_, th_);
     glProgramUniform2i(p.id(), p.uniform("psize"), templ_w, templ_h);
     glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
@@ -151,9 +176,10 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, templ_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, map_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, flat_.id());
+    if (strategy == GlNccStrategy::Blend) glBindTextureUnit(0, num_tex_.id());
     glDispatchCompute(groups(cand.w, 16), groups(cand.h, 16), 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    ctx_.check(strategy == GlNccStrategy::Tiled ? "NCC map (tiled)" : "NCC map (direct)");
+    ctx_.check(("NCC map (" + to_string(strategy) + ")").c_str());
 
     if (map_out) {
         NccMap& m = *map_out;
@@ -202,7 +228,53 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     return peak;
 }
 
-std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision) {
+void GlNcc::blend_numerator(const RectI& cand, int templ_w, int templ_h) {
+    if (!target_tex_valid_) {
+        // The target buffer becomes a texture without a round trip (unpack from the SSBO).
+        target_tex_ = make_texture_2d(GL_R32F, tw_, th_);
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, target_id_);
+        glTextureSubImage2D(target_tex_.id(), 0, 0, 0, tw_, th_, GL_RED, GL_FLOAT, nullptr);
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+        target_tex_valid_ = true;
+    }
+    if (cand.w != num_w_ || cand.h != num_h_) {
+        num_tex_ = make_texture_2d(GL_R32F, cand.w, cand.h);
+        unsigned fbo = 0;
+        glCreateFramebuffers(1, &fbo);
+        num_fbo_ = GlFramebuffer::adopt(fbo);
+        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, num_tex_.id(), 0);
+        if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw GlError("GL NCC (blend): r32f render target incomplete");
+        num_w_ = cand.w;
+        num_h_ = cand.h;
+    }
+    const GlProgram& p = blend_prog_;
+    glProgramUniform2i(p.id(), p.uniform("psize"), templ_w, templ_h);
+    glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
+    glProgramUniform1f(p.id(), p.uniform("shift"), float(shift_));
+    glBindFramebuffer(GL_FRAMEBUFFER, num_fbo_.id());
+    glViewport(0, 0, cand.w, cand.h);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(num_fbo_.id(), GL_COLOR, 0, zero);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_SCISSOR_TEST);
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE);
+    p.use();
+    glBindTextureUnit(0, target_tex_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, templ_.id());
+    glBindVertexArray(vao_.id());
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, templ_h);
+    glDisable(GL_BLEND);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    ctx_.check("NCC numerator (blend)");
+}
+
+std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision,
+                                      SatBuild build) {
     if (img.empty() || win_w < 1 || win_h < 1 || win_w > img.width || win_h > img.height)
         throw UsageError("window_std: window does not fit the image");
     double mean = 0.0;
@@ -210,7 +282,7 @@ std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, S
     mean /= double(img.px.size());
     GlBuffer src = make_buffer(img.px.size() * sizeof(float), img.px.data());
     GlBuffer s1, s2;
-    build_sat(src, img.width, img.height, mean, precision, s1, s2);
+    build_sat(src, img.width, img.height, mean, precision, build, s1, s2);
     const int cw = img.width - win_w + 1, ch = img.height - win_h + 1;
     GlBuffer out = make_buffer(std::size_t(cw) * std::size_t(ch) * sizeof(double));
     const GlProgram& p = precision == SatPrecision::ShiftedDouble ? std_prog_ : std_naive_prog_;

@@ -3,6 +3,7 @@
 // compute passes; only the peak's few numbers come back unless the map is asked for.
 // Results follow tracking/ncc.h (flat template / flat windows: CC 0 with a flag, never NaN).
 #pragma once
+#include <string>
 #include <vector>
 
 #include "core/image.h"
@@ -17,7 +18,16 @@ class GlContext;
 enum class GlNccStrategy {
     Direct,  // one invocation per candidate position
     Tiled,   // 16x16 candidates per workgroup, target tile and template block in shared memory
+    Blend,   // render-to-texture: a quad per template row, summed by additive blending (paper, V)
 };
+
+// "direct", "tiled", "blend"; UsageError for another name.
+GlNccStrategy parse_gl_ncc_strategy(const std::string& name);
+std::string to_string(GlNccStrategy s);
+
+// How the summed-area tables are scanned: one invocation per row/column walking it serially,
+// or a parallel scan per row/column (shaders/sat_scan.comp.glsl). Both sum in double.
+enum class SatBuild { Serial, ParallelScan };
 
 // How the summed-area tables are built: ours, and the textbook one kept for the test that
 // shows why (float32 sums of raw 16-bit-offset data lose the window variance).
@@ -33,6 +43,8 @@ public:
     // GlDrr::raymarch_to_gpu); `mean` is the shift for the SATs (any value near the image's
     // mean). The buffer is not copied: it must stay alive and unchanged while searching.
     void set_target_gpu(const GlBuffer& target, int width, int height, double mean);
+    // How the next set_target builds the SATs (default Serial).
+    void set_sat_build(SatBuild b) { sat_build_ = b; }
     int target_width() const { return tw_; }
     int target_height() const { return th_; }
 
@@ -46,14 +58,25 @@ public:
 
     // Diagnostic for tests: std. deviation of every win_w x win_h window of `img`, from SATs
     // built on the GPU with the given precision (row-major over the (W-w+1) x (H-h+1) positions).
-    std::vector<double> window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision);
+    // ParallelScan exists only in ShiftedDouble precision (UsageError otherwise).
+    std::vector<double> window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision,
+                                   SatBuild build = SatBuild::Serial);
 
 private:
     void build_sat(const GlBuffer& target, int width, int height, double shift, SatPrecision precision,
-                   GlBuffer& s1, GlBuffer& s2);
+                   SatBuild build, GlBuffer& s1, GlBuffer& s2);
+    // The blend strategy's numerator into num_tex_ (cand.w x cand.h r32f).
+    void blend_numerator(const RectI& cand, int templ_w, int templ_h);
     GlContext& ctx_;
     GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_, templ_sum_prog_, templ_prog_;
+    GlProgram scan_prog_, blend_prog_, finish_tex_prog_;
     GlBuffer target_, sat1_, sat2_, templ_, map_, flat_, result_, stats_;
+    GlTexture target_tex_, num_tex_;  // blend: the target as an r32f texture, the numerator render target
+    GlFramebuffer num_fbo_;
+    GlVertexArray vao_;
+    int num_w_ = 0, num_h_ = 0;
+    bool target_tex_valid_ = false;
+    SatBuild sat_build_ = SatBuild::Serial;
     std::size_t map_capacity_ = 0, templ_capacity_ = 0;
     unsigned target_id_ = 0;  // target_ or the caller's buffer (set_target_gpu)
     int tw_ = 0, th_ = 0;

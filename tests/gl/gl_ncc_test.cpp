@@ -10,6 +10,7 @@
 #include "support/test_support.h"
 #include "tracking/gl_ncc.h"
 #include "tracking/ncc.h"
+#include "core/errors.h"
 
 using namespace lt;
 
@@ -29,12 +30,16 @@ GlNcc& ncc() {
     return n;
 }
 
-// GL map (both strategies) against the CPU map and the direct double reference.
-void check_maps(const ImageF& target, const ImageF& templ, const RectI& cand, const char* what) {
+// GL map (every strategy, SATs built by `build`) against the CPU map and the direct double reference.
+void check_maps(const ImageF& target, const ImageF& templ, const RectI& cand, const char* what,
+                SatBuild build = SatBuild::Serial) {
+    ncc().set_sat_build(build);
     ncc().set_target(target);
+    ncc().set_sat_build(SatBuild::Serial);
     const NccMap cpu = ncc_map(target, templ, cand, NccMethod::Direct);
-    for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled}) {
-        const char* sname = s == GlNccStrategy::Direct ? "direct" : "tiled";
+    for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled, GlNccStrategy::Blend}) {
+        const std::string sname_s = to_string(s) + (build == SatBuild::ParallelScan ? "+scan" : "");
+        const char* sname = sname_s.c_str();
         NccMap gpu;
         const NccPeak pk = ncc().search(templ, cand, 3.0, s, &gpu);
         ASSERT_EQ(gpu.width, cpu.width) << what;
@@ -82,10 +87,15 @@ void check_maps(const ImageF& target, const ImageF& templ, const RectI& cand, co
 }  // namespace
 
 // The textbook float32 SAT of raw 16-bit-offset data loses the window variance; ours keeps it.
-TEST(GlSat, ShiftedDoubleKeepsTinyVarianceAt60000Offset) {
-    const ImageF img = textured(96, 80, 60000.0, 0.5, 7);
+// Both builds (serial per row, parallel scan); the scan also on an image wider and taller than
+// its 256-invocation workgroup, so chunks of several pixels are scanned.
+class GlSatBuild : public ::testing::TestWithParam<SatBuild> {};
+
+TEST_P(GlSatBuild, ShiftedDoubleKeepsTinyVarianceAt60000Offset) {
+    const bool scan = GetParam() == SatBuild::ParallelScan;
+    const ImageF img = textured(scan ? 613 : 96, scan ? 300 : 80, 60000.0, 0.5, 7);
     const int w = 15, h = 15;
-    const auto safe = ncc().window_std(img, w, h, SatPrecision::ShiftedDouble);
+    const auto safe = ncc().window_std(img, w, h, SatPrecision::ShiftedDouble, GetParam());
     const auto naive = ncc().window_std(img, w, h, SatPrecision::NaiveFloat32);
     const int cw = img.width - w + 1, ch = img.height - h + 1;
     double worst_safe = 0.0, worst_naive = 0.0;
@@ -104,10 +114,30 @@ TEST(GlSat, ShiftedDoubleKeepsTinyVarianceAt60000Offset) {
             if (!(es <= worst_safe)) worst_safe = es;
             if (!(en <= worst_naive)) worst_naive = en;
         }
-    std::printf("[ GL ] window std at 60000 + 0.5 signal: shifted-double SAT rel err %.1e, naive float32 SAT %.1e\n",
-                worst_safe, worst_naive);
+    std::printf("[ GL ] window std at 60000 + 0.5 signal: shifted-double SAT (%s) rel err %.1e, naive float32 SAT %.1e\n",
+                scan ? "parallel scan" : "serial", worst_safe, worst_naive);
     if (!(worst_safe < 1e-6)) ADD_FAILURE() << "shifted double SAT: rel error " << worst_safe;
     if (!(worst_naive > 0.1)) ADD_FAILURE() << "naive float32 SAT unexpectedly accurate: " << worst_naive;
+}
+
+INSTANTIATE_TEST_SUITE_P(Builds, GlSatBuild, ::testing::Values(SatBuild::Serial, SatBuild::ParallelScan));
+
+TEST(GlSat, ParallelScanRefusesFloat32) {
+    EXPECT_THROW(ncc().window_std(textured(20, 20, 0.0, 1.0, 1), 3, 3, SatPrecision::NaiveFloat32, SatBuild::ParallelScan),
+                 UsageError);
+}
+
+TEST(GlNcc, MapsMatchCpuWithParallelScanSats) {
+    const ImageF target = textured(300, 90, 300.0, 120.0, 4);
+    check_maps(target, crop(target, 140, 22, 23, 19), RectI{}, "ordinary 23x19, all", SatBuild::ParallelScan);
+    const ImageF offset = textured(280, 64, 60000.0, 0.5, 5);
+    check_maps(offset, crop(offset, 30, 20, 17, 13), RectI{}, "60000 + tiny signal", SatBuild::ParallelScan);
+}
+
+TEST(GlNccStrategy, NamesRoundTrip) {
+    for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled, GlNccStrategy::Blend})
+        EXPECT_EQ(parse_gl_ncc_strategy(to_string(s)), s);
+    EXPECT_THROW(parse_gl_ncc_strategy("fft"), UsageError);
 }
 
 TEST(GlNcc, MapsMatchCpuOrdinaryImage) {

@@ -228,7 +228,8 @@ int run(const std::string& out_dir, bool small, double series_budget_s, int max_
         const char* name;
         GlNccStrategy st;
     };
-    const Strategy strategies[] = {{"direct", GlNccStrategy::Direct}, {"tiled", GlNccStrategy::Tiled}};
+    const Strategy strategies[] = {{"direct", GlNccStrategy::Direct}, {"tiled", GlNccStrategy::Tiled},
+                                   {"blend", GlNccStrategy::Blend}};
     for (const auto& [label, cand] : {std::pair<std::string, RectI>{"constrained " + std::to_string(s.constrained) + "^2", constrained},
                                       std::pair<std::string, RectI>{"whole image", whole}}) {
         t0 = Clock::now();
@@ -250,7 +251,36 @@ int run(const std::string& out_dir, bool small, double series_budget_s, int max_
             rep.timing.push_back(time_row(pass, s.budget_s, [&] { ncc.search(templ, cand, 2.0, st.st); }, "map + peak on the GPU"));
         }
     }
-    rep.timing.push_back(time_row("ncc set_target (upload + SATs) " + det, s.budget_s, [&] { ncc.set_target(gl_exact); }));
+    rep.timing.push_back(time_row("ncc set_target (upload + serial SATs) " + det, s.budget_s, [&] { ncc.set_target(gl_exact); }));
+    ncc.set_sat_build(SatBuild::ParallelScan);
+    rep.timing.push_back(time_row("ncc set_target (upload + parallel-scan SATs) " + det, s.budget_s, [&] { ncc.set_target(gl_exact); }));
+    ncc.set_sat_build(SatBuild::Serial);
+    // Both SAT builds against double window sums of a 16-bit-offset image (60000 + small signal),
+    // where float32 SATs lose the variance (tests/gl/gl_ncc_test.cpp, GlSatBuild).
+    {
+        ImageF offset(s.detector, s.detector);
+        for (std::size_t k = 0; k < offset.px.size(); ++k) offset.px[k] = float(60000.0 + 0.5 * rng.gaussian());
+        const int w = 15;
+        const int cw = offset.width - w + 1;
+        for (SatBuild b : {SatBuild::Serial, SatBuild::ParallelScan}) {
+            const std::vector<double> sd = ncc.window_std(offset, w, w, SatPrecision::ShiftedDouble, b);
+            double worst = 0.0;
+            for (int y = 0; y < cw; y += 37)
+                for (int x = 0; x < cw; x += 37) {
+                    double m = 0.0, v = 0.0;
+                    for (int t = 0; t < w; ++t)
+                        for (int u = 0; u < w; ++u) m += offset.at(x + u, y + t);
+                    m /= w * w;
+                    for (int t = 0; t < w; ++t)
+                        for (int u = 0; u < w; ++u) v += (offset.at(x + u, y + t) - m) * (offset.at(x + u, y + t) - m);
+                    const double ref = std::sqrt(v / (w * w));
+                    const double e = std::abs(sd[std::size_t(y) * std::size_t(cw) + std::size_t(x)] - ref) / ref;
+                    if (!(e <= worst)) worst = e;
+                }
+            rep.agreement.push_back({std::string("sat ") + (b == SatBuild::Serial ? "serial" : "parallel scan") +
+                                         " (60000 + 0.5 noise)", "window std rel err vs CPU double", worst, 1e-6});
+        }
+    }
     std::printf("ncc: done (%.1f s)\n", seconds_since(t_start));
     std::fflush(stdout);
 

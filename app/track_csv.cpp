@@ -22,6 +22,23 @@ std::string csv_number(double v, int digits) {
     return b;
 }
 
+std::string track_status_name(TrackStatus s) {
+    switch (s) {
+        case TrackStatus::Ok: return "ok";
+        case TrackStatus::Recovered: return "recovered";
+        case TrackStatus::Weak: return "weak";
+        case TrackStatus::Lost: return "lost";
+        case TrackStatus::NoTumor: return "no_tumor";
+    }
+    return "weak";
+}
+
+TrackStatus parse_track_status(const std::string& text) {
+    for (TrackStatus s : {TrackStatus::Ok, TrackStatus::Recovered, TrackStatus::Weak, TrackStatus::Lost, TrackStatus::NoTumor})
+        if (text == track_status_name(s)) return s;
+    return TrackStatus::Weak;
+}
+
 bool TrackRow::tracked() const { return std::isfinite(u_px) && std::isfinite(v_px); }
 
 namespace {
@@ -35,15 +52,22 @@ To with_design_fields(const From& r) {
     t.v_px = r.v_px;
     t.cc_first = r.cc_first;
     t.cc_second = r.cc_second;
-    t.status = r.status;
     t.first = r.first;
     t.second = r.second;
     return t;
 }
 }  // namespace
 
-TrackRow to_track_row(const TrackResult& r) { return with_design_fields<TrackRow>(r); }
-TrackResult to_track_result(const TrackRow& r) { return with_design_fields<TrackResult>(r); }
+TrackRow to_track_row(const TrackResult& r) {
+    TrackRow t = with_design_fields<TrackRow>(r);
+    t.status = track_status_name(r.status);
+    return t;
+}
+TrackResult to_track_result(const TrackRow& r) {
+    TrackResult t = with_design_fields<TrackResult>(r);
+    t.status = parse_track_status(r.status);
+    return t;
+}
 
 std::vector<TruthPoint> match_truth(const std::string& path, const std::vector<GroundTruthRow>& rows,
                                     const CbctGeometry& g) {

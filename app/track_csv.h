@@ -36,6 +36,8 @@ struct TrackRow {
     RectI first, second;            // matching window and tumour box as found (detector pixels)
     bool tracked() const;           // finite centroid
     bool pending() const { return status == "pending"; }
+    // The tracker did not vouch for the position (DESIGN.md: only ok and recovered are trusted).
+    bool untrusted() const { return status == "weak" || status == "lost"; }
 };
 
 // Strict reader of `lungtrack track`'s track.csv: a header naming at least the DESIGN.md
@@ -58,6 +60,11 @@ std::vector<TruthPoint> match_truth(const std::string& path, const std::vector<G
 // The whole file's text; `truth` empty or one point per projection of g.
 std::string track_csv(const std::vector<TrackResult>& results, const std::vector<TruthPoint>& truth,
                       const CbctGeometry& g);
+
+// The status column's text (DESIGN.md: ok, recovered, weak, lost, no_tumor) and back; text that
+// names no status reads as weak (a row nobody vouches for).
+std::string track_status_name(TrackStatus s);
+TrackStatus parse_track_status(const std::string& text);
 
 // Fixed-point text ("nan" for NaN), as every column is written.
 std::string csv_number(double v, int digits = 4);

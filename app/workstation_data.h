@@ -31,6 +31,7 @@ struct MissCounts {
     std::size_t marked = 0;        // misses the physicist marked
     std::size_t automatic = 0;     // error > tolerance against ground truth (or untracked)
     std::size_t disagree = 0;      // marked xor automatic
+    std::size_t untrusted = 0;     // the tracker's own weak / lost frames
     bool have_truth = false;
     double success_rate() const { return projections ? double(projections - marked) / double(projections) : 0.0; }
     double automatic_success_rate() const {
@@ -63,8 +64,6 @@ public:
     // Returns its position, or size() when no row has that index.
     std::size_t set_row(const TrackRow& row);
     std::size_t position_of(int index) const;
-    // Row whose angle is nearest to angle_deg (a plot click).
-    std::size_t nearest_row_by_angle(double angle_deg) const;
     // Seconds between projections (median of time_s steps; 1/15 s when times are missing).
     double frame_interval_s() const { return frame_interval_s_; }
 

@@ -49,7 +49,7 @@ struct TrackImageFits {
 
 // What a key or a button asks the workstation to do.
 struct Action {
-    enum class Kind { Step, First, Last, Select, TogglePlay, ToggleMiss, PrevMiss, NextMiss, Export, Rerun };
+    enum class Kind { Step, First, Last, Select, TogglePlay, ToggleMiss, PrevMiss, NextMiss, PrevUnsure, NextUnsure, Export, Rerun };
     Kind kind = Kind::Step;
     long amount = 0;  // Step: projections (negative: back); Select: the row
 };

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "core/errors.h"
-#include "fake_backend.h"
+#include "tracker_rig.h"
 #include "tracking/tracker.h"
 
 namespace lt {
@@ -15,46 +15,12 @@ namespace {
 
 using test::anatomy;
 using test::bump;
-
-constexpr double kTumorRadiusPx = 10.0, kTumorAmp = 0.6;
-
-struct Frame {
-    glm::dvec2 anatomy_shift, tumor_shift;  // detector pixels (tumour shift is on top of the anatomy's)
-};
-
-// Projection = anatomy moved by a + tumour (at c0 planning position) moved by a + t, + noise.
-ImageF make_projection(const CbctGeometry& g, glm::dvec2 c0, const Frame& f, double noise_sigma, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::normal_distribution<double> noise(0.0, noise_sigma);
-    ImageF img(g.detector.cols, g.detector.rows);
-    for (int r = 0; r < img.height; ++r)
-        for (int c = 0; c < img.width; ++c) {
-            const double ac = c - f.anatomy_shift.x, ar = r - f.anatomy_shift.y;
-            img.at(c, r) = float(anatomy(ac, ar) +
-                                 bump(ac - f.tumor_shift.x, ar - f.tumor_shift.y, c0.x, c0.y, kTumorRadiusPx, kTumorAmp) +
-                                 (noise_sigma > 0 ? noise(rng) : 0.0));
-        }
-    return img;
-}
-
-struct Rig {
-    CbctGeometry g;
-    Scene scene;
-    glm::dvec2 c0;  // planning centroid on the detector (same for every angle used)
-    test::FakeBackend backend;
-    Rig(CbctGeometry geom, glm::dvec3 centre_mm, double amp = kTumorAmp)
-        : g(std::move(geom)), scene(test::box_scene(centre_mm, 6)), c0(project(g, scene)),
-          backend(g, anatomy, [c = c0, amp](double x, double y) { return bump(x, y, c.x, c.y, kTumorRadiusPx, amp); }) {}
-    static glm::dvec2 project(const CbctGeometry& g, const Scene& s) {
-        glm::dvec2 cr;
-        ViewGeometry::make(g, std::size_t(0)).project(s.tumor_centroid_mm, cr);
-        return cr;
-    }
-};
-
-double error_px(const TrackResult& r, glm::dvec2 c0, const Frame& f) {
-    return glm::length(glm::dvec2(r.u_px, r.v_px) - (c0 + f.anatomy_shift + f.tumor_shift));
-}
+using test::error_px;
+using test::Frame;
+using test::kTumorAmp;
+using test::kTumorRadiusPx;
+using test::make_projection;
+using test::Rig;
 
 TEST(Tracker, BinnedViewPixelCentresLandOnFinePixels) {
     const CbctGeometry g = test::small_geometry(1);
@@ -92,8 +58,8 @@ TEST(Tracker, KnownSubpixelShiftsAreRecovered) {
     for (int i = 0; i < 12; ++i) {
         const Frame f{{0.37 + 0.21 * i, -0.62 + 0.13 * i}, {4.0 * std::sin(0.6 * i) + 0.29, 6.5 * std::cos(0.5 * i) - 0.41}};
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
-        EXPECT_NE(r.status, "weak") << i;
-        EXPECT_NE(r.status, "no_tumor") << i;
+        EXPECT_NE(r.status, TrackStatus::Weak) << i;
+        EXPECT_NE(r.status, TrackStatus::NoTumor) << i;
         worst = std::max(worst, error_px(r, rig.c0, f));
         // The tumour is in the projection but not in the tumour-free DRR: it pulls the first
         // match a little; the tumour's own position does not inherit that (second stage).
@@ -111,7 +77,7 @@ TEST(Tracker, NoisyFramesStayWithinAFractionOfAPixel) {
         const Frame f{{1.3, -0.4}, {8.0 * std::sin(0.7 * i), 3.0 * std::cos(0.7 * i)}};
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.02, 100 + i));
         const double e = error_px(r, rig.c0, f);
-        if (!(e < 0.5)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << r.status;
+        if (!(e < 0.5)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << int(r.status);
     }
 }
 
@@ -127,17 +93,17 @@ TEST(Tracker, RecoversAfterAForcedMiss) {
             for (float& v : p.px) v = float(noise(rng));
         const TrackResult r = tracker.track(i, p);
         if (i == 3) {
-            EXPECT_EQ(r.status, "weak");
+            EXPECT_EQ(r.status, TrackStatus::Weak);
             EXPECT_TRUE(r.full_search);
             EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));  // a (poor) best guess exists
             continue;
         }
         if (i == 4) {
             EXPECT_TRUE(r.full_search);
-            EXPECT_EQ(r.status, "recovered");
+            EXPECT_EQ(r.status, TrackStatus::Recovered);
         }
         if (i > 4) {
-            EXPECT_EQ(r.status, "ok");
+            EXPECT_EQ(r.status, TrackStatus::Ok);
         }
         const double e = error_px(r, rig.c0, f);
         if (!(e < 0.1)) ADD_FAILURE() << "frame " << i << " error " << e;
@@ -155,33 +121,41 @@ TEST(Tracker, MotionLargerThanTheSearchRadiusTriggersRecovery) {
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
         EXPECT_EQ(r.full_search, i == 0 || i == 3) << i;
         if (i == 3) {
-            EXPECT_EQ(r.status, "recovered");
+            EXPECT_EQ(r.status, TrackStatus::Recovered);
         }
         const double e = error_px(r, rig.c0, f);
         if (!(e < 0.1)) ADD_FAILURE() << "frame " << i << " error " << e;
     }
 }
 
-TEST(Tracker, TumourDriftBeyondTheMotionMarginIsFollowed) {
-    // Motion room ~10 px (5 mm at the isocentre); the tumour drifts 2 px per frame to 30 px.
-    Rig rig(test::small_geometry(16), glm::dvec3(0.0));
-    for (bool follow : {true, false}) {
-        TrackerOptions o;
-        o.motion_margin_mm = 5.0;
-        o.window_scale = 2.0;
-        o.follow_tumor = follow;
-        Tracker tracker(rig.backend, rig.scene, rig.g, o);
-        double last_error = 0.0;
-        for (int i = 0; i < 16; ++i) {
-            const Frame f{{0.4, -0.3}, {0.3 * i, 2.0 * i}};
-            const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
-            last_error = error_px(r, rig.c0, f);
-            if (follow && !(last_error < 0.15)) ADD_FAILURE() << "frame " << i << " error " << last_error;
+TEST(Tracker, TumourDriftBeyondTheMotionMarginIsRejectedNotFollowed) {
+    // Motion room ~10 px (5 mm at the isocentre); the tumour drifts 2 px per frame to 18 px
+    // below its planned position and back. Within the room it is found; beyond it (issue #18:
+    // the allowed region is the planned position plus the margin) no frame is trusted; once
+    // it is back the track is trusted again.
+    Rig rig(test::small_geometry(20), glm::dvec3(0.0));
+    TrackerOptions o;
+    o.motion_margin_mm = 5.0;
+    o.window_scale = 2.0;
+    Tracker tracker(rig.backend, rig.scene, rig.g, o);
+    int back_trusted = 0;
+    for (int i = 0; i < 20; ++i) {
+        const double v = 2.0 * (i <= 9 ? i : 19 - i);
+        const Frame f{{0.4, -0.3}, {0.3, v}};
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        const bool trusted = r.status == TrackStatus::Ok || r.status == TrackStatus::Recovered;
+        const double room = r.motion_room_px[1];
+        ASSERT_GE(room, 8);
+        ASSERT_LE(room, 12);
+        const double e = error_px(r, rig.c0, f);
+        if (v <= room - 2.0 && !(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e;
+        if (v > room + 1.0) {
+            EXPECT_FALSE(trusted) << "frame " << i << " (" << v << " px) is outside the allowed region";
+            if (r.rejected) EXPECT_TRUE(std::isnan(r.u_px)) << i;
         }
-        if (!follow) {
-            EXPECT_GT(last_error, 5.0) << "without following, the corridor cannot reach 30 px";
-        }
+        if (i >= 15 && trusted && e < 0.15) ++back_trusted;
     }
+    EXPECT_EQ(back_trusted, 5) << "trusted again once back";
 }
 
 TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
@@ -199,7 +173,7 @@ TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
         EXPECT_TRUE(r.window_drr.contains(r.tumor_box));
         EXPECT_TRUE(RectI({0, 0, 256, 256}).contains(r.first));
         const double e = error_px(r, rig.c0, f);
-        if (!(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << r.status;
+        if (!(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e << " status " << int(r.status);
     }
 }
 
@@ -208,7 +182,7 @@ TEST(Tracker, FlatProjectionIsWeakWithFiniteScoresAndNoPosition) {
     Tracker tracker(rig.backend, rig.scene, rig.g);
     for (int i = 0; i < 3; ++i) {
         const TrackResult r = tracker.track(i, ImageF(256, 256, 60000.0f));
-        EXPECT_EQ(r.status, "weak");
+        EXPECT_EQ(r.status, TrackStatus::Weak);
         EXPECT_EQ(r.cc_first, 0.0);
         EXPECT_EQ(r.cc_second, 0.0);
         EXPECT_TRUE(std::isnan(r.u_px) && std::isnan(r.v_px));  // not tracked, and saying so
@@ -219,7 +193,7 @@ TEST(Tracker, EmptyTumourDrrIsReportedNotTracked) {
     Rig rig(test::small_geometry(2), glm::dvec3(0.0), /*amp=*/0.0);
     Tracker tracker(rig.backend, rig.scene, rig.g);
     const TrackResult r = tracker.track(0, make_projection(rig.g, rig.c0, Frame{}, 0.0, 0));
-    EXPECT_EQ(r.status, "no_tumor");
+    EXPECT_EQ(r.status, TrackStatus::NoTumor);
     EXPECT_TRUE(std::isnan(r.u_px) && std::isnan(r.v_px));
 }
 
@@ -251,13 +225,13 @@ TEST(Tracker, RivalPeakInTheCorridorMakesTheSecondSearchWeak) {
         return tracker.track(index, img);
     };
     const TrackResult clean = tracker.track(0, make_projection(rig.g, rig.c0, f, 0.0, 0));
-    EXPECT_EQ(clean.status, "ok");
+    EXPECT_EQ(clean.status, TrackStatus::Ok);
     EXPECT_FALSE(clean.second_ambiguous);
     const TrackResult rival = with_decoy(1);
     EXPECT_TRUE(rival.second_ambiguous);
-    EXPECT_EQ(rival.status, "weak");
+    EXPECT_EQ(rival.status, TrackStatus::Weak);
     const TrackResult after = tracker.track(2, make_projection(rig.g, rig.c0, f, 0.0, 0));
-    EXPECT_NE(after.status, "weak");
+    EXPECT_NE(after.status, TrackStatus::Weak);
     const double e = error_px(after, rig.c0, f);
     if (!(e < 0.1)) ADD_FAILURE() << "after the rival frame: error " << e << " px";
 }

@@ -4,7 +4,9 @@
 //  - TILED: 16x16 candidates per workgroup share the target tile and a 16x16 template block
 //    in shared memory, the template walked block by block (any template size);
 //  - NUMERATOR_TEXTURE: the numerator sum f'·(w - shift) computed elsewhere (the blend
-//    strategy's render target, texel = map entry); this pass only adds the denominators.
+//    strategy's render target, texel = map entry); this pass only adds the denominators;
+//  - NUMERATOR_BUFFER: the same sum from the FFT strategy's inverse transform (real parts of a
+//    num_row-wide complex double grid indexed by target position, times num_scale).
 // f' is the zero-mean template (float). The target w is the raw float image; c is a shift close
 // to the window mean so float products stay small; the exact covariance is recovered as
 //   sum f'(w - mean) = sum f'(w - c) - (mean - c)·sum f'      (sum f' in double, ~0).
@@ -63,6 +65,11 @@ void window_stats(int x, int y, out double mean_s, out double var_n) {
 #ifdef NUMERATOR_TEXTURE
 layout(binding = 0) uniform sampler2D num_tex;
 #endif
+#ifdef NUMERATOR_BUFFER
+layout(std430, binding = 6) readonly buffer Num { dvec2 num[]; };
+uniform int num_row;
+uniform double num_scale;
+#endif
 
 #ifdef TILED
 const int B = 16;                 // candidates per side = template block side
@@ -104,6 +111,9 @@ void main() {
             barrier();
         }
     }
+#elif defined(NUMERATOR_BUFFER)
+    float c = float(shift);
+    double acc = inside ? num[y * num_row + x].x * num_scale : 0.0;
 #elif defined(NUMERATOR_TEXTURE)
     float c = float(shift);
     double acc = inside ? double(texelFetch(num_tex, m, 0).r) : 0.0;

@@ -304,7 +304,7 @@ int run(const std::string& out_dir, bool small, double series_budget_s, int max_
         const TrackResult r = tracker.track(i, proj);
         per_proj.push_back(seconds_since(a));
         glm::dvec2 truth;
-        if ((r.status == "ok" || r.status == "recovered") && v.project(c.tumor_centroid_mm + sh, truth)) {
+        if ((r.status == TrackStatus::Ok || r.status == TrackStatus::Recovered) && v.project(c.tumor_centroid_mm + sh, truth)) {
             ++trusted;
             err_px.push_back(glm::length(glm::dvec2(r.u_px, r.v_px) - truth));  // not std::hypot: GLIBC_2.35
         }

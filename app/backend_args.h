@@ -19,7 +19,7 @@ BackendKind parse_backend(const Args& a, BackendKind fallback);
 std::optional<DrrMethod> parse_drr_method(const Args& a, const std::string& option, const std::string& fallback,
                                           BackendKind kind, bool allow_auto);
 
-// --ncc into `c`: ours|opencv on the CPU (default ours), direct|tiled|blend on GL (default direct).
+// --ncc into `c`: ours|opencv on the CPU (default ours), direct|tiled|blend|fft on GL (default direct).
 void parse_ncc(const Args& a, BackendChoice& c);
 // The --ncc word of c's NCC for its backend kind (as summary.json records it).
 std::string ncc_name(const BackendChoice& c);

@@ -3,6 +3,7 @@
 
 #include <GL/glcorearb.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -20,7 +21,8 @@ GlNccStrategy parse_gl_ncc_strategy(const std::string& name) {
     if (name == "direct") return GlNccStrategy::Direct;
     if (name == "tiled") return GlNccStrategy::Tiled;
     if (name == "blend") return GlNccStrategy::Blend;
-    throw UsageError("unknown GL NCC strategy '" + name + "' (direct, tiled, blend)");
+    if (name == "fft") return GlNccStrategy::Fft;
+    throw UsageError("unknown GL NCC strategy '" + name + "' (direct, tiled, blend, fft)");
 }
 
 std::string to_string(GlNccStrategy s) {
@@ -28,6 +30,7 @@ std::string to_string(GlNccStrategy s) {
         case GlNccStrategy::Direct: return "direct";
         case GlNccStrategy::Tiled: return "tiled";
         case GlNccStrategy::Blend: return "blend";
+        case GlNccStrategy::Fft: return "fft";
     }
     return "?";
 }
@@ -43,6 +46,10 @@ GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
     scan_prog_ = make_compute_program("sat_scan.comp.glsl");
     blend_prog_ = make_graphics_program("ncc_blend.vert.glsl", "ncc_blend.frag.glsl");
     finish_tex_prog_ = make_compute_program("ncc_map.comp.glsl", "#define NUMERATOR_TEXTURE\n");
+    finish_buf_prog_ = make_compute_program("ncc_map.comp.glsl", "#define NUMERATOR_BUFFER\n");
+    fft_prog_ = make_compute_program("fft_radix2.comp.glsl");
+    fft_pack_prog_ = make_compute_program("fft_ops.comp.glsl", "#define PACK\n");
+    fft_mul_prog_ = make_compute_program("fft_ops.comp.glsl");
     unsigned vao = 0;
     glCreateVertexArrays(1, &vao);  // attribute-less: the quads come from gl_VertexID
     vao_ = GlVertexArray::adopt(vao);
@@ -85,6 +92,7 @@ void GlNcc::set_target_gpu(const GlBuffer& target, int width, int height, double
     th_ = height;
     shift_ = mean;
     target_tex_valid_ = false;
+    target_spec_valid_ = false;
     build_sat(target, width, height, shift_, SatPrecision::ShiftedDouble, sat_build_, sat1_, sat2_);
     const std::size_t last = std::size_t(width + 1) * std::size_t(height + 1) - 1;
     read_buffer(sat2_, last * sizeof(double), sizeof(double), &total_sq_);  // one number back
@@ -157,9 +165,15 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     }
 
     if (strategy == GlNccStrategy::Blend && !flat_template) blend_numerator(cand, templ_w, templ_h);
+    if (strategy == GlNccStrategy::Fft && !flat_template) fft_numerator(templ_w, templ_h);
     const GlProgram& p = strategy == GlNccStrategy::Tiled   ? tiled_prog_
                          : strategy == GlNccStrategy::Blend ? finish_tex_prog_
+                         : strategy == GlNccStrategy::Fft   ? finish_buf_prog_
                                                             : direct_prog_;
+    if (strategy == GlNccStrategy::Fft) {
+        glProgramUniform1i(p.id(), p.uniform("num_row"), fft_p_);
+        glProgramUniform1d(p.id(), p.uniform("num_scale"), 1.0 / (double(fft_p_) * double(fft_q_)));
+    }
     glProgramUniform2i(p.id(), p.uniform("tsize"), tw_, th_);
     glProgramUniform2i(p.id(), p.uniform("psize"), templ_w, templ_h);
     glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
@@ -177,6 +191,7 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, map_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, flat_.id());
     if (strategy == GlNccStrategy::Blend) glBindTextureUnit(0, num_tex_.id());
+    if (strategy == GlNccStrategy::Fft) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, templ_spec_.id());
     glDispatchCompute(groups(cand.w, 16), groups(cand.h, 16), 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     ctx_.check(("NCC map (" + to_string(strategy) + ")").c_str());
@@ -271,6 +286,101 @@ void GlNcc::blend_numerator(const RectI& cand, int templ_w, int templ_h) {
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
     ctx_.check("NCC numerator (blend)");
+}
+
+namespace {
+
+int pow2_at_least(int n) {
+    int p = 1;
+    while (p < n) p <<= 1;
+    return p;
+}
+
+// exp(-2 pi i j / n), j < n/2, in double (the shader has no double sin/cos).
+GlBuffer twiddles(int n) {
+    std::vector<double> t(std::size_t(std::max(1, n / 2)) * 2);
+    for (int j = 0; j < n / 2; ++j) {
+        const double a = -2.0 * 3.14159265358979323846 * double(j) / double(n);
+        t[2 * std::size_t(j)] = std::cos(a);
+        t[2 * std::size_t(j) + 1] = std::sin(a);
+    }
+    return make_buffer(t.size() * sizeof(double), t.data());
+}
+
+int log2_of(int p) {
+    int l = 0;
+    while ((1 << l) < p) ++l;
+    return l;
+}
+
+}  // namespace
+
+void GlNcc::fft2(const GlBuffer& data, bool inverse) {
+    const GlProgram& p = fft_prog_;
+    p.use();
+    glProgramUniform1i(p.id(), p.uniform("inverse"), inverse ? 1 : 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, data.id());
+    // Rows (length P, Q of them), then columns (length Q, P of them).
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, twiddle_p_.id());
+    glProgramUniform1i(p.id(), p.uniform("log2n"), log2_of(fft_p_));
+    glProgramUniform1i(p.id(), p.uniform("stride"), 1);
+    glProgramUniform1i(p.id(), p.uniform("line_stride"), fft_p_);
+    glDispatchCompute(unsigned(fft_q_), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, twiddle_q_.id());
+    glProgramUniform1i(p.id(), p.uniform("log2n"), log2_of(fft_q_));
+    glProgramUniform1i(p.id(), p.uniform("stride"), fft_p_);
+    glProgramUniform1i(p.id(), p.uniform("line_stride"), 1);
+    glDispatchCompute(unsigned(fft_p_), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
+void GlNcc::fft_numerator(int templ_w, int templ_h) {
+    // Circular correlation on P >= W, Q >= H: at every valid top-left position x + s < W <= P,
+    // so no wrapped term reaches the map.
+    const int P = pow2_at_least(tw_), Q = pow2_at_least(th_);
+    if (P > 2048 || Q > 2048)
+        throw UsageError("GL NCC (fft): target " + std::to_string(tw_) + "x" + std::to_string(th_) +
+                         " is over the 2048-point transform this pass supports");
+    const std::size_t bytes = std::size_t(P) * std::size_t(Q) * 2 * sizeof(double);
+    // The shift the map pass subtracts back (float(shift), as the other strategies).
+    const double shift = double(float(shift_));
+    auto pack = [&](unsigned src, int w, int h, double sh, const GlBuffer& dst) {
+        const GlProgram& k = fft_pack_prog_;
+        glProgramUniform2i(k.id(), k.uniform("src_size"), w, h);
+        glProgramUniform2i(k.id(), k.uniform("padded"), P, Q);
+        glProgramUniform1d(k.id(), k.uniform("shift"), sh);
+        k.use();
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, src);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, dst.id());
+        glDispatchCompute(groups(P, 16), groups(Q, 16), 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    };
+    if (P != fft_p_ || Q != fft_q_) {
+        fft_p_ = P;
+        fft_q_ = Q;
+        target_spec_ = make_buffer(bytes);
+        templ_spec_ = make_buffer(bytes);
+        twiddle_p_ = twiddles(P);
+        twiddle_q_ = twiddles(Q);
+        target_spec_valid_ = false;
+    }
+    if (!target_spec_valid_) {  // once per target
+        pack(target_id_, tw_, th_, shift, target_spec_);
+        fft2(target_spec_, false);
+        target_spec_valid_ = true;
+    }
+    pack(templ_.id(), templ_w, templ_h, 0.0, templ_spec_);
+    fft2(templ_spec_, false);
+    const GlProgram& m = fft_mul_prog_;
+    glProgramUniform2i(m.id(), m.uniform("padded"), P, Q);
+    m.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, templ_spec_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, target_spec_.id());
+    glDispatchCompute(groups(P, 16), groups(Q, 16), 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    fft2(templ_spec_, true);
+    ctx_.check("NCC numerator (fft)");
 }
 
 std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision,

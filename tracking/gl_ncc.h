@@ -19,9 +19,10 @@ enum class GlNccStrategy {
     Direct,  // one invocation per candidate position
     Tiled,   // 16x16 candidates per workgroup, target tile and template block in shared memory
     Blend,   // render-to-texture: a quad per template row, summed by additive blending (paper, V)
+    Fft,     // correlation by FFT: radix-2 double passes on the target padded to powers of two (<= 2048)
 };
 
-// "direct", "tiled", "blend"; UsageError for another name.
+// "direct", "tiled", "blend", "fft"; UsageError for another name.
 GlNccStrategy parse_gl_ncc_strategy(const std::string& name);
 std::string to_string(GlNccStrategy s);
 
@@ -67,9 +68,15 @@ private:
                    SatBuild build, GlBuffer& s1, GlBuffer& s2);
     // The blend strategy's numerator into num_tex_ (cand.w x cand.h r32f).
     void blend_numerator(const RectI& cand, int templ_w, int templ_h);
+    // The FFT strategy's numerator into templ_spec_ (unscaled inverse transform).
+    void fft_numerator(int templ_w, int templ_h);
+    void fft2(const GlBuffer& data, bool inverse);
     GlContext& ctx_;
     GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_, templ_sum_prog_, templ_prog_;
-    GlProgram scan_prog_, blend_prog_, finish_tex_prog_;
+    GlProgram scan_prog_, blend_prog_, finish_tex_prog_, fft_prog_, fft_pack_prog_, fft_mul_prog_, finish_buf_prog_;
+    GlBuffer target_spec_, templ_spec_, twiddle_p_, twiddle_q_;  // fft: P x Q complex double grids
+    int fft_p_ = 0, fft_q_ = 0;
+    bool target_spec_valid_ = false;
     GlBuffer target_, sat1_, sat2_, templ_, map_, flat_, result_, stats_;
     GlTexture target_tex_, num_tex_;  // blend: the target as an r32f texture, the numerator render target
     GlFramebuffer num_fbo_;

@@ -37,7 +37,7 @@ void check_maps(const ImageF& target, const ImageF& templ, const RectI& cand, co
     ncc().set_target(target);
     ncc().set_sat_build(SatBuild::Serial);
     const NccMap cpu = ncc_map(target, templ, cand, NccMethod::Direct);
-    for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled, GlNccStrategy::Blend}) {
+    for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled, GlNccStrategy::Blend, GlNccStrategy::Fft}) {
         const std::string sname_s = to_string(s) + (build == SatBuild::ParallelScan ? "+scan" : "");
         const char* sname = sname_s.c_str();
         NccMap gpu;
@@ -135,9 +135,9 @@ TEST(GlNcc, MapsMatchCpuWithParallelScanSats) {
 }
 
 TEST(GlNccStrategy, NamesRoundTrip) {
-    for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled, GlNccStrategy::Blend})
+    for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled, GlNccStrategy::Blend, GlNccStrategy::Fft})
         EXPECT_EQ(parse_gl_ncc_strategy(to_string(s)), s);
-    EXPECT_THROW(parse_gl_ncc_strategy("fft"), UsageError);
+    EXPECT_THROW(parse_gl_ncc_strategy("fourier"), UsageError);
 }
 
 TEST(GlNcc, MapsMatchCpuOrdinaryImage) {

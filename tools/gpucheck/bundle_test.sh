@@ -11,7 +11,7 @@ csv="$WORK/out/gpucheck.csv"
 grep -q "^GL renderer: ." "$WORK/run.log" || { echo "FAIL: no GL renderer printed"; exit 1; }
 grep -q "^- GL renderer: ." "$WORK/out/gpucheck.md" || { echo "FAIL: no GL renderer in gpucheck.md"; exit 1; }
 fail=0
-for pass in "drr exact" "drr ray march" "drr two-directional slices" "ncc direct (constrained" "ncc tiled (constrained" "ncc blend (constrained" "ncc blend (whole image" \
+for pass in "drr exact" "drr ray march" "drr two-directional slices" "ncc direct (constrained" "ncc tiled (constrained" "ncc blend (constrained" "ncc blend (whole image" "ncc fft (constrained" "ncc fft (whole image" \
             "ncc direct (whole image" "ncc tiled (whole image"; do
   grep -F "agreement,$pass" "$csv" >/dev/null || { echo "FAIL: no agreement row for $pass"; fail=1; }
   grep -F "timing,$pass" "$csv" >/dev/null || { echo "FAIL: no timing row for $pass"; fail=1; }

@@ -229,7 +229,7 @@ int run(const std::string& out_dir, bool small, double series_budget_s, int max_
         GlNccStrategy st;
     };
     const Strategy strategies[] = {{"direct", GlNccStrategy::Direct}, {"tiled", GlNccStrategy::Tiled},
-                                   {"blend", GlNccStrategy::Blend}};
+                                   {"blend", GlNccStrategy::Blend}, {"fft", GlNccStrategy::Fft}};
     for (const auto& [label, cand] : {std::pair<std::string, RectI>{"constrained " + std::to_string(s.constrained) + "^2", constrained},
                                       std::pair<std::string, RectI>{"whole image", whole}}) {
         t0 = Clock::now();

@@ -247,22 +247,11 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
     set3(p, "du_i", vd.du_i);
     set3(p, "dv_i", vd.dv_i);
 
-    glBindFramebuffer(GL_FRAMEBUFFER, slice_fbo_.id());
-    glViewport(0, 0, roi.w, roi.h);
-    const float zero[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferfv(slice_fbo_.id(), GL_COLOR, 0, zero);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_SCISSOR_TEST);
-    glEnable(GL_BLEND);
-    glBlendEquation(GL_FUNC_ADD);
-    glBlendFunc(GL_ONE, GL_ONE);
+    begin_additive_pass(slice_fbo_, roi.w, roi.h);
     p.use();
     glBindVertexArray(vao_);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, vol.tex_size[0] + vol.tex_size[1]);
-    glDisable(GL_BLEND);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    end_additive_pass();
     ctx_.check("slice DRR: quad sets");
 
     // 2. Integral-length adjustment into a float buffer.

@@ -79,4 +79,23 @@ void read_buffer(const GlBuffer& buf, std::size_t offset, std::size_t bytes, voi
     gl_check("glGetNamedBufferSubData");
 }
 
+void begin_additive_pass(const GlFramebuffer& fbo, int w, int h) {
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
+    glViewport(0, 0, w, h);
+    const float zero[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(fbo.id(), GL_COLOR, 0, zero);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_SCISSOR_TEST);
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE);
+}
+
+void end_additive_pass() {
+    glDisable(GL_BLEND);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+}
+
 }  // namespace lt

@@ -48,6 +48,13 @@ GlTexture make_texture_3d_r32f(int w, int h, int d, const float* data);
 // 2D float texture (internal format e.g. GL_R32F, GL_RG32F) of w*h texels, no data.
 GlTexture make_texture_2d(unsigned internal_format, int w, int h);
 
+// Accumulation by additive blending into a float render target (the slice DRR, the blend NCC):
+// binds `fbo` with a w x h viewport, clears it to 0, turns depth test, culling and scissor off
+// and blending on with glBlendFunc(GL_ONE, GL_ONE). end_additive_pass: blending off, default
+// framebuffer bound, texture fetches of the result ordered after the draws.
+void begin_additive_pass(const GlFramebuffer& fbo, int w, int h);
+void end_additive_pass();
+
 // Reads `bytes` from the start of `buf` (waits for the GPU).
 void read_buffer(const GlBuffer& buf, std::size_t offset, std::size_t bytes, void* out);
 

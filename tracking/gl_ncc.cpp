@@ -267,24 +267,13 @@ void GlNcc::blend_numerator(const RectI& cand, int templ_w, int templ_h) {
     glProgramUniform2i(p.id(), p.uniform("psize"), templ_w, templ_h);
     glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
     glProgramUniform1f(p.id(), p.uniform("shift"), float(shift_));
-    glBindFramebuffer(GL_FRAMEBUFFER, num_fbo_.id());
-    glViewport(0, 0, cand.w, cand.h);
-    const float zero[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferfv(num_fbo_.id(), GL_COLOR, 0, zero);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_SCISSOR_TEST);
-    glEnable(GL_BLEND);
-    glBlendEquation(GL_FUNC_ADD);
-    glBlendFunc(GL_ONE, GL_ONE);
+    begin_additive_pass(num_fbo_, cand.w, cand.h);
     p.use();
     glBindTextureUnit(0, target_tex_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, templ_.id());
     glBindVertexArray(vao_.id());
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, templ_h);
-    glDisable(GL_BLEND);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    end_additive_pass();
     ctx_.check("NCC numerator (blend)");
 }
 

@@ -28,8 +28,11 @@ glm::dmat3 perpendicular(const glm::dvec3& d) { return glm::dmat3(1.0) - glm::ou
 
 bool TrackGuard::agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double mm_per_px) const {
     if (!has_neighbour_) return true;
-    const double tol_mm =
-        std::min(std::max(o_.neighbour_mm, o_.max_speed_mm_s * std::abs(time_s - last_time_s_)), std::max(o_.neighbour_mm, o_.max_step_mm));
+    // Two frames are never acquired at the same instant: equal times mean the scan has no clock
+    // (all time_s 0), and then only the largest plausible step bounds the change.
+    const double dt_s = std::abs(time_s - last_time_s_);
+    const double step_mm = std::max(o_.neighbour_mm, o_.max_step_mm);
+    const double tol_mm = dt_s > 0.0 ? std::min(std::max(o_.neighbour_mm, o_.max_speed_mm_s * dt_s), step_mm) : step_mm;
     return !(glm::length(rel_px - last_rel_px_) * mm_per_px > tol_mm);
 }
 

@@ -70,6 +70,15 @@ std::vector<TrackResult> track_all(const Phantom& p, const CbctGeometry& g) {
     return out;
 }
 
+// The native geometry on the vendor scan's clock: the tracker's status checks use the time
+// between frames, and the vendor writers here stamp their own frame times (what these tests
+// compare is pixels, angles and offsets, not clocks).
+CbctGeometry on_clock_of(CbctGeometry native, const CbctGeometry& vendor) {
+    for (std::size_t i = 0; i < native.projections.size() && i < vendor.projections.size(); ++i)
+        native.projections[i].time_s = vendor.projections[i].time_s;
+    return native;
+}
+
 // Same tracking: every projection within 0.25 px (after `shift`), same status.
 void expect_same_tracking(const std::vector<TrackResult>& native, const std::vector<TrackResult>& vendor,
                           glm::dvec2 shift = glm::dvec2(0.0)) {
@@ -77,7 +86,7 @@ void expect_same_tracking(const std::vector<TrackResult>& native, const std::vec
     int ok = 0, within = 0;
     double worst = 0.0;
     for (std::size_t i = 0; i < native.size(); ++i) {
-        ok += native[i].status == "ok" || native[i].status == "recovered";
+        ok += native[i].status == TrackStatus::Ok || native[i].status == TrackStatus::Recovered;
         const double d = std::hypot(vendor[i].u_px - shift.x - native[i].u_px, vendor[i].v_px - shift.y - native[i].v_px);
         within += d <= 0.25;
         worst = std::max(worst, std::isnan(d) ? 1e9 : d);
@@ -115,7 +124,8 @@ TEST(VendorTracking, ElektaXviDecreasingWrappingAnglesTracksLikeNative) {
     // sit in its centre, air (stored 0) around them.
     const int n = p.g.detector.cols, big = 256, pad = (big - n) / 2;
     ASSERT_DOUBLE_EQ(409.6 / big, p.g.detector.pixel_u_mm);
-    // A gantry turning from 90° down to -260°: native indices 9, 8, ..., 0, 35, ..., 10.
+    // A gantry turning from 90° down to -260°: native indices 9, 8, ..., 0, 35, ..., 10, each
+    // frame stamped with its native time (the breathing is the native scan's, so is the clock).
     std::vector<std::size_t> order;
     for (int k = 9; k >= 0; --k) order.push_back(std::size_t(k));
     for (int k = kProjections - 1; k >= 10; --k) order.push_back(std::size_t(k));
@@ -137,7 +147,7 @@ TEST(VendorTracking, ElektaXviDecreasingWrappingAnglesTracksLikeNative) {
         test::his_file(big, big, {px}).save(d + name);
         double angle = p.g.projections[k].angle_deg;
         if (angle > 90.0) angle -= 360.0;
-        xml += "    <Frame><Seq>" + std::to_string(i + 1) + "</Seq><DeltaMS>" + std::to_string(180 * i) +
+        xml += "    <Frame><Seq>" + std::to_string(i + 1) + "</Seq><DeltaMS>" + std::to_string(std::lround(1000.0 * p.g.projections[k].time_s)) +
                "</DeltaMS><GantryAngle>" + std::to_string(angle) + "</GantryAngle><Exposed>True</Exposed>"
                "<UCentre>0</UCentre><VCentre>0</VCentre><Inactive>False</Inactive></Frame>\r\n";
     }
@@ -148,7 +158,7 @@ TEST(VendorTracking, ElektaXviDecreasingWrappingAnglesTracksLikeNative) {
     EXPECT_EQ(xvi.projections[10].angle_deg, -10.0);  // kept as written
     EXPECT_EQ(xvi.projections.back().angle_deg, -260.0);
     xvi.isocenter_mm = p.g.isocenter_mm;  // the isocentre comes from the plan, not the scan folder
-    expect_same_tracking(track_all(p, ref), track_all(p, xvi), glm::dvec2(pad, pad));
+    expect_same_tracking(track_all(p, on_clock_of(ref, xvi)), track_all(p, xvi), glm::dvec2(pad, pad));
 
     // `convert` writes the same line integrals as EXR with a geometry.json.
     const std::string out = test::scratch_dir("vendor_track_xvi_converted");
@@ -200,7 +210,7 @@ TEST(VendorTracking, TrueBeamXimHalfFanWithAirFrameTracksLikeNative) {
     ASSERT_EQ(xim.projections.size(), frames.size());
     EXPECT_NEAR(xim.projections[5].offset_mm.x, 40.0, 1e-9);
     xim.isocenter_mm = p.g.isocenter_mm;
-    expect_same_tracking(track_all(p, p.g), track_all(p, xim));
+    expect_same_tracking(track_all(p, on_clock_of(p.g, xim)), track_all(p, xim));
 }
 
 TEST(VendorTracking, ObiHndHalfFanTracksLikeNative) {
@@ -228,7 +238,7 @@ TEST(VendorTracking, ObiHndHalfFanTracksLikeNative) {
     ASSERT_EQ(hnd.projections.size(), frames.size());
     EXPECT_NEAR(hnd.projections[0].offset_mm.x, 40.0, 1e-9);
     hnd.isocenter_mm = p.g.isocenter_mm;
-    expect_same_tracking(track_all(p, p.g), track_all(p, hnd));
+    expect_same_tracking(track_all(p, on_clock_of(p.g, hnd)), track_all(p, hnd));
 }
 
 }  // namespace

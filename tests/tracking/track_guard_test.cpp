@@ -63,4 +63,16 @@ TEST(TrackGuard, TimedModelWaitsForTwoBreathingCyclesAndNeighboursAllowForSpeed)
 }
 
 }  // namespace
+TEST(TrackGuard, AScanWithoutAClockBoundsNeighboursByTheLargestStepOnly) {
+    GuardOptions o;  // neighbours within 5 mm or 40 mm/s, never more than 25 mm
+    TrackGuard g(glm::dvec3(0.0), o);
+    const glm::dvec3 s = source_at(0);
+    g.accept(glm::dvec2(0.0), 0.0, s, -s);
+    // 1 px = 0.5 mm; every time_s is 0: the time between the frames is unknown, not zero
+    EXPECT_TRUE(g.agrees_with_neighbour(glm::dvec2(0.0, 40.0), 0.0, 0.5));   // 20 mm
+    EXPECT_FALSE(g.agrees_with_neighbour(glm::dvec2(0.0, 60.0), 0.0, 0.5));  // 30 mm > 25 mm
+    // with a clock, 20 mm in 0.1 s is too fast
+    EXPECT_FALSE(g.agrees_with_neighbour(glm::dvec2(0.0, 40.0), 0.1, 0.5));
+}
+
 }  // namespace lt

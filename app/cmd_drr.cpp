@@ -10,6 +10,7 @@
 
 #include "app/args.h"
 #include "app/backend_args.h"
+#include "app/geometry_args.h"
 #include "app/commands.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
@@ -42,7 +43,7 @@ std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
 }  // namespace
 
 int cmd_drr(const CommandArgs& argv) {
-    const Args a(argv, {"ct", "series", "geometry", "out", "tumor", "structure", "mode", "method", "step-vox", "roi", "mu-water",
+    const Args a(argv, {"ct", "series", "geometry", "out", "tumor", "structure", "mode", "method", "step-vox", "roi", "mu-water", "isocenter-mm",
                         "backend"});
     const BackendKind backend = parse_backend(a, BackendKind::Cpu);
     const std::string ct_path = a.str("ct"), geometry_path = a.str("geometry"), out_dir = a.str("out");
@@ -60,7 +61,7 @@ int cmd_drr(const CommandArgs& argv) {
     if (a.has("structure") && !a.has("tumor")) throw UsageError("--structure names a structure of the --tumor RTSTRUCT");
 
     // Read and check every input before anything is written.
-    const CbctGeometry g = read_geometry_input(geometry_path);
+    const CbctGeometry g = read_geometry_arg(a, geometry_path);
     const RectI detector{0, 0, g.detector.cols, g.detector.rows};
     if (!opts.roi.empty() && !detector.contains(opts.roi))
         throw UsageError("--roi " + a.str("roi") + " is not inside the " + std::to_string(g.detector.cols) + "x" +

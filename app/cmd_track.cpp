@@ -17,6 +17,7 @@
 
 #include "app/args.h"
 #include "app/backend_args.h"
+#include "app/geometry_args.h"
 #include "app/commands.h"
 #include "app/progress.h"
 #include "app/qa_report.h"
@@ -71,7 +72,7 @@ nlohmann::json untrusted_runs(const std::vector<TrackResult>& results) {
 
 int cmd_track(const CommandArgs& argv) {
     const Args a(argv,
-                 {"ct", "series", "tumor", "structure", "geometry", "out", "groundtruth", "backend", "window-scale", "search-radius-px",
+                 {"ct", "series", "tumor", "structure", "geometry", "isocenter-mm", "out", "groundtruth", "backend", "window-scale", "search-radius-px",
                   "intensification", "drr-method", "step-vox", "ncc", "max-projections", "recover-below-cc",
                   "motion-margin-mm"},
                  {"report", "quiet"});
@@ -95,7 +96,7 @@ int cmd_track(const CommandArgs& argv) {
 
     // Inputs: everything is read and checked before anything is written.
     const auto t_setup = Clock::now();
-    const CbctGeometry geometry = read_geometry_input(geometry_path);
+    const CbctGeometry geometry = read_geometry_arg(a, geometry_path);
     CaseInfo case_info;
     const VolumeF ct = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
     const VolumeU8 label = read_tumor_input(tumor_path, a.str_or("structure", ""), ct, case_info);
@@ -175,6 +176,7 @@ int cmd_track(const CommandArgs& argv) {
     s["settings"].update(s["options"]);
     s["settings"]["backend"] = choice.kind == BackendKind::Gl ? "gl" : "cpu";
     if (a.has("series")) s["settings"]["series"] = a.str("series");
+    if (a.has("isocenter-mm")) s["settings"]["isocenter_mm"] = {geometry.isocenter_mm.x, geometry.isocenter_mm.y, geometry.isocenter_mm.z};
     if (a.has("structure")) s["settings"]["structure"] = a.str("structure");
     if (!truth.empty()) {
         std::vector<double> errors;

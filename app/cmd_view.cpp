@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "app/backend_args.h"
+#include "app/geometry_args.h"
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/motion3d_panel.h"
@@ -53,7 +54,7 @@ WindowOptions window_options(const Args& args, const std::string& results, bool 
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
-                     "height", "ui-scale", "ct", "series", "tumor", "structure", "backend", "window-scale", "search-radius-px"},
+                     "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px"},
                     {"hidden"});
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
@@ -79,7 +80,7 @@ int cmd_view(const CommandArgs& argv) {
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
 
     // All inputs are read and checked before a window opens.
-    const CbctGeometry geometry = read_geometry_input(geometry_path);
+    const CbctGeometry geometry = read_geometry_arg(args, geometry_path);
     const std::string csv_path = results + "/track.csv";
     const bool have_csv = std::filesystem::exists(csv_path);
     if (!have_csv && !with_tracker)

@@ -1,5 +1,7 @@
 #include "app/convert.h"
 
+#include "app/geometry_args.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -66,14 +68,7 @@ int convert_projections(const CommandArgs& args) {
     const std::string scan = a.str("projections"), out = a.str("out");
     if (scan.empty()) throw UsageError("option --projections: empty path");
     if (out.empty()) throw UsageError("option --out: empty folder name");
-    std::optional<glm::dvec3> iso;
-    if (a.has("isocenter-mm")) {
-        const std::vector<double> v = a.numbers("isocenter-mm", 3);
-        for (double x : v)
-            if (!(std::fabs(x) <= 1e5)) throw UsageError("option --isocenter-mm: each coordinate must be within 100 m");
-        iso = glm::dvec3(v[0], v[1], v[2]);
-    }
-    return convert_projections(scan, out, a.flag("quiet"), iso);
+    return convert_projections(scan, out, a.flag("quiet"), parse_isocenter(a));
 }
 
 }  // namespace lt

@@ -41,3 +41,25 @@ TEST(Args, RectParses) {
 
 }  // namespace
 }  // namespace lt
+
+// --isocenter-mm places a scan folder's isocentre in the CT (app/geometry_args.h).
+#include "app/geometry_args.h"
+#include "io/geometry_json.h"
+#include "support/test_support.h"
+
+TEST(GeometryArgs, IsocenterOptionReplacesTheGeometrysAndIsChecked) {
+    const std::string dir = lt::test::scratch_dir("geometry_args");
+    lt::CbctGeometry g = lt::test::stack_geometry(8, 8, 2, "stack.mha");
+    g.isocenter_mm = glm::dvec3(5.0, 6.0, 7.0);
+    lt::write_geometry_json(dir + "/g.json", g);
+    const lt::Args plain({"--geometry", dir + "/g.json"}, {"geometry", "isocenter-mm"});
+    EXPECT_EQ(lt::read_geometry_arg(plain, dir + "/g.json").isocenter_mm, glm::dvec3(5.0, 6.0, 7.0));
+    const lt::Args moved({"--isocenter-mm", "1.5,-2,30"}, {"geometry", "isocenter-mm"});
+    const lt::CbctGeometry m = lt::read_geometry_arg(moved, dir + "/g.json");
+    EXPECT_EQ(m.isocenter_mm, glm::dvec3(1.5, -2.0, 30.0));
+    EXPECT_EQ(m.projections.size(), g.projections.size());
+    for (const char* bad : {"1,2", "1,2,nan", "1,2,1e9", "a,b,c"}) {
+        const lt::Args b({"--isocenter-mm", bad}, {"isocenter-mm"});
+        EXPECT_THROW(lt::parse_isocenter(b), lt::UsageError) << bad;
+    }
+}

@@ -264,9 +264,16 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     rep.true_tumor_volume_mm3 = tumor.volume_mm3;
     std::optional<SetupError> setup;
     if (ch.setup_error) {
-        setup = random_setup_error(c.seed, ch.max_setup_shift_mm, ch.max_setup_rotation_deg, iso);
-        if (ch.setup_shift_mm) setup->shift_mm = *ch.setup_shift_mm;
-        if (ch.setup_rotation_deg) setup->rotation_deg = *ch.setup_rotation_deg;
+        if (ch.setup_shift_mm || ch.setup_rotation_deg) {
+            // An explicit error is exactly what was asked: a shift alone is a pure shift (the
+            // part not given is zero, not the seed's random one).
+            setup = SetupError{};
+            setup->isocenter_mm = iso;
+            if (ch.setup_shift_mm) setup->shift_mm = *ch.setup_shift_mm;
+            if (ch.setup_rotation_deg) setup->rotation_deg = *ch.setup_rotation_deg;
+        } else {
+            setup = random_setup_error(c.seed, ch.max_setup_shift_mm, ch.max_setup_rotation_deg, iso);
+        }
         rep.setup = *setup;
     }
     auto in_patient = [&](const ViewGeometry& v) { return setup ? setup->view_in_patient(v) : v; };

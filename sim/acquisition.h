@@ -26,7 +26,8 @@ struct PatientChanges {
     bool ct_rescan = false;             // the planning CT is another scan (planning_scan.h)
     PlanningScanParams scan;
     bool setup_error = false;           // the patient lies off the plan (setup_error.h)
-    std::optional<glm::dvec3> setup_shift_mm, setup_rotation_deg;  // unset: random from the seed
+    std::optional<glm::dvec3> setup_shift_mm, setup_rotation_deg;  // both unset: random from the seed;
+                                                                   // one set: the other is zero
     double max_setup_shift_mm = 5.0, max_setup_rotation_deg = 2.0;
     bool anatomy_motion = false;        // breathing moves the anatomy, the heart beats
     AnatomyMotionParams anatomy;

@@ -310,6 +310,30 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
     EXPECT_FALSE(fs::exists(out));  // nothing written for bad input
 }
 
+TEST(SynthCli, AnExplicitSetupShiftIsAPureShift) {
+    // --setup-shift-mm alone is that shift and nothing else: no rotation from the seed (the
+    // per-effect table once measured "shift only" with seed 1's random 1.7-degree rotation in
+    // it). The truth is then the plain series' tumour moved by the shift, projected through
+    // geometry.json's views.
+    const std::string plain = synth("synth_shift_plain", "--projections 6 --no-noise");
+    const std::string dir = synth("synth_shift_pure", "--projections 6 --no-noise --setup-shift-mm 4,0,0");
+    const std::string truth = slurp(fs::path(dir) / "truth.json");
+    EXPECT_NE(truth.find("\"shift_mm\": [4, 0, 0]"), std::string::npos) << truth;
+    EXPECT_NE(truth.find("\"rotation_deg\": [0, 0, 0]"), std::string::npos) << truth;
+    const std::string rot = slurp(fs::path(synth("synth_rot_pure", "--projections 2 --no-noise --setup-rotation-deg 0,1,0")) / "truth.json");
+    EXPECT_NE(rot.find("\"shift_mm\": [0, 0, 0]"), std::string::npos) << rot;
+    const CbctGeometry g = read_geometry_json(dir + "/geometry.json");
+    const auto gt0 = read_groundtruth_csv(plain + "/groundtruth.csv"), gt1 = read_groundtruth_csv(dir + "/groundtruth.csv");
+    ASSERT_EQ(gt0.size(), gt1.size());
+    for (std::size_t i = 0; i < gt0.size(); ++i) {
+        EXPECT_LT(glm::length(gt1[i].tumor_mm - (gt0[i].tumor_mm + glm::dvec3(4, 0, 0))), 1e-9) << i;
+        glm::dvec2 cr;
+        ASSERT_TRUE(ViewGeometry::make(g, i).project(gt0[i].tumor_mm + glm::dvec3(4, 0, 0), cr));
+        const double err = glm::length(cr - glm::dvec2(gt1[i].u_px, gt1[i].v_px));
+        if (!(err < 0.1)) ADD_FAILURE() << i << ": " << err << " px";
+    }
+}
+
 TEST(SynthCli, RealisticVariantRecordsEveryChange) {
     // Each change on by its own option, with truth: the CT is another scan, the patient is
     // off the plan by what truth.json says (not geometry.json), the tumour has the asked

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "app/format.h"
+#include "app/plot/axis.h"
 #include "app/ui/font.h"
 #include "core/errors.h"
 
@@ -35,9 +36,16 @@ Workstation::Workstation(SeriesData data, std::string annotations_path, Projecti
         p.tu.push_back(data_.truth_u(i));
         p.tv.push_back(data_.truth_v(i));
     }
-    p.a_min = *std::min_element(p.angle.begin(), p.angle.end());
-    p.a_max = *std::max_element(p.angle.begin(), p.angle.end());
-    if (!(p.a_max > p.a_min)) p.a_max = p.a_min + 1.0;
+    // The plots' angle axis follows the scan (app/plot/axis.h): angles unwrapped along it, axis
+    // from the first to the last (decreasing for a 90 -> -270 scan), lines broken between rows
+    // that are not neighbouring frames.
+    const plot::AngleAxis axis = plot::angle_axis(p.angle);
+    p.angle = axis.unwrapped_deg;
+    p.a_min = axis.start_deg;
+    p.a_max = axis.end_deg;
+    std::vector<int> frames;
+    for (const TrackRow& r : rows) frames.push_back(r.index);
+    for (bool b : plot::segment_breaks(p.angle, std::vector<double>(p.angle.size(), 0.0), frames, 90.0)) p.breaks.push_back(b);
     compute_ranges();
     rebuild_marker_series();
 }
@@ -437,20 +445,23 @@ void Workstation::draw_plots(ui::Context& ui, const WorkstationLayout& L) {
         p.title = title;
         p.x_label = "gantry angle (deg)";
         p.cursor_x = P.angle[current_];
-        p.series.push_back(ui::PlotSeries{P.angle.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false});
-        if (data_.have_truth()) p.series.push_back(ui::PlotSeries{P.angle.data(), ty.data(), n, palette::kTruth, false});
+        p.series.push_back(ui::PlotSeries{P.angle.data(), y.data(), n, ui::Color{120, 180, 255, 255}, false, 3, P.breaks.data()});
+        if (data_.have_truth())
+            p.series.push_back(ui::PlotSeries{P.angle.data(), ty.data(), n, palette::kTruth, false, 3, P.breaks.data()});
         p.series.push_back(ui::PlotSeries{P.auto_x.data(), ay.data(), P.auto_x.size(), palette::kAutoMiss, true, 5});
         p.series.push_back(ui::PlotSeries{P.marked_x.data(), my.data(), P.marked_x.size(), palette::kMarkedMiss, true, 7});
         return p;
     };
     const std::string u_title = data_.have_truth() ? "u (px): tracked (blue), truth (green)" : "u (px): tracked (blue)";
-    const std::string v_title = data_.have_truth() ? "v (px): misses marked (red), automatic (orange)"
-                                                   : "v (px): marked misses (red)";
+    // The legend names only what is drawn.
+    const std::string v_title = "v (px)" + std::string(!P.marked_x.empty() || !P.auto_x.empty() ? ": " : "") +
+                                (P.marked_x.empty() ? "" : "marked misses (red)") +
+                                (!P.marked_x.empty() && !P.auto_x.empty() ? ", " : "") + (P.auto_x.empty() ? "" : "automatic (orange)");
     const double no_time = 0.0;  // a plot click only selects: playback time is not involved
     if (auto x = ui.plot("plot_u", spec(u_title.c_str(), P.u, P.tu, P.marked_u, P.auto_u, P.u_min, P.u_max), h))
-        apply({Action::Kind::Select, long(data_.nearest_row_by_angle(*x))}, no_time);
+        apply({Action::Kind::Select, long(plot::nearest_index(P.angle, *x))}, no_time);
     if (auto x = ui.plot("plot_v", spec(v_title.c_str(), P.v, P.tv, P.marked_v, P.auto_v, P.v_min, P.v_max), h))
-        apply({Action::Kind::Select, long(data_.nearest_row_by_angle(*x))}, no_time);
+        apply({Action::Kind::Select, long(plot::nearest_index(P.angle, *x))}, no_time);
     ui.end_panel();
 }
 

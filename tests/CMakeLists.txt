@@ -16,10 +16,12 @@ set(LT_TEST_LIBS_gl lt_tracking_gl lt_sim lt_io)
 set(LT_TEST_LIBS_numerics lt_tracking_gl lt_io)
 set(LT_TEST_LIBS_app lt_app)
 
+# tests/support/*.cpp: helpers every area may use (scratch folders, fixtures such as DICOM files).
+file(GLOB support_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 foreach(area core io renderer sim tracking gl app numerics)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(srcs)
-    add_executable(test_${area} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+    add_executable(test_${area} ${srcs} ${support_srcs})
     target_link_libraries(test_${area} PRIVATE ${LT_TEST_LIBS_${area}} GTest::gtest_main)
     target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(test_${area} PRIVATE
@@ -28,3 +30,8 @@ foreach(area core io renderer sim tracking gl app numerics)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
   endif()
 endforeach()
+
+# The installed program on its own (cmake --install into a scratch prefix; tests/install_test.cmake).
+add_test(NAME install_runs_from_another_folder
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DWORK=${LT_TEST_TMP}/install -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_runs_from_another_folder PROPERTIES TIMEOUT 300)

@@ -168,12 +168,12 @@ int cmd_track(const CommandArgs& argv) {
     s["software"] = {{"name", "lungtrack"}, {"version", LT_VERSION}};
     s["command"] = command_line("track", argv);
     s["case"] = {{"patient_id", case_info.patient_id}, {"series_description", case_info.series_description}};
-    s["device"] = backend_name == "gl" ? backend.name() : cpu_description();
+    s["device"] = choice.kind == BackendKind::Gl ? backend.name() : cpu_description();
     s["inputs"] = describe_inputs({{"ct", ct_path}, {"tumor", tumor_path}, {"geometry", geometry_path},
                                    {"groundtruth", a.str_or("groundtruth", "")}});
     s["settings"] = tracker_settings(topt);
     s["settings"].update(s["options"]);
-    s["settings"]["backend"] = backend_name;
+    s["settings"]["backend"] = to_string(choice.kind);
     if (!truth.empty()) {
         std::vector<double> errors;
         nlohmann::json misses = nlohmann::json::array();

@@ -28,7 +28,7 @@ bool truth_has_3d(const std::vector<GroundTruthRow>& rows) {
 std::vector<Motion3dObservation> trusted_observations(const std::vector<TrackResult>& results) {
     std::vector<Motion3dObservation> obs;
     for (const TrackResult& r : results)
-        if ((r.status == "ok" || r.status == "recovered") && std::isfinite(r.u_px) && std::isfinite(r.v_px))
+        if ((r.status == TrackStatus::Ok || r.status == TrackStatus::Recovered) && std::isfinite(r.u_px) && std::isfinite(r.v_px))
             obs.push_back({r.index, r.u_px, r.v_px});
     return obs;
 }

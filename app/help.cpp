@@ -21,8 +21,9 @@ const std::vector<Entry>& entries() {
          "projections and groundtruth.csv. Motion, tumour and dose options: --seed, --tumor-diameter-mm,\n"
          "--amplitude-si-mm, --period-s, --photons, --projections, --arc-deg, --start-deg, --no-noise, --no-motion.\n"
          "The patient differs from the plan with --ct-rescan (the planning CT is another scan), --setup-error\n"
-         "(or --setup-shift-mm X,Y,Z, --setup-rotation-deg RX,RY,RZ), --anatomy-motion (breathing anatomy,\n"
-         "heart beat) and --tumor-change (or --tumor-volume-change PCT); --variant realistic turns all on.\n"},
+         "(random; or exactly --setup-shift-mm X,Y,Z and/or --setup-rotation-deg RX,RY,RZ, the part not given\n"
+         "zero), --anatomy-motion (breathing anatomy, heart beat) and --tumor-change (or --tumor-volume-change\n"
+         "PCT); --variant realistic turns all on.\n"},
         {"drr",
          "lungtrack drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
          "                 [--method exact|trilinear|slices] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n",

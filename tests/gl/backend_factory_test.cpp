@@ -76,5 +76,33 @@ TEST(BackendFactory, AStepOutOfRangeIsRefused) {
     EXPECT_THROW(make_backend(scene, c, &test::gl()), UsageError);
 }
 
+// --ncc on GL picks a GlNccStrategy; each, made through the factory, finds the CPU backend's
+// peak on a DRR (the template cut from it at a known place) with the same CC.
+TEST(BackendFactory, EveryGlNccStrategySearchesLikeTheCpuBackend) {
+    const Scene scene = phantom_scene();
+    const ViewGeometry view = ViewGeometry::make(test::small_geometry(48, 40), 30.0);
+    BackendChoice c;
+    const auto cpu = make_backend(scene, c);
+    const ImageF target = cpu->render_drr_image(DrrMode::Full, view, RectI{0, 0, 48, 40});
+    ImageF templ(9, 7);
+    for (int y = 0; y < 7; ++y)
+        for (int x = 0; x < 9; ++x) templ.at(x, y) = target.at(20 + x, 15 + y);
+    const NccPeak ref = cpu->search_images(templ, target, RectI{}, 2.0);
+    ASSERT_TRUE(ref.valid);
+    EXPECT_EQ(ref.x, 20);
+    EXPECT_EQ(ref.y, 15);
+    c.kind = BackendKind::Gl;
+    for (const char* name : {"direct", "tiled", "blend", "fft"}) {
+        SCOPED_TRACE(name);
+        c.gl_ncc = parse_gl_ncc_strategy(name);
+        const auto gl = make_backend(scene, c, &test::gl());
+        const NccPeak pk = gl->search_images(templ, target, RectI{}, 2.0);
+        ASSERT_TRUE(pk.valid);
+        EXPECT_EQ(pk.x, ref.x);
+        EXPECT_EQ(pk.y, ref.y);
+        EXPECT_TRUE(std::abs(pk.cc - ref.cc) < 1e-4) << pk.cc << " vs " << ref.cc;
+    }
+}
+
 }  // namespace
 }  // namespace lt

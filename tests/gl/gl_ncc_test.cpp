@@ -120,7 +120,10 @@ TEST_P(GlSatBuild, ShiftedDoubleKeepsTinyVarianceAt60000Offset) {
     if (!(worst_naive > 0.1)) ADD_FAILURE() << "naive float32 SAT unexpectedly accurate: " << worst_naive;
 }
 
-INSTANTIATE_TEST_SUITE_P(Builds, GlSatBuild, ::testing::Values(SatBuild::Serial, SatBuild::ParallelScan));
+INSTANTIATE_TEST_SUITE_P(Builds, GlSatBuild, ::testing::Values(SatBuild::Serial, SatBuild::ParallelScan),
+                         [](const ::testing::TestParamInfo<SatBuild>& i) {
+                             return std::string(i.param == SatBuild::Serial ? "Serial" : "ParallelScan");
+                         });
 
 TEST(GlSat, ParallelScanRefusesFloat32) {
     EXPECT_THROW(ncc().window_std(textured(20, 20, 0.0, 1.0, 1), 3, 3, SatPrecision::NaiveFloat32, SatBuild::ParallelScan),

@@ -222,12 +222,7 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
         accum_w_ = std::max(accum_w_, roi.w);
         accum_h_ = std::max(accum_h_, roi.h);
         slice_accum_ = make_texture_2d(GL_RG32F, accum_w_, accum_h_);
-        unsigned fbo = 0;
-        glCreateFramebuffers(1, &fbo);
-        slice_fbo_ = GlFramebuffer::adopt(fbo);
-        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, slice_accum_.id(), 0);
-        if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-            throw GlError("slice DRR: RG32F framebuffer incomplete on this driver");
+        slice_fbo_ = make_framebuffer(slice_accum_, "slice DRR: RG32F accumulation");
     }
 
     // 1. Both quad sets, additively blended; each fragment keeps only its set's rays.

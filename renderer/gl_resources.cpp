@@ -79,6 +79,16 @@ void read_buffer(const GlBuffer& buf, std::size_t offset, std::size_t bytes, voi
     gl_check("glGetNamedBufferSubData");
 }
 
+GlFramebuffer make_framebuffer(const GlTexture& color, const std::string& what) {
+    unsigned fbo = 0;
+    glCreateFramebuffers(1, &fbo);
+    GlFramebuffer f = GlFramebuffer::adopt(fbo);
+    glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, color.id(), 0);
+    if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+        throw GlError(what + ": framebuffer incomplete on this driver");
+    return f;
+}
+
 void begin_additive_pass(const GlFramebuffer& fbo, int w, int h) {
     glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
     glViewport(0, 0, w, h);

@@ -1,5 +1,6 @@
 // Move-only owners of GL objects (buffers, textures, framebuffers, vertex arrays), DSA style (GL 4.5).
 #pragma once
+#include <string>
 #include <cstddef>
 
 namespace lt {
@@ -47,6 +48,10 @@ GlBuffer make_buffer(std::size_t bytes, const void* data = nullptr);
 GlTexture make_texture_3d_r32f(int w, int h, int d, const float* data);
 // 2D float texture (internal format e.g. GL_R32F, GL_RG32F) of w*h texels, no data.
 GlTexture make_texture_2d(unsigned internal_format, int w, int h);
+
+// Framebuffer with `color` as its only attachment; GlError naming `what` when the driver
+// reports it incomplete (e.g. a float format it cannot render to).
+GlFramebuffer make_framebuffer(const GlTexture& color, const std::string& what);
 
 // Accumulation by additive blending into a float render target (the slice DRR, the blend NCC):
 // binds `fbo` with a w x h viewport, clears it to 0, turns depth test, culling and scissor off

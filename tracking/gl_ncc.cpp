@@ -254,12 +254,7 @@ void GlNcc::blend_numerator(const RectI& cand, int templ_w, int templ_h) {
     }
     if (cand.w != num_w_ || cand.h != num_h_) {
         num_tex_ = make_texture_2d(GL_R32F, cand.w, cand.h);
-        unsigned fbo = 0;
-        glCreateFramebuffers(1, &fbo);
-        num_fbo_ = GlFramebuffer::adopt(fbo);
-        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, num_tex_.id(), 0);
-        if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-            throw GlError("GL NCC (blend): r32f render target incomplete");
+        num_fbo_ = make_framebuffer(num_tex_, "GL NCC (blend): r32f render target");
         num_w_ = cand.w;
         num_h_ = cand.h;
     }

@@ -140,7 +140,7 @@ void bench_search(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
             const auto t0 = std::chrono::steady_clock::now();
             ncc.set_target(target);
             const double upload_s = seconds_since(t0);
-            for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled}) {
+            for (GlNccStrategy s : {GlNccStrategy::Direct, GlNccStrategy::Tiled, GlNccStrategy::Blend, GlNccStrategy::Fft}) {
                 NccMap map;
                 // Whole image on a CPU rasteriser takes long: one run (its map download included),
                 // the shaders already warm from the constrained case.
@@ -155,7 +155,7 @@ void bench_search(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
                     t = time(cfg.repeats, [&] { p = ncc.search(templ, c.cand, excl, s, nullptr); });
                     ncc.search(templ, c.cand, excl, s, &map);  // the map for the accuracy, untimed
                 }
-                BenchRow r = search_row(std::string(c.name) + (s == GlNccStrategy::Direct ? ", direct" : ", tiled"),
+                BenchRow r = search_row(std::string(c.name) + ", " + to_string(s),
                                         cfg.gl_engine, t,
                                         map_error(*c.ref, map.origin_x, map.origin_y, map.width, map.height,
                                                   [&](int x, int y) { return map.at(x, y); }),

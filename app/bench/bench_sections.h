@@ -29,7 +29,7 @@ struct BenchConfig {
 // plastimatch exact and uniform (through its command line, on the same mu and geometry).
 void bench_drr(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep);
 // Cross-search rows: the matching window of projection 0 over that projection, whole image and
-// constrained, ours (CPU, GL direct / tiled) and OpenCV matchTemplate.
+// constrained, ours (CPU, GL direct / tiled / blend / fft) and OpenCV matchTemplate.
 void bench_search(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep);
 // Whole-series rows and tracker sweeps (search radius, window scale, DRR method), scored
 // against the ground truth.

@@ -79,6 +79,7 @@ QaReportOutcome write_qa_report(const QaReportRequest& q) {
     d.used_inputs.push_back({"geometry", q.geometry_path});
     if (q.groundtruth_path) d.used_inputs.push_back({"groundtruth", *q.groundtruth_path});
     d.tolerance_mm = q.tolerance_mm;
+    d.truth = truth_rows;
     d.patient = jstr(d.summary, {"case", "patient_id"}, "not recorded");
     const std::string traj3d = (fs::path(q.results_dir) / "trajectory3d.csv").string();
     if (fs::exists(traj3d)) d.motion = read_trajectory3d_csv(traj3d);

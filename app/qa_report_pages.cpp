@@ -488,13 +488,24 @@ void motion_page(cairo_t* cr, const ReportData& d) {
     const double h = (kH - kM - 40 - y) / 3 - 6;
     const char* names[3] = {"x (LR, +left) mm", "y (AP, +posterior) mm", "z (SI, +superior) mm"};
     const std::vector<double>* vals[3] = {&x, &yy, &z};
-    const Range tr = finite_range({&t}, 0.0, 0.0);
+    // The synth truth's 3D centroid beside it (groundtruth.csv x/y/z, absent columns read as 0).
+    std::vector<double> tt, tx, ty, tz;
+    std::vector<int> tf;
+    bool truth3d = false;
+    for (const GroundTruthRow& g : d.truth) {
+        tt.push_back(g.time_s), tx.push_back(g.tumor_mm.x), ty.push_back(g.tumor_mm.y), tz.push_back(g.tumor_mm.z);
+        tf.push_back(g.index);
+        truth3d = truth3d || g.tumor_mm != glm::dvec3(0.0);
+    }
+    const std::vector<double>* truth_vals[3] = {&tx, &ty, &tz};
+    const Range tr = truth3d ? finite_range({&t, &tt}, 0.0, 0.0) : finite_range({&t}, 0.0, 0.0);
     for (int k = 0; k < 3; ++k) {
         Chart c;
         c.title = std::string(k == 0 ? "left-right" : k == 1 ? "anterior-posterior" : "superior-inferior") + " position against time";
         c.x = Axis{tr.lo, tr.hi > tr.lo ? tr.hi : tr.lo + 1, "time (s)"};
-        const Range r = finite_range({vals[k]}, 0.08, 0.5);
+        const Range r = truth3d ? finite_range({vals[k], truth_vals[k]}, 0.08, 0.5) : finite_range({vals[k]}, 0.08, 0.5);
         c.y = Axis{r.lo, r.hi, names[k]};
+        if (truth3d) c.series.push_back(line("truth", tt, *truth_vals[k], tf, colors::kTruth, Mark::Line, 1.6));
         c.series.push_back(line("3D estimate", t, *vals[k], fr, colors::kTracked, Mark::Line, 0.9));
         draw_chart(cr, c, Box{kM, y + k * (h + 6), kCW, h});
     }

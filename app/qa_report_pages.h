@@ -29,6 +29,7 @@ struct ReportData {
     std::vector<std::pair<std::string, std::string>> used_inputs;  // (name, path) this report read
     ReportSeries s;
     std::vector<Motion3dRow> motion;
+    std::vector<GroundTruthRow> truth;  // groundtruth.csv (its 3D x/y/z beside the 3D estimate)
     MissCounts counts;
     double tolerance_mm = 2.0, recover_cc = NAN, weak_cc = NAN;
     std::vector<std::size_t> sheet;  // rows on the contact sheet

@@ -222,12 +222,7 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
         accum_w_ = std::max(accum_w_, roi.w);
         accum_h_ = std::max(accum_h_, roi.h);
         slice_accum_ = make_texture_2d(GL_RG32F, accum_w_, accum_h_);
-        unsigned fbo = 0;
-        glCreateFramebuffers(1, &fbo);
-        slice_fbo_ = GlFramebuffer::adopt(fbo);
-        glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, slice_accum_.id(), 0);
-        if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-            throw GlError("slice DRR: RG32F framebuffer incomplete on this driver");
+        slice_fbo_ = make_framebuffer(slice_accum_, "slice DRR: RG32F accumulation");
     }
 
     // 1. Both quad sets, additively blended; each fragment keeps only its set's rays.
@@ -247,22 +242,11 @@ const GlBuffer& GlDrr::slices_to_gpu(const GlVolume& vol, const ViewGeometry& vi
     set3(p, "du_i", vd.du_i);
     set3(p, "dv_i", vd.dv_i);
 
-    glBindFramebuffer(GL_FRAMEBUFFER, slice_fbo_.id());
-    glViewport(0, 0, roi.w, roi.h);
-    const float zero[4] = {0, 0, 0, 0};
-    glClearNamedFramebufferfv(slice_fbo_.id(), GL_COLOR, 0, zero);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_SCISSOR_TEST);
-    glEnable(GL_BLEND);
-    glBlendEquation(GL_FUNC_ADD);
-    glBlendFunc(GL_ONE, GL_ONE);
+    begin_additive_pass(slice_fbo_, roi.w, roi.h);
     p.use();
     glBindVertexArray(vao_);
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, vol.tex_size[0] + vol.tex_size[1]);
-    glDisable(GL_BLEND);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    end_additive_pass();
     ctx_.check("slice DRR: quad sets");
 
     // 2. Integral-length adjustment into a float buffer.

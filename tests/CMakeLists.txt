@@ -31,6 +31,11 @@ foreach(area core io renderer sim tracking gl app numerics)
   endif()
 endforeach()
 
+# The self-contained GPU check (scripts/gpu-bundle) built and run at its small size on llvmpipe.
+add_test(NAME gpu_bundle_small
+  COMMAND bash ${LT_ROOT}/tools/gpucheck/bundle_test.sh ${LT_ROOT} $<TARGET_FILE:lungtrack-gpucheck> ${LT_TEST_TMP}/gpu_bundle)
+set_tests_properties(gpu_bundle_small PROPERTIES TIMEOUT 120)
+
 # The installed program on its own (cmake --install into a scratch prefix; tests/install_test.cmake).
 add_test(NAME install_runs_from_another_folder
   COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DWORK=${LT_TEST_TMP}/install -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)

@@ -3,6 +3,7 @@
 
 #include <GL/glcorearb.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -14,11 +15,25 @@ namespace {
 
 unsigned groups(int n, int size) { return unsigned((n + size - 1) / size); }
 
-bool is_flat(double sum_sq_dev, double n, double mean) {
-    return !(sum_sq_dev > 0.0) || std::sqrt(sum_sq_dev / n) <= kNccFlatRelative * std::abs(mean);
+}  // namespace
+
+GlNccStrategy parse_gl_ncc_strategy(const std::string& name) {
+    if (name == "direct") return GlNccStrategy::Direct;
+    if (name == "tiled") return GlNccStrategy::Tiled;
+    if (name == "blend") return GlNccStrategy::Blend;
+    if (name == "fft") return GlNccStrategy::Fft;
+    throw UsageError("unknown GL NCC strategy '" + name + "' (direct, tiled, blend, fft)");
 }
 
-}  // namespace
+std::string to_string(GlNccStrategy s) {
+    switch (s) {
+        case GlNccStrategy::Direct: return "direct";
+        case GlNccStrategy::Tiled: return "tiled";
+        case GlNccStrategy::Blend: return "blend";
+        case GlNccStrategy::Fft: return "fft";
+    }
+    return "?";
+}
 
 GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
     sat_prog_ = make_compute_program("sat_build.comp.glsl");
@@ -28,6 +43,16 @@ GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
     direct_prog_ = make_compute_program("ncc_map.comp.glsl");
     tiled_prog_ = make_compute_program("ncc_map.comp.glsl", "#define TILED\n");
     peak_prog_ = make_compute_program("ncc_peak.comp.glsl");
+    scan_prog_ = make_compute_program("sat_scan.comp.glsl");
+    blend_prog_ = make_graphics_program("ncc_blend.vert.glsl", "ncc_blend.frag.glsl");
+    finish_tex_prog_ = make_compute_program("ncc_map.comp.glsl", "#define NUMERATOR_TEXTURE\n");
+    finish_buf_prog_ = make_compute_program("ncc_map.comp.glsl", "#define NUMERATOR_BUFFER\n");
+    fft_prog_ = make_compute_program("fft_radix2.comp.glsl");
+    fft_pack_prog_ = make_compute_program("fft_ops.comp.glsl", "#define PACK\n");
+    fft_mul_prog_ = make_compute_program("fft_ops.comp.glsl");
+    unsigned vao = 0;
+    glCreateVertexArrays(1, &vao);  // attribute-less: the quads come from gl_VertexID
+    vao_ = GlVertexArray::adopt(vao);
     templ_sum_prog_ = make_compute_program("image_sums.comp.glsl", "#define CENTROID\n");
     templ_prog_ = make_compute_program("image_sums.comp.glsl", "#define ZERO_MEAN\n");
     stats_ = make_buffer(4 * sizeof(double));
@@ -36,12 +61,15 @@ GlNcc::GlNcc(GlContext& ctx) : ctx_(ctx) {
 }
 
 void GlNcc::build_sat(const GlBuffer& target, int width, int height, double shift, SatPrecision precision,
-                      GlBuffer& s1, GlBuffer& s2) {
+                      SatBuild build, GlBuffer& s1, GlBuffer& s2) {
+    if (build == SatBuild::ParallelScan && precision != SatPrecision::ShiftedDouble)
+        throw UsageError("GL NCC: the parallel SAT scan sums in double only");
     const std::size_t cells = std::size_t(width + 1) * std::size_t(height + 1);
     const std::size_t bytes = cells * (precision == SatPrecision::ShiftedDouble ? sizeof(double) : sizeof(float));
     s1 = make_buffer(bytes);
     s2 = make_buffer(bytes);
-    const GlProgram& p = precision == SatPrecision::ShiftedDouble ? sat_prog_ : sat_naive_prog_;
+    const bool scan = build == SatBuild::ParallelScan;
+    const GlProgram& p = scan ? scan_prog_ : precision == SatPrecision::ShiftedDouble ? sat_prog_ : sat_naive_prog_;
     p.use();
     glProgramUniform2i(p.id(), p.uniform("size"), width, height);
     if (precision == SatPrecision::ShiftedDouble) glProgramUniform1d(p.id(), p.uniform("shift"), shift);
@@ -49,10 +77,10 @@ void GlNcc::build_sat(const GlBuffer& target, int width, int height, double shif
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, s1.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, s2.id());
     glProgramUniform1i(p.id(), p.uniform("phase"), 0);
-    glDispatchCompute(groups(height + 1, 64), 1, 1);
+    glDispatchCompute(scan ? unsigned(height + 1) : groups(height + 1, 64), 1, 1);  // scan: a workgroup per row
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     glProgramUniform1i(p.id(), p.uniform("phase"), 1);
-    glDispatchCompute(groups(width + 1, 64), 1, 1);
+    glDispatchCompute(scan ? unsigned(width + 1) : groups(width + 1, 64), 1, 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     ctx_.check("summed-area tables");
 }
@@ -63,7 +91,9 @@ void GlNcc::set_target_gpu(const GlBuffer& target, int width, int height, double
     tw_ = width;
     th_ = height;
     shift_ = mean;
-    build_sat(target, width, height, shift_, SatPrecision::ShiftedDouble, sat1_, sat2_);
+    target_tex_valid_ = false;
+    target_spec_valid_ = false;
+    build_sat(target, width, height, shift_, SatPrecision::ShiftedDouble, sat_build_, sat1_, sat2_);
     const std::size_t last = std::size_t(width + 1) * std::size_t(height + 1) - 1;
     read_buffer(sat2_, last * sizeof(double), sizeof(double), &total_sq_);  // one number back
 }
@@ -124,7 +154,7 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     double ts[4] = {0, 0, 0, 0};
     read_buffer(result_, 0, sizeof ts, ts);
     const double fmean = ts[0], a2_exact = ts[1], fsum = ts[2], a2 = ts[3];
-    const bool flat_template = is_flat(a2_exact, n, fmean);
+    const bool flat_template = ncc_is_flat(a2_exact, n, fmean);
     peak.flat_template = flat_template;
 
     const std::size_t cells = std::size_t(cand.w) * std::size_t(cand.h);
@@ -134,7 +164,16 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
         flat_ = make_buffer(cells * sizeof(unsigned));
     }
 
-    const GlProgram& p = strategy == GlNccStrategy::Tiled ? tiled_prog_ : direct_prog_;
+    if (strategy == GlNccStrategy::Blend && !flat_template) blend_numerator(cand, templ_w, templ_h);
+    if (strategy == GlNccStrategy::Fft && !flat_template) fft_numerator(templ_w, templ_h);
+    const GlProgram& p = strategy == GlNccStrategy::Tiled   ? tiled_prog_
+                         : strategy == GlNccStrategy::Blend ? finish_tex_prog_
+                         : strategy == GlNccStrategy::Fft   ? finish_buf_prog_
+                                                            : direct_prog_;
+    if (strategy == GlNccStrategy::Fft) {
+        glProgramUniform1i(p.id(), p.uniform("num_row"), fft_p_);
+        glProgramUniform1d(p.id(), p.uniform("num_scale"), 1.0 / (double(fft_p_) * double(fft_q_)));
+    }
     glProgramUniform2i(p.id(), p.uniform("tsize"), tw_, th_);
     glProgramUniform2i(p.id(), p.uniform("psize"), templ_w, templ_h);
     glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
@@ -151,9 +190,11 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, templ_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, map_.id());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, flat_.id());
+    if (strategy == GlNccStrategy::Blend) glBindTextureUnit(0, num_tex_.id());
+    if (strategy == GlNccStrategy::Fft) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, templ_spec_.id());
     glDispatchCompute(groups(cand.w, 16), groups(cand.h, 16), 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
-    ctx_.check(strategy == GlNccStrategy::Tiled ? "NCC map (tiled)" : "NCC map (direct)");
+    ctx_.check(("NCC map (" + to_string(strategy) + ")").c_str());
 
     if (map_out) {
         NccMap& m = *map_out;
@@ -202,7 +243,132 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     return peak;
 }
 
-std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision) {
+void GlNcc::blend_numerator(const RectI& cand, int templ_w, int templ_h) {
+    if (!target_tex_valid_) {
+        // The target buffer becomes a texture without a round trip (unpack from the SSBO).
+        target_tex_ = make_texture_2d(GL_R32F, tw_, th_);
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, target_id_);
+        glTextureSubImage2D(target_tex_.id(), 0, 0, 0, tw_, th_, GL_RED, GL_FLOAT, nullptr);
+        glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
+        target_tex_valid_ = true;
+    }
+    if (cand.w != num_w_ || cand.h != num_h_) {
+        num_tex_ = make_texture_2d(GL_R32F, cand.w, cand.h);
+        num_fbo_ = make_framebuffer(num_tex_, "GL NCC (blend): r32f render target");
+        num_w_ = cand.w;
+        num_h_ = cand.h;
+    }
+    const GlProgram& p = blend_prog_;
+    glProgramUniform2i(p.id(), p.uniform("psize"), templ_w, templ_h);
+    glProgramUniform2i(p.id(), p.uniform("cand_origin"), cand.x, cand.y);
+    glProgramUniform1f(p.id(), p.uniform("shift"), float(shift_));
+    begin_additive_pass(num_fbo_, cand.w, cand.h);
+    p.use();
+    glBindTextureUnit(0, target_tex_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, templ_.id());
+    glBindVertexArray(vao_.id());
+    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, templ_h);
+    end_additive_pass();
+    ctx_.check("NCC numerator (blend)");
+}
+
+namespace {
+
+int pow2_at_least(int n) {
+    int p = 1;
+    while (p < n) p <<= 1;
+    return p;
+}
+
+// exp(-2 pi i j / n), j < n/2, in double (the shader has no double sin/cos).
+GlBuffer twiddles(int n) {
+    std::vector<double> t(std::size_t(std::max(1, n / 2)) * 2);
+    for (int j = 0; j < n / 2; ++j) {
+        const double a = -2.0 * 3.14159265358979323846 * double(j) / double(n);
+        t[2 * std::size_t(j)] = std::cos(a);
+        t[2 * std::size_t(j) + 1] = std::sin(a);
+    }
+    return make_buffer(t.size() * sizeof(double), t.data());
+}
+
+int log2_of(int p) {
+    int l = 0;
+    while ((1 << l) < p) ++l;
+    return l;
+}
+
+}  // namespace
+
+void GlNcc::fft2(const GlBuffer& data, bool inverse) {
+    const GlProgram& p = fft_prog_;
+    p.use();
+    glProgramUniform1i(p.id(), p.uniform("inverse"), inverse ? 1 : 0);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, data.id());
+    // Rows (length P, Q of them), then columns (length Q, P of them).
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, twiddle_p_.id());
+    glProgramUniform1i(p.id(), p.uniform("log2n"), log2_of(fft_p_));
+    glProgramUniform1i(p.id(), p.uniform("stride"), 1);
+    glProgramUniform1i(p.id(), p.uniform("line_stride"), fft_p_);
+    glDispatchCompute(unsigned(fft_q_), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, twiddle_q_.id());
+    glProgramUniform1i(p.id(), p.uniform("log2n"), log2_of(fft_q_));
+    glProgramUniform1i(p.id(), p.uniform("stride"), fft_p_);
+    glProgramUniform1i(p.id(), p.uniform("line_stride"), 1);
+    glDispatchCompute(unsigned(fft_p_), 1, 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+}
+
+void GlNcc::fft_numerator(int templ_w, int templ_h) {
+    // Circular correlation on P >= W, Q >= H: at every valid top-left position x + s < W <= P,
+    // so no wrapped term reaches the map.
+    const int P = pow2_at_least(tw_), Q = pow2_at_least(th_);
+    if (P > 2048 || Q > 2048)
+        throw UsageError("GL NCC (fft): target " + std::to_string(tw_) + "x" + std::to_string(th_) +
+                         " is over the 2048-point transform this pass supports");
+    const std::size_t bytes = std::size_t(P) * std::size_t(Q) * 2 * sizeof(double);
+    // The shift the map pass subtracts back (float(shift), as the other strategies).
+    const double shift = double(float(shift_));
+    auto pack = [&](unsigned src, int w, int h, double sh, const GlBuffer& dst) {
+        const GlProgram& k = fft_pack_prog_;
+        glProgramUniform2i(k.id(), k.uniform("src_size"), w, h);
+        glProgramUniform2i(k.id(), k.uniform("padded"), P, Q);
+        glProgramUniform1d(k.id(), k.uniform("shift"), sh);
+        k.use();
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, src);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, dst.id());
+        glDispatchCompute(groups(P, 16), groups(Q, 16), 1);
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    };
+    if (P != fft_p_ || Q != fft_q_) {
+        fft_p_ = P;
+        fft_q_ = Q;
+        target_spec_ = make_buffer(bytes);
+        templ_spec_ = make_buffer(bytes);
+        twiddle_p_ = twiddles(P);
+        twiddle_q_ = twiddles(Q);
+        target_spec_valid_ = false;
+    }
+    if (!target_spec_valid_) {  // once per target
+        pack(target_id_, tw_, th_, shift, target_spec_);
+        fft2(target_spec_, false);
+        target_spec_valid_ = true;
+    }
+    pack(templ_.id(), templ_w, templ_h, 0.0, templ_spec_);
+    fft2(templ_spec_, false);
+    const GlProgram& m = fft_mul_prog_;
+    glProgramUniform2i(m.id(), m.uniform("padded"), P, Q);
+    m.use();
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, templ_spec_.id());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, target_spec_.id());
+    glDispatchCompute(groups(P, 16), groups(Q, 16), 1);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+    fft2(templ_spec_, true);
+    ctx_.check("NCC numerator (fft)");
+}
+
+std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, SatPrecision precision,
+                                      SatBuild build) {
     if (img.empty() || win_w < 1 || win_h < 1 || win_w > img.width || win_h > img.height)
         throw UsageError("window_std: window does not fit the image");
     double mean = 0.0;
@@ -210,7 +376,7 @@ std::vector<double> GlNcc::window_std(const ImageF& img, int win_w, int win_h, S
     mean /= double(img.px.size());
     GlBuffer src = make_buffer(img.px.size() * sizeof(float), img.px.data());
     GlBuffer s1, s2;
-    build_sat(src, img.width, img.height, mean, precision, s1, s2);
+    build_sat(src, img.width, img.height, mean, precision, build, s1, s2);
     const int cw = img.width - win_w + 1, ch = img.height - win_h + 1;
     GlBuffer out = make_buffer(std::size_t(cw) * std::size_t(ch) * sizeof(double));
     const GlProgram& p = precision == SatPrecision::ShiftedDouble ? std_prog_ : std_naive_prog_;

@@ -248,7 +248,8 @@ int run(const std::string& out_dir, bool small, double series_budget_s, int max_
             rep.agreement.push_back({pass, "max |GL - CPU double| over the map", worst, 1e-4});
             const double peak_d = (pk.valid && ref_peak.valid) ? std::sqrt(double((pk.x - ref_peak.x) * (pk.x - ref_peak.x) + (pk.y - ref_peak.y) * (pk.y - ref_peak.y))) : NAN;
             rep.agreement.push_back({pass, "peak position vs CPU (px)", peak_d, 0.0});
-            rep.timing.push_back(time_row(pass, s.budget_s, [&] { ncc.search(templ, cand, 2.0, st.st); }, "map + peak on the GPU"));
+            const RectI where = cand;  // a structured binding cannot be captured before C++20 in clang 14
+            rep.timing.push_back(time_row(pass, s.budget_s, [&] { ncc.search(templ, where, 2.0, st.st); }, "map + peak on the GPU"));
         }
     }
     rep.timing.push_back(time_row("ncc set_target (upload + serial SATs) " + det, s.budget_s, [&] { ncc.set_target(gl_exact); }));

@@ -27,7 +27,7 @@ foreach(area core io renderer sim tracking gl app numerics)
     target_compile_definitions(test_${area} PRIVATE
       LT_BINARY="$<TARGET_FILE:lungtrack>" LT_TEST_TMP="${LT_TEST_TMP}" LT_SOURCE_DIR="${LT_ROOT}")
     add_dependencies(test_${area} lungtrack)
-    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 LABELS ${area})
   endif()
 endforeach()
 

@@ -57,6 +57,7 @@ add_subdirectory(sim)
 add_subdirectory(tracking)
 add_subdirectory(app)
 add_subdirectory(tools/gpucheck)
+add_subdirectory(tools/motion3d-sweep)
 
 enable_testing()
 add_subdirectory(tests)

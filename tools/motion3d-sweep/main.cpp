@@ -1,11 +1,10 @@
-// Not a test: the measurement harness behind docs/motion3d.md's tables (disabled; run by hand).
+// lungtrack-motion3d-sweep: the measurement harness behind docs/motion3d.md's tables (run by hand;
+// not part of the test suite).
 // For each phantom folder P under $LT_MOTION3D_PHANTOMS with P/groundtruth.csv and a track in
 // P-track/track.csv, re-estimates the 3D motion from the track's trusted rows with each method
 // and measurement-noise prior, and prints the errors against the synth truth:
-//   LT_MOTION3D_PHANTOMS=build/phantoms build/tests/test_app --gtest_also_run_disabled_tests \
-//     --gtest_filter='*Motion3dSweep*'
-#include <gtest/gtest.h>
-
+//   LT_MOTION3D_PHANTOMS=build/phantoms build/tools/motion3d-sweep/lungtrack-motion3d-sweep
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,9 +19,12 @@
 namespace lt {
 namespace {
 
-TEST(Motion3dSweep, DISABLED_PhantomsAgainstTruth) {
+int sweep() {
     const char* root = std::getenv("LT_MOTION3D_PHANTOMS");
-    ASSERT_NE(root, nullptr) << "set LT_MOTION3D_PHANTOMS";
+    if (!root) {
+        std::fprintf(stderr, "lungtrack-motion3d-sweep: set LT_MOTION3D_PHANTOMS to a folder of phantoms\n");
+        return 2;
+    }
     namespace fs = std::filesystem;
     std::vector<fs::path> dirs;
     for (const auto& e : fs::directory_iterator(root))
@@ -74,7 +76,17 @@ TEST(Motion3dSweep, DISABLED_PhantomsAgainstTruth) {
         }
         row("poulsen, true 2D", exact, Motion3dOptions{});
     }
+    return 0;
 }
 
 }  // namespace
 }  // namespace lt
+
+int main() {
+    try {
+        return lt::sweep();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "lungtrack-motion3d-sweep: %s\n", e.what());
+        return 2;
+    }
+}

@@ -256,7 +256,9 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
             factor = *ch.tumor_volume_factor;
         } else {
             Rng rng(hash_combine(c.seed, 0x7C5u));
-            factor = 1.0 + (rng.uniform() < 0.5 ? -1.0 : 1.0) * rng.uniform(0.05, 0.15);
+            // Two statements: the operands of * are evaluated in an unspecified order.
+            const double sign = rng.uniform() < 0.5 ? -1.0 : 1.0;
+            factor = 1.0 + sign * rng.uniform(0.05, 0.15);
         }
         tumor = changed_tumor(ph.tumor, factor, ch.tumor_reshape, c.seed);
     }

@@ -40,7 +40,12 @@ std::string damage(const std::string& original, std::mt19937& rng, std::size_t l
             for (int k = 0; k < 3; ++k) s[pos(rng)] = char(byte(rng));
             break;
         case 1: s.resize(pos(rng)); break;
-        default: s.insert(s.begin() + std::ptrdiff_t(pos(rng)), char(byte(rng))); break;
+        default: {
+            // Two statements: a call's arguments are evaluated in an unspecified order.
+            const std::size_t at = pos(rng);
+            s.insert(s.begin() + std::ptrdiff_t(at), char(byte(rng)));
+            break;
+        }
     }
     return s;
 }

@@ -52,7 +52,7 @@ TEST(RtkGeometry, MatrixOfRtkDocumentationMatchesOurProjection) {
     g.detector = {64, 48, 0.8, 1.2};
     for (int t = 0; t < 200; ++t) {
         const double angle = 400.0 * U(rng), ox = 30 * U(rng), oy = 30 * U(rng);
-        const glm::dvec3 p(100 * U(rng), 100 * U(rng), 50 * U(rng));
+        const glm::dvec3 p{100 * U(rng), 100 * U(rng), 50 * U(rng)};  // braces: drawn in order on every compiler
         const ViewGeometry v = ViewGeometry::make(g, angle, glm::dvec2(ox, -oy));
         glm::dvec2 cr;
         ASSERT_TRUE(v.project(p, cr));

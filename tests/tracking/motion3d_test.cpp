@@ -71,7 +71,9 @@ Sampled sample(const CbctGeometry& g, const glm::dvec3& mean, const glm::dmat3& 
     Normal z(seed);
     Sampled s;
     for (std::size_t i = 0; i < g.projections.size(); ++i) {
-        const glm::dvec3 x = mean + l * glm::dvec3(z(), z(), z());
+        // Braces: their elements are evaluated in order, a constructor's arguments in an
+        // unspecified one (gcc and clang differ), which gave each compiler other samples.
+        const glm::dvec3 x = mean + l * glm::dvec3{z(), z(), z()};
         glm::dvec2 cr;
         if (!ViewGeometry::make(g, i).project(x, cr)) throw std::logic_error("behind the source");
         s.truth.push_back(x);
@@ -275,8 +277,10 @@ TEST(Motion3d, MeanUncertaintyMatchesTheScatterOverScans) {
     }
 }
 
-// A tracking failure that kept a trusted status (30 px off) leaves the fit and the trajectory;
-// clean Gaussian frames lose none.
+// A tracking failure that kept a trusted status (60 px off, 31 mm at the isocentre) leaves the
+// fit and the trajectory; clean Gaussian frames lose none. 30 px was not gross: along v it is
+// 3.9 SDs of the projected SI spread (4 mm), and a draw that sat 1-2 SDs the other way brought
+// it under the 5.3-SD rejection (outlier_p 1e-6), as for 6 of 120 such frames over 60 seeds.
 TEST(Motion3d, AGrossOutlierIsRejectedAndCleanFramesAreKept) {
     const CbctGeometry g = scan(660);
     Sampled s = sample(g, g.isocenter_mm, test_covariance(), 0.5, 11);
@@ -286,8 +290,8 @@ TEST(Motion3d, AGrossOutlierIsRejectedAndCleanFramesAreKept) {
     ASSERT_EQ(clean.status, Motion3dStatus::Ok);
     EXPECT_TRUE(clean.rejected.empty()) << clean.rejected.size();
     EXPECT_EQ(clean.frames_used, 660u);
-    s.obs[300].u_px += 30.0;
-    s.obs[301].v_px -= 30.0;
+    s.obs[300].u_px += 60.0;
+    s.obs[301].v_px -= 60.0;
     const Motion3dResult r = estimate_motion3d(g, s.obs, g.isocenter_mm, opt);
     ASSERT_EQ(r.status, Motion3dStatus::Ok);
     ASSERT_EQ(r.rejected.size(), 2u);

@@ -26,16 +26,31 @@ TEST(TrackGuard, RaysThroughKnownMotionGiveItsMeanAndSpreads) {
     TrackGuard g(glm::dvec3(0.0), o);
     std::mt19937 rng(3);
     std::normal_distribution<double> n(0.0, 1.0);
-    for (int i = 0; i < 720; ++i) {
-        const glm::dvec3 p = mean + glm::dvec3(sd_lat * n(rng), sd_lat * n(rng), sd_si * n(rng));
+    const int rays = 720;
+    for (int i = 0; i < rays; ++i) {
+        // One draw per declarator: a constructor's arguments are evaluated in an unspecified
+        // order (gcc right to left, clang left to right), which gave each compiler other points.
+        const double dx = n(rng), dy = n(rng), dz = n(rng);
+        const glm::dvec3 p = mean + glm::dvec3(sd_lat * dx, sd_lat * dy, sd_si * dz);
         const glm::dvec3 s = source_at(0.5 * i);
         EXPECT_EQ(g.model_ready(), i >= o.model_min_rays);  // untimed: the count decides
         g.accept(glm::dvec2(0.0), 0.0, s, p - s);
     }
+    // What the fit can promise is the truth within the sampling error of 720 draws: 4 standard
+    // errors. The mean: SI is seen by every ray (SE sd_si/sqrt(720) = 0.15 mm), each lateral
+    // axis by half of them on average (SE sd_lat/sqrt(360) = 0.08 mm); a 0.3 mm bound on the 3D
+    // distance failed for 5 of 40 seeds. The spreads: the fit leaves out rays beyond 3 spreads,
+    // which narrows a Gaussian (chi-square, 2 dof, cut at 9) by a factor 0.974; SE of an SD
+    // from n draws is sd/sqrt(2n).
     const glm::dvec3 em = g.mean_mm(), es = g.sd_mm();
-    if (!(glm::length(em - mean) < 0.3)) ADD_FAILURE() << "mean " << em.x << "," << em.y << "," << em.z;
-    if (!(std::abs(es.x - sd_lat) < 0.15 && std::abs(es.y - sd_lat) < 0.15)) ADD_FAILURE() << "lateral sd " << es.x;
-    if (!(std::abs(es.z - sd_si) < 0.3)) ADD_FAILURE() << "si sd " << es.z;
+    const double se_si = sd_si / std::sqrt(double(rays)), se_lat = sd_lat / std::sqrt(0.5 * rays);
+    if (!(std::abs(em.x - mean.x) < 4.0 * se_lat && std::abs(em.y - mean.y) < 4.0 * se_lat &&
+          std::abs(em.z - mean.z) < 4.0 * se_si))
+        ADD_FAILURE() << "mean " << em.x << "," << em.y << "," << em.z;
+    const double trimmed = 0.974, sd_se = 1.0 / std::sqrt(2.0 * rays);
+    for (const double lat : {es.x, es.y})
+        if (!(std::abs(lat - trimmed * sd_lat) < 4.0 * sd_se * sd_lat)) ADD_FAILURE() << "lateral sd " << lat;
+    if (!(std::abs(es.z - trimmed * sd_si) < 4.0 * sd_se * sd_si)) ADD_FAILURE() << "si sd " << es.z;
     // Through the mean: 0 spreads; 10 mm superior of it: 2.5; 10 mm lateral (across the ray): ~6.7.
     const glm::dvec3 s = source_at(37.0), across = glm::normalize(glm::cross(mean - s, glm::dvec3(0, 0, 1)));
     EXPECT_LT(g.model_distance(s, mean - s), 0.2);

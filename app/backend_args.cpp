@@ -1,14 +1,33 @@
 #include "app/backend_args.h"
 
+#include <cstdio>
+
 #include "core/errors.h"
+#include "core/printable.h"
+#include "renderer/gl_context.h"
 
 namespace lt {
 
-BackendKind parse_backend(const Args& a, BackendKind fallback) {
-    const std::string name = a.str_or("backend", to_string(fallback));
-    if (name == "cpu") return BackendKind::Cpu;
-    if (name == "gl") return BackendKind::Gl;
-    throw UsageError("option --backend: '" + name + "' is not cpu or gl");
+BackendAsk parse_backend(const Args& a, BackendAsk fallback) {
+    if (!a.has("backend")) return fallback;
+    const std::string name = a.str("backend");
+    if (name == "cpu") return BackendAsk::Cpu;
+    if (name == "gl") return BackendAsk::Gl;
+    if (name == "auto") return BackendAsk::Auto;
+    throw UsageError("option --backend: '" + printable(name) + "' is not cpu, gl or auto");
+}
+
+BackendKind resolve_backend(BackendAsk ask, const std::string& command) {
+    if (ask == BackendAsk::Cpu) return BackendKind::Cpu;
+    if (ask == BackendAsk::Gl) return BackendKind::Gl;
+    try {
+        GlContext::create_headless();  // made and dropped: the command makes its own
+        return BackendKind::Gl;
+    } catch (const GlError& e) {
+        std::fprintf(stderr, "lungtrack %s: note: no GL (%s); running on the CPU\n", command.c_str(),
+                     printable(e.what()).c_str());
+        return BackendKind::Cpu;
+    }
 }
 
 std::optional<DrrMethod> parse_drr_method(const Args& a, const std::string& option, const std::string& fallback,

@@ -1,5 +1,5 @@
 // The command line's compute-backend options, parsed once for `track`, `view` and `drr`:
-// --backend cpu|gl, the DRR method (--drr-method for track, --method for drr) and --ncc.
+// --backend cpu|gl|auto, the DRR method (--drr-method for track, --method for drr) and --ncc.
 // What they select is made by tracking/backend_factory.h.
 #pragma once
 #include <optional>
@@ -10,8 +10,17 @@
 
 namespace lt {
 
-// --backend (absent: `fallback`). UsageError naming --backend otherwise.
-BackendKind parse_backend(const Args& a, BackendKind fallback);
+// What --backend asked for: cpu, gl, or auto (GL where it can run, else the CPU).
+enum class BackendAsk { Cpu, Gl, Auto };
+
+// --backend cpu|gl|auto (absent: `fallback`). UsageError naming --backend otherwise.
+BackendAsk parse_backend(const Args& a, BackendAsk fallback);
+
+// The kind a command whose GL work runs in a headless context of its own (track, drr) uses:
+// auto is gl when such a context can be made here, else cpu with a one-line notice on stderr
+// ("lungtrack <command>: note: ..."). An explicit gl stays gl: it fails where the context is
+// made, with the GlError (status 3).
+BackendKind resolve_backend(BackendAsk ask, const std::string& command);
 
 // The DRR method option `option` (without dashes; absent: `fallback`): exact, trilinear, or
 // slices (GL only); with allow_auto also "auto", returned as nullopt (the caller picks, e.g.

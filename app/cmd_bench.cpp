@@ -18,6 +18,7 @@
 #include "app/system_info.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "core/parallel.h"
 #include "renderer/gl_context.h"
 
@@ -191,6 +192,8 @@ int cmd_bench(const CommandArgs& argv) {
         } catch (const GlError& e) {
             rep.gl = std::string("none: ") + e.what();
             rep.notes.push_back("no GL rows: " + std::string(e.what()));
+            // The one line that says so as it happens (bench.md's notes keep it too).
+            std::fprintf(stderr, "lungtrack bench: note: no GL (%s); CPU rows only\n", printable(e.what()).c_str());
         }
     }
     cfg.plastimatch = !a.flag("no-peers") && on_path("plastimatch");

@@ -45,7 +45,7 @@ std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
 int cmd_drr(const CommandArgs& argv) {
     const Args a(argv, {"ct", "series", "geometry", "out", "tumor", "structure", "mode", "method", "step-vox", "roi", "mu-water", "isocenter-mm",
                         "backend"});
-    const BackendKind backend = parse_backend(a, BackendKind::Cpu);
+    const BackendKind backend = resolve_backend(parse_backend(a, BackendAsk::Cpu), "drr");
     const std::string ct_path = a.str("ct"), geometry_path = a.str("geometry"), out_dir = a.str("out");
     const DrrMode mode = parse_mode(a.str_or("mode", "full"));
     DrrOptions opts;

@@ -80,7 +80,7 @@ int cmd_track(const CommandArgs& argv) {
     const std::string out = a.str("out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     BackendChoice choice;
-    choice.kind = parse_backend(a, BackendKind::Cpu);
+    choice.kind = resolve_backend(parse_backend(a, BackendAsk::Cpu), "track");
 
     TrackerOptions topt;
     topt.window_scale = a.number_or("window-scale", topt.window_scale, 1.2, 6.0);

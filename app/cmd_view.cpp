@@ -73,8 +73,9 @@ int cmd_view(const CommandArgs& argv) {
     const bool with_tracker = ct_path.has_value();
     if (with_tracker != tumor_path.has_value()) throw UsageError("view: --ct and --tumor go together");
     // gl: the window's own context runs the tracker's compute passes between frames (one context
-    // for compute and UI); cpu: the tracker runs on a background thread.
-    const BackendKind backend_kind = parse_backend(args, BackendKind::Gl);
+    // for compute and UI); cpu: the tracker runs on a background thread; auto (the default): gl,
+    // or cpu with a notice when the GL passes cannot run in the window's context.
+    const BackendAsk backend_ask = parse_backend(args, BackendAsk::Auto);
     TrackerOptions topt;
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
@@ -110,7 +111,8 @@ int cmd_view(const CommandArgs& argv) {
     so.geometry = &geometry;
     so.truth = truth_for_csv(groundtruth_path.value_or(""), truth, geometry);
     so.scene = scene.get();
-    so.tracker_on_gl = backend_kind == BackendKind::Gl;
+    so.tracker_on_gl = backend_ask != BackendAsk::Cpu;
+    so.tracker_gl_required = backend_ask == BackendAsk::Gl;
     so.track_at_start = with_tracker && !have_csv;
     so.tracker = topt;
     so.screenshot_path = screenshot_path;

@@ -26,18 +26,22 @@ const std::vector<Entry>& entries() {
          "PCT); --variant realistic turns all on.\n"},
         {"drr",
          "lungtrack drr    --ct CT --geometry G --out DIR [--tumor MASK --mode full|tumor-free|tumor-only]\n"
-         "                 [--method exact|trilinear|slices] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl]\n",
+         "                 [--method exact|trilinear|slices] [--step-vox S] [--roi x,y,w,h] [--backend cpu|gl|auto]\n",
          "Digitally reconstructed radiographs of the CT at the geometry's angles (line integrals).\n"},
         {"track",
          "lungtrack track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
-         "                 [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n",
+         "                 [--backend cpu|gl|auto] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n",
          "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
          "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
-         "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"},
+         "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"
+         "--backend: cpu (the default, the reference), gl (fails when no GL 4.5 context can be made), or auto\n"
+         "(gl where it can run, else cpu with a one-line notice); the same for drr and demo.\n"},
         {"view",
-         "lungtrack view   [--results DIR] [same inputs as track] [--backend gl|cpu] [--script F] [--screenshot P]\n",
+         "lungtrack view   [--results DIR] [same inputs as track] [--backend auto|gl|cpu] [--script F] [--screenshot P]\n",
          "The QA workstation window over DIR: scrub the angles, mark misses (M) with notes. The inputs the\n"
-         "results remember are used unless given again (a changed file is reported as a warning).\n"},
+         "results remember are used unless given again (a changed file is reported as a warning). The tracker\n"
+         "computes in the window's GL context (auto, the default; a CPU thread with a notice where it cannot;\n"
+         "--backend gl: fail instead) or on a CPU thread (--backend cpu).\n"},
         {"report",
          "lungtrack report --results DIR --out DIR [--geometry G] [--groundtruth GT.csv] [--quiet]\n",
          "The QA report of tracked results with the physicist's marks: OUT/report.pdf (cover with inputs and\n"
@@ -53,7 +57,7 @@ const std::vector<Entry>& entries() {
          "lungtrack bench  [--out DIR] [--quick] [--quiet]\n",
          "The paper's Table I on this machine, with the peers and the speed/accuracy trade.\n"},
         {"demo",
-         "lungtrack demo   [--preset small|clinical] [--out DIR]\n",
+         "lungtrack demo   [--preset small|clinical] [--out DIR] [--backend cpu|gl|auto]\n",
          "Simulates the phantom scan, tracks it, scores it and writes the QA report; prints the command\n"
          "that opens the results in the workstation.\n"},
         {"help", "lungtrack help   [COMMAND]   |   lungtrack --version\n", "This text; the version.\n"},

@@ -14,6 +14,7 @@
 #include "app/ui_gl/gl_backend.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/projection_io.h"
 
 namespace lt {
@@ -51,7 +52,8 @@ ViewSession::ViewSession(Workstation& ws, ViewSessionOptions opts)
     std::printf("view: %s\n", gl_->describe().c_str());
     if (opts_.scene) {
         tracker_ = std::make_unique<BackgroundTracker>(*opts_.scene, *opts_.geometry,
-                                                       opts_.tracker_on_gl ? gl_.get() : nullptr);
+                                                       opts_.tracker_on_gl ? gl_.get() : nullptr,
+                                                       opts_.tracker_gl_required);
         ws_.set_images_lookup([t = tracker_.get()](int index) { return t->images(index); });
         if (opts_.track_at_start) tracker_->start(0, opts_.tracker);
         was_running_ = opts_.track_at_start;

@@ -25,7 +25,8 @@ struct ViewSessionOptions {
     const CbctGeometry* geometry = nullptr;
     std::vector<TruthPoint> truth;   // for track.csv's truth columns (may be empty)
     const Scene* scene = nullptr;    // null: no background tracker
-    bool tracker_on_gl = true;       // the tracker's compute passes in the window's context
+    bool tracker_on_gl = true;       // the tracker's compute passes in the window's context ...
+    bool tracker_gl_required = false;  // ... or else fail (not: a CPU thread, with a notice)
     bool track_at_start = false;     // no track.csv yet: track everything first
     TrackerOptions tracker;
     std::unique_ptr<ScriptPlayer> script;  // null: a person drives the window

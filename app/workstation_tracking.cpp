@@ -10,6 +10,7 @@
 #include "app/track_csv.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/projection_io.h"
 #include "tracking/backend_factory.h"
 
@@ -29,8 +30,9 @@ std::vector<TrackRow> pending_rows(const CbctGeometry& g) {
     return rows;
 }
 
-BackgroundTracker::BackgroundTracker(const Scene& scene, const CbctGeometry& geometry, GlContext* gl)
-    : scene_(scene), geometry_(geometry), gl_(gl) {}
+BackgroundTracker::BackgroundTracker(const Scene& scene, const CbctGeometry& geometry, GlContext* gl,
+                                     bool gl_required)
+    : scene_(scene), geometry_(geometry), gl_(gl), gl_required_(gl_required) {}
 
 BackgroundTracker::~BackgroundTracker() { stop(); }
 
@@ -54,10 +56,19 @@ void BackgroundTracker::start(std::size_t first, const TrackerOptions& opts) {
     if (gl_) {
         try {
             gl_run_ = make_run(first_, opts);
+            return;
+        } catch (const GlError& e) {
+            if (gl_required_) {
+                fail(e);
+                return;
+            }
+            std::fprintf(stderr, "lungtrack view: note: the tracker cannot compute in this window's GL context (%s); "
+                                 "tracking on a CPU thread\n", printable(e.what()).c_str());
+            gl_ = nullptr;  // this run and the next ones
         } catch (const std::exception& e) {
             fail(e);
+            return;
         }
-        return;
     }
     thread_ = std::thread([this, opts] { run_thread(first_, opts); });
 }

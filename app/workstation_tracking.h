@@ -29,7 +29,10 @@ class BackgroundTracker {
 public:
     // scene, geometry (and gl) must outlive this object. Nothing runs until start(). With `gl`
     // the work happens in step() on the thread where gl is current; else on a thread of its own.
-    BackgroundTracker(const Scene& scene, const CbctGeometry& geometry, GlContext* gl = nullptr);
+    // When the GL backend cannot be made in `gl` (GlError), start() fails unless !gl_required:
+    // then it says so in one line on stderr and runs on the CPU thread from then on.
+    BackgroundTracker(const Scene& scene, const CbctGeometry& geometry, GlContext* gl = nullptr,
+                      bool gl_required = true);
     ~BackgroundTracker();  // stops and joins
     BackgroundTracker(const BackgroundTracker&) = delete;
     BackgroundTracker& operator=(const BackgroundTracker&) = delete;
@@ -74,6 +77,7 @@ private:
     const Scene& scene_;
     const CbctGeometry& geometry_;
     GlContext* gl_ = nullptr;
+    bool gl_required_ = true;
     std::unique_ptr<Run> gl_run_;  // GL mode's current run
     std::thread thread_;
     std::atomic<bool> stop_{false}, running_{false};

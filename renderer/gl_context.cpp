@@ -92,10 +92,14 @@ std::string gl_string(GLenum e) {
 
 }  // namespace
 
-std::unique_ptr<GlContext> GlContext::create_headless() {
+void check_gl_compute_enabled() {
     // A machine without GL, on demand (tests, docs/robustness.md): the one place this is read.
     if (const char* off = std::getenv("LT_GL_DISABLE"); off && off[0] && std::strcmp(off, "0") != 0)
         throw GlError("no OpenGL 4.5 core context through EGL (LT_GL_DISABLE is set)");
+}
+
+std::unique_ptr<GlContext> GlContext::create_headless() {
+    check_gl_compute_enabled();
     const bool debug = debug_requested();
     auto ctx = std::unique_ptr<GlContext>(new GlContext());
     ctx->impl_ = std::make_unique<Impl>();

@@ -17,7 +17,7 @@ public:
     // Headless context. Tries the EGL device platform (NVIDIA), then Mesa's surfaceless
     // platform (llvmpipe), then the default display. Throws GlError when none gives GL 4.5
     // core with compute shaders. Makes the context current on this thread.
-    // LT_GL_DISABLE=1 makes it fail as on a machine without GL (docs/robustness.md).
+    // LT_GL_DISABLE=1 makes it fail as on a machine without GL (check_gl_compute_enabled).
     static std::unique_ptr<GlContext> create_headless();
 
     // Wraps the context already current on this thread (e.g. after glfwMakeContextCurrent on
@@ -50,6 +50,11 @@ private:
     std::unique_ptr<Impl> impl_;
     GlInfo info_;
 };
+
+// LT_GL_DISABLE=1 (tests, docs/robustness.md): GL compute is refused as on a machine without
+// OpenGL 4.5, by a GlError from here. create_headless and every GL compute backend call it (a
+// window's context still draws the workstation's UI).
+void check_gl_compute_enabled();
 
 // GLFW window hints for a GL 4.5 core context (call after glfwInit, before glfwCreateWindow).
 void set_glfw_hints_gl45(bool debug_context);

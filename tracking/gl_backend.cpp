@@ -178,6 +178,7 @@ private:
 }  // namespace
 
 std::unique_ptr<ComputeBackend> make_gl_backend(const Scene& scene, GlContext& ctx, const GlBackendOptions& opts) {
+    check_gl_compute_enabled();  // as create_headless: the view's window context computes too
     check_drr_step(opts.step_vox);
     return std::make_unique<GlBackend>(scene, ctx, opts, nullptr);
 }

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace lt {
 
@@ -45,7 +46,7 @@ Annotations Annotations::parse(const std::string& text, const std::string& path,
             if (!value.is_number_integer() || value.get<long long>() != 1)
                 throw InputError(path, "unsupported \"version\" (expected 1)" + keep);
         } else if (key != "misses") {
-            throw InputError(path, "unknown key \"" + key + "\"" + keep);
+            throw InputError(path, "unknown key \"" + excerpt(key) + "\"" + keep);
         }
     }
     if (!j.contains("misses") || !j["misses"].is_array()) throw InputError(path, "\"misses\" must be an array" + keep);
@@ -55,7 +56,7 @@ Annotations Annotations::parse(const std::string& text, const std::string& path,
         const std::string where = "misses[" + std::to_string(n++) + "]";
         if (!m.is_object()) throw InputError(path, where + " is not an object" + keep);
         for (const auto& [key, value] : m.items())
-            if (key != "index" && key != "note") throw InputError(path, where + ": unknown key \"" + key + "\"" + keep);
+            if (key != "index" && key != "note") throw InputError(path, where + ": unknown key \"" + excerpt(key) + "\"" + keep);
         if (!m.contains("index") || !m["index"].is_number_integer())
             throw InputError(path, where + ": \"index\" must be an integer" + keep);
         const long long idx = m["index"].get<long long>();

@@ -105,13 +105,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "lungtrack %s: error: cannot write %s\n", lt::printable(cmd).c_str(), e.what());
         return 3;
     } catch (const lt::GlError& e) {
-        std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());
+        std::fprintf(stderr, "lungtrack %s: GL error: %s\n", lt::printable(cmd).c_str(), lt::printable(e.what()).c_str());
         return 3;
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "lungtrack %s: error: out of memory\n", cmd.c_str());
+        std::fprintf(stderr, "lungtrack %s: error: out of memory\n", lt::printable(cmd).c_str());
         return 3;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "lungtrack %s: internal error: %s\n", cmd.c_str(), e.what());
+        // A library's message may quote the file it read: escaped as every other (one line).
+        std::fprintf(stderr, "lungtrack %s: internal error: %s\n", lt::printable(cmd).c_str(), lt::printable(e.what()).c_str());
         return 1;
     }
 }

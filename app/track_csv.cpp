@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "tracking/metrics.h"
 
 namespace lt {
@@ -170,7 +171,7 @@ std::vector<std::string> split_csv_line(const std::string& line) {
 double parse_double(const std::string& s, bool allow_nan, const std::string& path, std::size_t line,
                     const std::string& column) {
     const auto fail = [&] {
-        return InputError(path, "line " + std::to_string(line) + ": column " + column + ": '" + s + "' is not a " +
+        return InputError(path, "line " + std::to_string(line) + ": column " + column + ": '" + excerpt(s) + "' is not a " +
                                     (allow_nan ? "number" : "finite number"));
     };
     if (s.empty()) throw fail();
@@ -185,7 +186,7 @@ double parse_double(const std::string& s, bool allow_nan, const std::string& pat
 int parse_int(const std::string& s, int lo, int hi, const std::string& path, std::size_t line, const std::string& column) {
     const double v = parse_double(s, false, path, line, column);
     if (v != std::floor(v) || v < lo || v > hi)
-        throw InputError(path, "line " + std::to_string(line) + ": column " + column + ": '" + s +
+        throw InputError(path, "line " + std::to_string(line) + ": column " + column + ": '" + excerpt(s) +
                                    "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return int(v);
 }
@@ -205,7 +206,7 @@ std::vector<TrackRow> read_track_csv(const std::string& path) {
     const auto header = split_csv_line(line);
     std::map<std::string, std::size_t> col;
     for (std::size_t i = 0; i < header.size(); ++i)
-        if (!col.emplace(header[i], i).second) throw InputError(path, "header names column '" + header[i] + "' twice");
+        if (!col.emplace(header[i], i).second) throw InputError(path, "header names column '" + excerpt(header[i]) + "' twice");
     for (const char* c : kTrackCsvColumns)
         if (!col.count(c)) throw InputError(path, std::string("header lacks column '") + c + "'");
 

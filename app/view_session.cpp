@@ -84,7 +84,7 @@ void ViewSession::pump_tracker() {
             write_track_csv();
             std::printf("view: tracked %zu projections (from %zu); results in %s\n", t.done(), t.first(), csv_path_.c_str());
         } else {
-            std::fprintf(stderr, "view: tracking stopped: %s\n", t.error().c_str());
+            std::fprintf(stderr, "view: tracking stopped: %s\n", printable(t.error()).c_str());
         }
     }
     was_running_ = running;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace lt {
 
@@ -44,12 +45,12 @@ std::vector<ScriptStep> parse_script(const std::string& text, const std::string&
         auto read_ints = [&](int n, int lo, int hi, int* out) {
             for (int i = 0; i < n; ++i) {
                 long long v;
-                if (!(ls >> v)) throw fail("'" + cmd + "' needs " + std::to_string(n) + " integers");
-                if (v < lo || v > hi) throw fail("'" + cmd + "': " + std::to_string(v) + " is out of range");
+                if (!(ls >> v)) throw fail("'" + excerpt(cmd) + "' needs " + std::to_string(n) + " integers");
+                if (v < lo || v > hi) throw fail("'" + excerpt(cmd) + "': " + std::to_string(v) + " is out of range");
                 out[i] = int(v);
             }
             std::string extra;
-            if (ls >> extra) throw fail("unexpected '" + extra + "' after '" + cmd + "'");
+            if (ls >> extra) throw fail("unexpected '" + excerpt(extra) + "' after '" + excerpt(cmd) + "'");
         };
         ScriptStep s;
         s.line = line_no;
@@ -59,8 +60,8 @@ std::vector<ScriptStep> parse_script(const std::string& text, const std::string&
             for (auto& c : name) c = char(std::toupper(static_cast<unsigned char>(c)));
             auto it = key_names().find(name);
             const std::optional<ui::Key> letter = name.size() == 1 ? ui::letter_key(name[0]) : std::nullopt;
-            if (it == key_names().end() && !letter) throw fail("unknown key '" + name + "'");
-            if (ls >> extra) throw fail("unexpected '" + extra + "' after the key name");
+            if (it == key_names().end() && !letter) throw fail("unknown key '" + excerpt(name) + "'");
+            if (ls >> extra) throw fail("unexpected '" + excerpt(extra) + "' after the key name");
             s.kind = ScriptStep::Kind::Key;
             s.key = letter ? *letter : it->second;
         } else if (cmd == "click" || cmd == "move") {
@@ -87,7 +88,7 @@ std::vector<ScriptStep> parse_script(const std::string& text, const std::string&
         } else if (cmd == "screenshot") {
             std::string p, extra;
             if (!(ls >> p)) throw fail("'screenshot' needs a path");
-            if (ls >> extra) throw fail("unexpected '" + extra + "' after the path");
+            if (ls >> extra) throw fail("unexpected '" + excerpt(extra) + "' after the path");
             s.kind = ScriptStep::Kind::Screenshot;
             s.text = p;
         } else if (cmd == "wait_tracking") {
@@ -96,7 +97,7 @@ std::vector<ScriptStep> parse_script(const std::string& text, const std::string&
         } else if (cmd == "quit") {
             s.kind = ScriptStep::Kind::Quit;
         } else {
-            throw fail("unknown command '" + cmd + "'");
+            throw fail("unknown command '" + excerpt(cmd) + "'");
         }
         steps.push_back(std::move(s));
     }

@@ -71,4 +71,11 @@ std::string printable(std::string_view s, std::size_t max_bytes) {
     return out;
 }
 
+std::string quoted_list(const std::vector<std::string>& names, std::size_t max_items) {
+    std::string s;
+    for (std::size_t i = 0; i < names.size() && i < max_items; ++i) s += (i ? ", '" : "'") + excerpt(names[i]) + "'";
+    if (names.size() > max_items) s += " and " + std::to_string(names.size() - max_items) + " more";
+    return s;
+}
+
 }  // namespace lt

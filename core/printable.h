@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace lt {
 
@@ -14,5 +15,9 @@ std::string printable(std::string_view s, std::size_t max_bytes = 0);
 
 // An excerpt of file content for a message: escaped and cut to 60 bytes.
 inline std::string excerpt(std::string_view s) { return printable(s, 60); }
+
+// Names read from a file, as a message lists them: 'a', 'b', each an excerpt; at most
+// `max_items`, then "and N more".
+std::string quoted_list(const std::vector<std::string>& names, std::size_t max_items = 20);
 
 }  // namespace lt

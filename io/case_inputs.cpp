@@ -42,9 +42,8 @@ VolumeU8 read_tumor_input(const std::string& path, const std::string& structure,
                           const CaseInfo& ct_info) {
     if (dicom::has_dicom_magic(path)) {
         if (structure.empty()) {
-            std::string names;
-            for (const std::string& n : rtstruct_structure_names(path)) names += (names.empty() ? "'" : ", '") + n + "'";
-            throw InputError(path, "an RTSTRUCT: name the tumour with --structure NAME (structures: " + names + ")");
+            throw InputError(path, "an RTSTRUCT: name the tumour with --structure NAME (structures: " +
+                                       quoted_list(rtstruct_structure_names(path)) + ")");
         }
         if (ct_info.frame_of_reference_uid.empty())
             throw InputError(path, "an RTSTRUCT needs the DICOM CT series it was drawn on as --ct (a MetaImage CT has "

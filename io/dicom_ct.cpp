@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 
+#include "core/printable.h"
 #include "io/dicom_dataset.h"
 
 namespace lt {
@@ -86,7 +87,7 @@ std::string series_list(const std::map<std::string, std::vector<const FileEntry*
         for (const FileEntry* f : files)
             if (f->header && !f->header->description.empty()) desc = f->header->description;
         if (!s.empty()) s += "; ";
-        s += uid + " '" + desc + "' (" + std::to_string(files.size()) + " slices)";
+        s += excerpt(uid) + " '" + excerpt(desc) + "' (" + std::to_string(files.size()) + " slices)";
     }
     return s;
 }
@@ -193,7 +194,7 @@ DicomCtSeries read_dicom_ct(const std::string& dir, const std::string& series_ui
                                       " CT series; choose one with --series UID: " + series_list(series));
         chosen = series.begin()->first;
     } else if (!series.count(chosen)) {
-        throw InputError(dir, "no CT series with SeriesInstanceUID " + chosen + " (found: " + series_list(series) + ")");
+        throw InputError(dir, "no CT series with SeriesInstanceUID " + excerpt(chosen) + " (found: " + series_list(series) + ")");
     }
 
     std::vector<SliceHeader> slices;

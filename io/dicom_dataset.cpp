@@ -16,6 +16,7 @@
 #include <dcmtk/oflog/oflog.h>
 
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace lt::dicom {
 
@@ -91,7 +92,7 @@ std::optional<long> Item::integer(const Tag& t) const {
     errno = 0;
     const long v = std::strtol(s.c_str(), &end, 10);
     if (errno != 0 || end == s.c_str() || !trimmed(end).empty())
-        fail(tag_text(t) + ": '" + s + "' is not an integer");
+        fail(tag_text(t) + ": '" + excerpt(s) + "' is not an integer");
     return v;
 }
 
@@ -112,8 +113,8 @@ std::vector<double> Item::numbers(const Tag& t) const {
         const std::string part = trimmed(s.substr(b, e - b));
         char* end = nullptr;
         const double v = std::strtod(part.c_str(), &end);
-        if (part.empty() || !trimmed(end).empty()) fail(tag_text(t) + ": '" + part + "' is not a number");
-        if (!std::isfinite(v)) fail(tag_text(t) + ": value '" + part + "' is not finite");
+        if (part.empty() || !trimmed(end).empty()) fail(tag_text(t) + ": '" + excerpt(part) + "' is not a number");
+        if (!std::isfinite(v)) fail(tag_text(t) + ": value '" + excerpt(part) + "' is not finite");
         out.push_back(v);
         b = e + 1;
     }
@@ -177,7 +178,7 @@ std::vector<std::int32_t> File::pixel_samples(const PixelFormat& fmt) const {
         DcmDataset* d = file_->getDataset();
         const OFCondition c = d->chooseRepresentation(EXS_LittleEndianExplicit, nullptr);
         if (c.bad() || !d->canWriteXfer(EXS_LittleEndianExplicit))
-            ds.fail("cannot decode the compressed pixel data (transfer syntax '" + transfer_syntax() + "'" +
+            ds.fail("cannot decode the compressed pixel data (transfer syntax '" + excerpt(transfer_syntax()) + "'" +
                     (c.bad() ? std::string(": ") + c.text() : std::string()) +
                     "; RLE, JPEG and JPEG-LS are decoded, others must be decompressed first)");
     }
@@ -221,7 +222,7 @@ PixelFormat read_pixel_format(const Item& ds) {
     if (spp != 1) ds.fail(tag_text(tags::SamplesPerPixel) + " is " + std::to_string(spp) + " (expected 1: a grey-level image)");
     const std::string photometric = ds.required_str(tags::PhotometricInterpretation);
     if (photometric != "MONOCHROME2")
-        ds.fail(tag_text(tags::PhotometricInterpretation) + " is '" + photometric + "' (expected MONOCHROME2)");
+        ds.fail(tag_text(tags::PhotometricInterpretation) + " is '" + excerpt(photometric) + "' (expected MONOCHROME2)");
     if (const auto frames = ds.integer(tags::NumberOfFrames); frames && *frames != 1)
         ds.fail(tag_text(tags::NumberOfFrames) + " is " + std::to_string(*frames) +
                 " (multi-frame images are not supported: one slice per file)");

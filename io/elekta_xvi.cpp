@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/printable.h"
 #include "io/byte_reader.h"
 #include "io/vendor_frames.h"
 #include "io/xml.h"
@@ -82,7 +83,7 @@ CbctGeometry read_xvi_scan(const std::string& dir) {
     const std::string xml_path = (fs::path(dir) / "_Frames.xml").string();
     const XmlElement root = read_xml_file(xml_path);
     if (root.local_name() != "ProjectionImages")
-        throw InputError(xml_path, "root element <" + root.name + ">, expected <ProjectionImages>");
+        throw InputError(xml_path, "root element <" + excerpt(root.name) + ">, expected <ProjectionImages>");
     const XmlElement* frames_el = root.child("Frames");
     if (!frames_el) throw InputError(xml_path, "no <Frames> element");
     const auto frame_els = frames_el->children_named("Frame");

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace lt {
 
@@ -34,7 +35,7 @@ struct Ctx {
 void check_keys(const Ctx& c, const json& obj, const std::string& where, const std::set<std::string>& allowed) {
     if (!obj.is_object()) c.fail(where, "expected an object");
     for (auto it = obj.begin(); it != obj.end(); ++it)
-        if (!allowed.count(it.key())) c.fail(where, "unknown key \"" + it.key() + "\"");
+        if (!allowed.count(it.key())) c.fail(where, "unknown key \"" + excerpt(it.key()) + "\"");
 }
 
 const json& need(const Ctx& c, const json& obj, const std::string& where, const std::string& key) {
@@ -130,7 +131,7 @@ CbctGeometry read_geometry_json(const std::string& path) {
     const std::string text = ss.str();
     SyntaxCheck check;
     if (!json::sax_parse(text, &check)) {
-        if (!check.duplicate.empty()) c.fail("", "duplicate key \"" + check.duplicate + "\"");
+        if (!check.duplicate.empty()) c.fail("", "duplicate key \"" + excerpt(check.duplicate) + "\"");
         const std::size_t at = std::min(check.error_pos, text.size());
         const auto line = 1 + std::count(text.begin(), text.begin() + std::ptrdiff_t(at), '\n');
         c.fail("", "not valid JSON at line " + std::to_string(line) + ": " + check.error);
@@ -175,7 +176,7 @@ CbctGeometry read_geometry_json(const std::string& path) {
         if (!j.contains("i0")) c.fail("", "\"values\": \"intensity\" needs a positive \"i0\"");
         g.i0 = positive(c, j["i0"], "i0");
     } else {
-        c.fail("values", "expected \"line_integral\" or \"intensity\", got \"" + vs + "\"");
+        c.fail("values", "expected \"line_integral\" or \"intensity\", got \"" + excerpt(vs) + "\"");
     }
 
     const json& projs = need(c, j, "", "projections");

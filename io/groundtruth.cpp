@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 
 namespace lt {
 
@@ -55,7 +56,7 @@ std::vector<GroundTruthRow> read_groundtruth_csv(const std::string& path) {
     std::map<std::string, std::size_t> col;
     for (std::size_t c = 0; c < header.size(); ++c) {
         if (header[c].empty()) throw InputError(path, "line 1: empty column name");
-        if (!col.emplace(header[c], c).second) throw InputError(path, "line 1: column '" + header[c] + "' appears twice");
+        if (!col.emplace(header[c], c).second) throw InputError(path, "line 1: column '" + excerpt(header[c]) + "' appears twice");
     }
     for (const char* req : {"index", "angle_deg", "u_px", "v_px"})
         if (!col.count(req)) throw InputError(path, std::string("line 1: missing required column '") + req + "'");
@@ -81,7 +82,7 @@ std::vector<GroundTruthRow> read_groundtruth_csv(const std::string& path) {
             if (b != e && *b == '+') ++b;
             auto r = std::from_chars(b, e, v);
             if (s.empty() || r.ec != std::errc() || r.ptr != e || !std::isfinite(v))
-                throw InputError(path, where + "bad number '" + s + "' in column " + name);
+                throw InputError(path, where + "bad number '" + excerpt(s) + "' in column " + name);
             return v;
         };
         GroundTruthRow r;

@@ -199,7 +199,7 @@ Header parse_header(const std::string& path) {
         if (it == key_table().end()) fail(path, "unknown header key '" + excerpt(key) + "'");
         const std::string& canon = it->second;
         if (canon == "-") continue;
-        if (seen.count(canon)) fail(path, "header key '" + key + "' given twice (or with a synonym)");
+        if (seen.count(canon)) fail(path, "header key '" + excerpt(key) + "' given twice (or with a synonym)");
         seen[canon] = value;
         if (canon == "ElementDataFile") {
             if (in.eof()) --consumed;  // last line had no newline: there are no data bytes
@@ -218,7 +218,7 @@ Header parse_header(const std::string& path) {
     auto has = [&](const std::string& k) { return seen.count(k) != 0; };
 
     if (has("ObjectType") && ascii_lower(seen["ObjectType"]) != "image")
-        fail(path, "ObjectType is '" + seen["ObjectType"] + "', expected Image");
+        fail(path, "ObjectType is '" + excerpt(seen["ObjectType"]) + "', expected Image");
     if (has("BinaryData") && !parse_bool(path, "BinaryData", seen["BinaryData"]))
         fail(path, "BinaryData = False (ASCII voxel data) is not supported");
     if (has("ElementNumberOfChannels")) {
@@ -284,7 +284,7 @@ Header parse_header(const std::string& path) {
         if (data_file.empty()) fail(path, "ElementDataFile is empty");
         std::string low = ascii_lower(data_file);
         if (low == "list" || data_file.find('%') != std::string::npos || split_words(data_file).size() != 1)
-            fail(path, "ElementDataFile '" + data_file + "': file lists and patterns are not supported");
+            fail(path, "ElementDataFile '" + excerpt(data_file) + "': file lists and patterns are not supported");
         h.local = false;
         h.data_path = (fs::path(path).parent_path() / data_file).string();
     }

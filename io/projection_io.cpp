@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/ascii.h"
 #include "io/exr_header.h"
 #include "io/metaimage.h"
@@ -140,7 +141,7 @@ ImageF read_image_file(const std::string& path, int index_in_file, std::size_t m
         throw InputError(path, "index_in_file is only supported for MetaImage (.mha/.mhd) stacks");
     if (ext == ".exr" || ext == ".tif" || ext == ".tiff" || ext == ".pfm" || ext == ".png")
         return read_oiio(path, memory_cap_bytes);
-    throw InputError(path, "unsupported projection file type '" + ext + "' (expected .exr, .tif, .tiff, .pfm, .png, .mha, .mhd)");
+    throw InputError(path, "unsupported projection file type '" + excerpt(ext) + "' (expected .exr, .tif, .tiff, .pfm, .png, .mha, .mhd)");
 }
 
 ImageF load_projection(const CbctGeometry& g, std::size_t i) { return load_projection(g, i, nullptr); }

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/ascii.h"
 #include "io/elekta_xvi.h"
 #include "io/metaimage.h"
@@ -159,7 +160,7 @@ std::vector<std::string> rtk_projection_files_beside(const std::string& xml_path
 
 CbctGeometry read_rtk_geometry(const std::string& path, const std::vector<std::string>& projection_files) {
     const XmlElement root = read_xml_file(path);
-    if (root.local_name() != kRoot) throw InputError(path, "root element <" + root.name + ">, expected <" + kRoot + ">");
+    if (root.local_name() != kRoot) throw InputError(path, "root element <" + excerpt(root.name) + ">, expected <" + kRoot + ">");
     if (const std::string* v = root.attribute("version"); v && *v != "2" && *v != "3")
         throw InputError(path, "RTK geometry version " + *v + " (2 and 3 are read)");
     Params global;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/dicom_dataset.h"
 
 namespace lt {
@@ -35,7 +36,7 @@ void require_rtstruct(const dicom::File& f) {
     const dicom::Item ds = f.dataset();
     const std::string sop = f.sop_class();
     if (sop != dicom::kRtStructureSetStorage)
-        ds.fail("not an RTSTRUCT (SOPClassUID " + sop + ", Modality '" + ds.str(tags::Modality) + "')");
+        ds.fail("not an RTSTRUCT (SOPClassUID " + excerpt(sop) + ", Modality '" + excerpt(ds.str(tags::Modality)) + "')");
 }
 
 std::vector<Roi> read_rois(const dicom::Item& ds) {
@@ -52,9 +53,9 @@ std::vector<Roi> read_rois(const dicom::Item& ds) {
 }
 
 std::string name_list(const std::vector<Roi>& rois) {
-    std::string s;
-    for (const Roi& r : rois) s += (s.empty() ? "'" : ", '") + r.name + "'";
-    return s;
+    std::vector<std::string> names;
+    for (const Roi& r : rois) names.push_back(r.name);
+    return quoted_list(names);
 }
 
 // Even-odd fill of the polygons of one slice (index coordinates i, j) at the voxel centres.
@@ -100,8 +101,8 @@ VolumeU8 read_rtstruct_mask(const std::string& path, const std::string& structur
     std::vector<const Roi*> match;
     for (const Roi& r : rois)
         if (lower(r.name) == lower(structure)) match.push_back(&r);
-    if (match.empty()) ds.fail("no structure '" + structure + "' (structures: " + name_list(rois) + ")");
-    if (match.size() > 1) ds.fail(std::to_string(match.size()) + " structures are named '" + structure + "'");
+    if (match.empty()) ds.fail("no structure '" + excerpt(structure) + "' (structures: " + name_list(rois) + ")");
+    if (match.size() > 1) ds.fail(std::to_string(match.size()) + " structures are named '" + excerpt(structure) + "'");
     const Roi& roi = *match[0];
 
     // Its frame of reference: the ROI's own, else the file's only one.
@@ -111,20 +112,20 @@ VolumeU8 read_rtstruct_mask(const std::string& path, const std::string& structur
         if (refs.size() == 1) roi_for = refs[0].str(tags::FrameOfReferenceUid);
     }
     if (roi_for.empty())
-        ds.fail("structure '" + roi.name + "' names no frame of reference (" +
+        ds.fail("structure '" + excerpt(roi.name) + "' names no frame of reference (" +
                 tag_text(tags::ReferencedFrameOfReferenceUid) + ")");
     if (ct_frame_of_reference_uid.empty())
-        ds.fail("the CT has no FrameOfReferenceUID to check the structure's (" + roi_for +
+        ds.fail("the CT has no FrameOfReferenceUID to check the structure's (" + excerpt(roi_for) +
                 ") against: give the DICOM CT series the RTSTRUCT was drawn on");
     if (roi_for != ct_frame_of_reference_uid)
-        ds.fail("structure '" + roi.name + "' is in frame of reference " + roi_for + ", the CT in " +
-                ct_frame_of_reference_uid + ": not drawn on this CT");
+        ds.fail("structure '" + excerpt(roi.name) + "' is in frame of reference " + excerpt(roi_for) + ", the CT in " +
+                excerpt(ct_frame_of_reference_uid) + ": not drawn on this CT");
 
     const dicom::Item* contours_of = nullptr;
     const auto roi_contours = ds.sequence(tags::RoiContourSequence);
     for (const dicom::Item& it : roi_contours)
         if (it.integer(tags::ReferencedRoiNumber) == roi.number) contours_of = &it;
-    if (!contours_of) ds.fail("structure '" + roi.name + "' has no contours (no " + tag_text(tags::RoiContourSequence) + " item)");
+    if (!contours_of) ds.fail("structure '" + excerpt(roi.name) + "' has no contours (no " + tag_text(tags::RoiContourSequence) + " item)");
 
     const int nz = ct_grid.size[2];
     const double slice_tol_mm = std::max(0.01, 0.01 * ct_grid.spacing_mm.z);
@@ -132,7 +133,7 @@ VolumeU8 read_rtstruct_mask(const std::string& path, const std::string& structur
     int closed = 0, number = 0;
     for (const dicom::Item& c : contours_of->sequence(tags::ContourSequence)) {
         ++number;
-        const std::string what = "contour " + std::to_string(number) + " of '" + roi.name + "'";
+        const std::string what = "contour " + std::to_string(number) + " of '" + excerpt(roi.name) + "'";
         if (c.str(tags::ContourGeometricType) != "CLOSED_PLANAR") continue;  // points and open lines bound no volume
         ++closed;
         const std::vector<double> xyz = c.numbers(tags::ContourData);
@@ -163,13 +164,13 @@ VolumeU8 read_rtstruct_mask(const std::string& path, const std::string& structur
         for (std::size_t p = 0; p < n; ++p) poly[p] = {ijk[p].x, ijk[p].y};
         per_slice[std::size_t(k)].push_back(std::move(poly));
     }
-    if (closed == 0) ds.fail("structure '" + roi.name + "' has no CLOSED_PLANAR contour");
+    if (closed == 0) ds.fail("structure '" + excerpt(roi.name) + "' has no CLOSED_PLANAR contour");
 
     VolumeU8 mask(ct_grid, 0);
     for (int k = 0; k < nz; ++k)
         if (!per_slice[std::size_t(k)].empty()) fill_slice(per_slice[std::size_t(k)], mask, k);
     if (std::none_of(mask.voxels.begin(), mask.voxels.end(), [](std::uint8_t v) { return v != 0; }))
-        ds.fail("structure '" + roi.name + "' covers no voxel centre of the CT");
+        ds.fail("structure '" + excerpt(roi.name) + "' covers no voxel centre of the CT");
     return mask;
 }
 

@@ -7,6 +7,7 @@
 
 #include "io/ascii.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/varian_hnd.h"
 #include "io/varian_xim.h"
 #include "io/vendor_frames.h"
@@ -83,7 +84,7 @@ bool is_varian_scan_folder(const std::string& dir) {
 CbctGeometry read_varian_scan(const std::string& dir) {
     const std::string xml_path = (fs::path(dir) / "Scan.xml").string();
     const XmlElement root = read_xml_file(xml_path);
-    if (root.local_name() != "Scan") throw InputError(xml_path, "root element <" + root.name + ">, expected <Scan>");
+    if (root.local_name() != "Scan") throw InputError(xml_path, "root element <" + excerpt(root.name) + ">, expected <Scan>");
     const XmlElement* acq = root.child("Acquisitions");
     if (!acq) throw InputError(xml_path, "no <Acquisitions> element");
     auto opt = [&](const char* tag) -> std::optional<double> {
@@ -120,7 +121,7 @@ CbctGeometry read_varian_scan(const std::string& dir) {
         const std::string fan = text("FanType");
         if (fan.empty()) throw InputError(xml_path, "<Acquisitions> has no <FanType>");
         if (ascii_lower(fan) == "halffan") scan_offset_x += need("DetectorPosLat");
-        else if (ascii_lower(fan) != "fullfan") throw InputError(xml_path, "<FanType> '" + fan + "' (expected HalfFan or FullFan)");
+        else if (ascii_lower(fan) != "fullfan") throw InputError(xml_path, "<FanType> '" + excerpt(fan) + "' (expected HalfFan or FullFan)");
     } else {  // TrueBeam
         g.sad_mm = need("SAD");
         g.sid_mm = need("SID");

@@ -36,7 +36,7 @@ void read_properties(ByteReader& r, XimFrame& f) {
             case 1: p.numbers.push_back(r.f64("a double property")); break;
             case 2: {
                 const std::int32_t sl = r.i32("a string property length");
-                if (sl < 0) r.fail("negative string length in property " + name);
+                if (sl < 0) r.fail("negative string length in property " + excerpt(name));
                 p.text = r.chars(std::size_t(sl), "a string property");
                 break;
             }
@@ -52,7 +52,7 @@ void read_properties(ByteReader& r, XimFrame& f) {
             }
             default: r.fail("property " + name + " has unknown type " + std::to_string(p.type));
         }
-        if (!f.properties.emplace(name, std::move(p)).second) r.fail("property " + name + " appears twice");
+        if (!f.properties.emplace(name, std::move(p)).second) r.fail("property " + excerpt(name) + " appears twice");
     }
     if (r.remaining() != 0) r.fail(std::to_string(r.remaining()) + " bytes after the last property");
 }

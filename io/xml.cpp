@@ -167,7 +167,7 @@ private:
         while (true) {
             const bool had_space = pos_ < s_.size() && is_space(s_[pos_]);
             skip_space();
-            if (pos_ >= s_.size()) fail("unterminated start tag <" + e.name + ">");
+            if (pos_ >= s_.size()) fail("unterminated start tag <" + excerpt(e.name) + ">");
             if (s_[pos_] == '/') {
                 ++pos_;
                 expect('>');
@@ -177,7 +177,7 @@ private:
                 ++pos_;
                 break;
             }
-            if (!had_space) fail("attributes of <" + e.name + "> must be separated by white space");
+            if (!had_space) fail("attributes of <" + excerpt(e.name) + "> must be separated by white space");
             std::string an = name();
             skip_space();
             expect('=');
@@ -198,12 +198,12 @@ private:
             }
             ++pos_;
             for (const auto& a : e.attributes)
-                if (a.first == an) fail("duplicate attribute '" + an + "' on <" + e.name + ">");
+                if (a.first == an) fail("duplicate attribute '" + excerpt(an) + "' on <" + excerpt(e.name) + ">");
             e.attributes.emplace_back(std::move(an), std::move(value));
         }
         // Content.
         while (true) {
-            if (pos_ >= s_.size()) fail("<" + e.name + "> (line " + std::to_string(e.line) + ") is never closed");
+            if (pos_ >= s_.size()) fail("<" + excerpt(e.name) + "> (line " + std::to_string(e.line) + ") is never closed");
             const char c = s_[pos_];
             if (c == '<') {
                 if (starts("</")) {
@@ -212,7 +212,7 @@ private:
                     skip_space();
                     expect('>');
                     if (closing != e.name)
-                        fail("</" + closing + "> closes <" + e.name + "> (line " + std::to_string(e.line) + ")");
+                        fail("</" + excerpt(closing) + "> closes <" + excerpt(e.name) + "> (line " + std::to_string(e.line) + ")");
                     return e;
                 }
                 if (starts("<!--")) skip_comment();
@@ -222,7 +222,7 @@ private:
                     e.text.append(s_, pos_, end - pos_);
                     pos_ = end + 3;
                 } else if (starts("<?")) skip_pi();
-                else if (starts("<!")) fail("unexpected markup declaration inside <" + e.name + ">");
+                else if (starts("<!")) fail("unexpected markup declaration inside <" + excerpt(e.name) + ">");
                 else e.children.push_back(element(depth + 1));
             } else if (c == '&') {
                 entity(e.text);
@@ -291,7 +291,7 @@ double xml_number(const XmlElement& e, const std::string& path) {
     if (!t.empty() && *b == '+') ++b;  // from_chars refuses a leading '+'
     const auto r = std::from_chars(b, end, v);
     if (t.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(v))
-        throw InputError(path, "<" + e.name + "> (line " + std::to_string(e.line) + ") is not a finite number: '" +
+        throw InputError(path, "<" + excerpt(e.name) + "> (line " + std::to_string(e.line) + ") is not a finite number: '" +
                                    excerpt(t) + "'");
     return v;
 }
@@ -301,7 +301,7 @@ long long xml_integer(const XmlElement& e, const std::string& path) {
     long long v = 0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
     if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
-        throw InputError(path, "<" + e.name + "> (line " + std::to_string(e.line) + ") is not an integer: '" +
+        throw InputError(path, "<" + excerpt(e.name) + "> (line " + std::to_string(e.line) + ") is not an integer: '" +
                                    excerpt(t) + "'");
     return v;
 }
@@ -310,7 +310,7 @@ bool xml_bool(const XmlElement& e, const std::string& path) {
     const std::string t = ascii_lower(xml_trimmed_text(e));
     if (t == "true" || t == "1") return true;
     if (t == "false" || t == "0") return false;
-    throw InputError(path, "<" + e.name + "> (line " + std::to_string(e.line) + ") is not true or false: '" +
+    throw InputError(path, "<" + excerpt(e.name) + "> (line " + std::to_string(e.line) + ") is not true or false: '" +
                                excerpt(t) + "'");
 }
 

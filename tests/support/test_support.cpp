@@ -52,9 +52,15 @@ CbctGeometry stack_geometry(int cols, int rows, int n, const std::string& stack_
 RunResult run_lungtrack(const std::string& args) { return run_shell(std::string(LT_BINARY) + " " + args + " 2>&1"); }
 
 RunResult run_lungtrack_windowed(const std::string& args) {
+    // Sanitized runs (scripts/sanitizer-env): Mesa's DRI driver stays loaded until exit, so that
+    // LeakSanitizer sees what it keeps from its globals (the driver is unloaded when the
+    // window's display closes, and its blocks would be reported from an "<unknown module>").
+    const char* preload = std::getenv("LT_SANITIZER_WINDOW_PRELOAD");
+    const std::string program = (preload && *preload ? "LD_PRELOAD='" + std::string(preload) + "' " : std::string()) +
+                                std::string(LT_BINARY) + " " + args + " 2>&1";
     const char* display = std::getenv("DISPLAY");
-    if (display && *display) return run_lungtrack(args);
-    return run_shell("xvfb-run -a -s '-screen 0 1280x1024x24' " + std::string(LT_BINARY) + " " + args + " 2>&1");
+    if (display && *display) return run_shell(program);
+    return run_shell("xvfb-run -a -s '-screen 0 1280x1024x24' env " + program);
 }
 
 static RunResult run_shell(const std::string& cmd) {

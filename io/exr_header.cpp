@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <vector>
 
 #include "core/errors.h"
@@ -10,48 +11,132 @@
 #include "io/byte_reader.h"
 
 namespace lt {
+namespace {
+
+// Bytes OpenEXR 3.1 reads for a typed attribute whose value has a fixed size. It reads that many
+// whatever the attribute declares, so a declared size that differs desynchronises our walk from
+// OpenEXR's: the 2nd fuzz finding was an opaque attribute hidden that way, whose 1.6 GB OpenEXR
+// then allocated. Such a file is malformed anyway; it is refused.
+const std::map<std::string, std::int64_t>& fixed_value_bytes() {
+    static const std::map<std::string, std::int64_t> sizes = {
+        {"box2i", 16},  {"box2f", 16},   {"chromaticities", 32}, {"compression", 1}, {"double", 8},
+        {"envmap", 1},  {"float", 4},    {"int", 4},             {"keycode", 28},    {"lineOrder", 1},
+        {"m33f", 36},   {"m33d", 72},    {"m44f", 64},           {"m44d", 128},      {"rational", 8},
+        {"tiledesc", 9}, {"timecode", 8}, {"v2i", 8},            {"v2f", 8},         {"v2d", 16},
+        {"v3i", 12},    {"v3f", 12},     {"v3d", 24},            {"deepImageState", 1},
+    };
+    return sizes;
+}
+
+std::uint32_t le32(const std::vector<std::uint8_t>& b, std::size_t at) {
+    return std::uint32_t(b[at]) | std::uint32_t(b[at + 1]) << 8 | std::uint32_t(b[at + 2]) << 16 |
+           std::uint32_t(b[at + 3]) << 24;
+}
+
+class ExrHeaderWalk {
+public:
+    ExrHeaderWalk(const std::string& path, std::uintmax_t file_bytes, std::vector<std::uint8_t> bytes)
+        : path_(path), file_bytes_(file_bytes), b_(std::move(bytes)) {}
+
+    void run() {
+        if (b_.size() < 8 || b_[0] != 0x76 || b_[1] != 0x2f || b_[2] != 0x31 || b_[3] != 0x01)
+            throw InputError(path_, "cannot read image: not an OpenEXR file (no magic number)");
+        const bool multipart = (b_[5] & 0x10) != 0;  // version field bit 12
+        pos_ = 8;
+        for (;;) {  // headers (several only for multi-part files), each a list of attributes
+            if (!header()) return;
+            if (!multipart || pos_ >= b_.size() || b_[pos_] == 0) return;
+        }
+    }
+
+private:
+    // One header's attributes; false when the walk reaches the end of what is held (a header
+    // over 1 MiB: the rest is OpenEXR's to check).
+    bool header() {
+        for (;;) {
+            if (pos_ >= b_.size()) return false;
+            if (b_[pos_] == 0) {  // an empty name ends the header
+                ++pos_;
+                return true;
+            }
+            std::string name, type;
+            if (!text("name", name) || !text("type", type) || pos_ + 4 > b_.size()) return false;
+            const std::int32_t size = std::int32_t(le32(b_, pos_));
+            pos_ += 4;
+            if (size < 0 || std::uintmax_t(size) > file_bytes_ - pos_)
+                refuse(name, type, "declares " + std::to_string(size) + " bytes; the file has " +
+                                       std::to_string(file_bytes_ - pos_) + " left");
+            if (!value(name, type, std::size_t(size))) return false;
+            pos_ += std::size_t(size);
+        }
+    }
+
+    // The checks of the value OpenEXR reads by its type rather than by its declared size.
+    bool value(const std::string& name, const std::string& type, std::size_t size) {
+        const auto fixed = fixed_value_bytes().find(type);
+        if (fixed != fixed_value_bytes().end() && std::int64_t(size) != fixed->second)
+            refuse(name, type, "declares " + std::to_string(size) + " bytes; its type has " + std::to_string(fixed->second));
+        if (type == "preview") {  // width, height, then 4 bytes a pixel, allocated from the two
+            if (size < 8) refuse(name, type, "is shorter than its width and height");
+            if (pos_ + 8 > b_.size()) return false;
+            const std::uint64_t w = le32(b_, pos_), h = le32(b_, pos_ + 4);
+            if (8 + 4 * w * h != size)
+                refuse(name, type, "declares " + std::to_string(size) + " bytes for a " + std::to_string(w) + "x" +
+                                       std::to_string(h) + " preview");
+        }
+        if (type == "chlist") return channel_list(name, size);
+        return true;
+    }
+
+    // OpenEXR reads a channel list entry by entry up to an empty name, not by the declared size:
+    // the entries must end exactly where the attribute does.
+    bool channel_list(const std::string& name, std::size_t size) {
+        const std::size_t end = pos_ + size;
+        std::size_t at = pos_;
+        for (;;) {
+            if (at >= b_.size()) return false;
+            if (at >= end) refuse(name, "chlist", "runs past its declared " + std::to_string(size) + " bytes");
+            if (b_[at] == 0) break;
+            while (at < b_.size() && b_[at] != 0) ++at;
+            at += 1 + 16;  // the name's NUL, then pixel type, linear flag, reserved, x and y sampling
+        }
+        if (at + 1 != end) refuse(name, "chlist", "ends " + std::to_string(end - at - 1) + " bytes before its declared end");
+        return true;
+    }
+
+    // A NUL-terminated name into `out`; false when the bytes held end first (a header over 1 MiB).
+    bool text(const char* what, std::string& out) {
+        std::size_t end = pos_;
+        while (end < b_.size() && b_[end] != 0) ++end;
+        if (end >= b_.size()) {
+            if (b_.size() == file_bytes_)
+                throw InputError(path_, std::string("cannot read image: the EXR header ends inside an attribute ") + what);
+            return false;
+        }
+        out.assign(reinterpret_cast<const char*>(b_.data() + pos_), end - pos_);
+        pos_ = end + 1;
+        return true;
+    }
+
+    [[noreturn]] void refuse(const std::string& name, const std::string& type, const std::string& what) const {
+        throw InputError(path_, "cannot read image: EXR attribute '" + excerpt(name) + "' (" + excerpt(type) + ") " + what);
+    }
+
+    const std::string& path_;
+    std::uintmax_t file_bytes_;
+    std::vector<std::uint8_t> b_;
+    std::size_t pos_ = 0;
+};
+
+}  // namespace
 
 void check_exr_header(const std::string& path) {
     std::error_code ec;
     const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
     if (ec) throw InputError(path, "cannot read its size: " + ec.message());
-    const std::vector<std::uint8_t> b = read_file_range(path, 0, std::size_t(std::min<std::uintmax_t>(file_bytes, 1 << 20)));
-    if (b.size() < 8 || b[0] != 0x76 || b[1] != 0x2f || b[2] != 0x31 || b[3] != 0x01)
-        throw InputError(path, "cannot read image: not an OpenEXR file (no magic number)");
-    const bool multipart = (b[5] & 0x10) != 0;  // version field bit 12
-    std::size_t pos = 8;
-    // A NUL-terminated name into `out`; false when the bytes held end first (a header over 1 MiB).
-    auto text = [&](const char* what, std::string& out) {
-        std::size_t end = pos;
-        while (end < b.size() && b[end] != 0) ++end;
-        if (end >= b.size()) {
-            if (b.size() == file_bytes) throw InputError(path, std::string("cannot read image: the EXR header ends inside an attribute ") + what);
-            return false;
-        }
-        out.assign(reinterpret_cast<const char*>(b.data() + pos), end - pos);
-        pos = end + 1;
-        return true;
-    };
-    for (;;) {  // headers (several only for multi-part files), each a list of attributes
-        for (;;) {
-            if (pos >= b.size()) return;  // past what is held: the rest is OpenEXR's to check
-            if (b[pos] == 0) {            // an empty name ends the header
-                ++pos;
-                break;
-            }
-            std::string name, type;
-            if (!text("name", name) || !text("type", type) || pos + 4 > b.size()) return;
-            const std::int32_t size = std::int32_t(std::uint32_t(b[pos]) | std::uint32_t(b[pos + 1]) << 8 |
-                                                   std::uint32_t(b[pos + 2]) << 16 | std::uint32_t(b[pos + 3]) << 24);
-            pos += 4;
-            if (size < 0 || std::uintmax_t(size) > file_bytes - pos)
-                throw InputError(path, "cannot read image: EXR attribute '" + excerpt(name) + "' (" + excerpt(type) + ") declares " +
-                                           std::to_string(size) + " bytes; the file has " +
-                                           std::to_string(file_bytes - pos) + " left");
-            pos += std::size_t(size);
-        }
-        if (!multipart || pos >= b.size() || b[pos] == 0) return;
-    }
+    ExrHeaderWalk(path, file_bytes,
+                  read_file_range(path, 0, std::size_t(std::min<std::uintmax_t>(file_bytes, 1 << 20))))
+        .run();
 }
 
 }  // namespace lt

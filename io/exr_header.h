@@ -1,14 +1,17 @@
 // A walk over an OpenEXR file's header before OpenImageIO opens it. OpenEXR 3.1 allocates each
 // attribute's declared size before reading the value, so a 400-byte file declaring a 1.8 GB
 // attribute made it allocate 1.8 GB (found by fuzz/projection_image.cpp). Every declared size
-// must fit in what the file holds.
+// must fit in what the file holds, and each typed value must be what OpenEXR will read (a fixed
+// size for its type, a channel list that ends where it says, a preview of 4 bytes a pixel):
+// otherwise our walk and OpenEXR's part ways and an attribute we never saw is allocated.
 #pragma once
 #include <string>
 
 namespace lt {
 
 // InputError naming the file when the magic number is wrong, an attribute name or type runs past
-// the header, or an attribute declares a negative size or more bytes than the file has left.
+// the header, or an attribute declares a negative size, more bytes than the file has left, or a
+// size its type does not have.
 // Headers longer than 1 MiB are checked up to there (real ones are a few hundred bytes).
 void check_exr_header(const std::string& path);
 

@@ -40,9 +40,14 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     (void)OIIO::geterror();  // drop stale global errors so they are not blamed on this file
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
-        std::string msg = OIIO::geterror();
+    // The reader the extension names, and only that one: ImageInput::open would try every other
+    // format on a file its own reader refuses (fuzz finding: a ".tif" holding an EXR header got to
+    // OpenEXR without the check above, which then allocated 1.6 GB).
+    auto in = OIIO::ImageInput::create(path, /*do_open=*/false, &config);
+    OIIO::ImageSpec opened;
+    if (!in || !in->open(path, opened, config)) {
+        std::string msg = in ? in->geterror() : std::string();
+        if (msg.empty()) msg = OIIO::geterror();
         std::replace(msg.begin(), msg.end(), '\n', ' ');
         if (msg.size() > 300) msg = msg.substr(0, 300) + "...";
         throw InputError(path, "cannot read image: " + msg);

@@ -26,6 +26,9 @@ namespace {
 // An escape sequence (clear screen, set the terminal's title, bell) and 4000 more bytes.
 const std::string kEvil = std::string("\x1b[2J\x1b]0;owned\x07") + std::string(4000, 'A');
 
+// The same bytes as a JSON string's content (JSON must escape control characters itself).
+const std::string kEvilJson = std::string("\\u001b[2J\\u001b]0;owned\\u0007") + std::string(4000, 'A');
+
 bool has_control_byte(const std::string& s) {
     for (unsigned char c : s)
         if (c < 0x20 || c == 0x7F) return true;
@@ -49,7 +52,7 @@ TEST(MessageSafety, TextReadersEscapeAndCutWhatTheyQuote) {
     expect_safe([&] { read_metaimage(mha); }, "MetaImage header key");
 
     const std::string gj = dir + "/geometry.json";
-    test::save_text(gj, "{\"" + kEvil + "\": 1}");
+    test::save_text(gj, "{\"" + kEvilJson + "\": 1}");
     expect_safe([&] { read_geometry_json(gj); }, "geometry.json key");
 
     const std::string gt = dir + "/groundtruth.csv";
@@ -61,7 +64,7 @@ TEST(MessageSafety, TextReadersEscapeAndCutWhatTheyQuote) {
     expect_safe([&] { read_track_csv(tc); }, "track.csv number");
 
     const std::string an = dir + "/annotations.json";
-    test::save_text(an, "{\"format\": \"lungtrack-annotations\", \"version\": 1, \"" + kEvil + "\": 0, \"misses\": []}");
+    test::save_text(an, "{\"format\": \"lungtrack-annotations\", \"version\": 1, \"" + kEvilJson + "\": 0, \"misses\": []}");
     expect_safe([&] { Annotations::load(an, 10); }, "annotations key");
 
     const std::string xml = dir + "/scan.xml";  // _Frames.xml, Scan.xml and RTK's XML share it
@@ -79,10 +82,12 @@ TEST(MessageSafety, TextReadersEscapeAndCutWhatTheyQuote) {
 
 TEST(MessageSafety, BinaryAndDicomReadersEscapeAndCutWhatTheyQuote) {
     const std::string dir = test::scratch_dir("message_safety_binary");
-    // .xim: a property whose name carries the bytes and whose string length is negative.
+    // .xim: a property whose name (up to 256 bytes) carries the bytes and whose string length is
+    // negative.
     test::Bytes x = test::xim_file(2, 2, {1, 2, 3, 4}, false, {});
     x.b.resize(x.b.size() - 4);  // the property count, written again with one evil property
-    x.i32(1).i32(std::int32_t(kEvil.size())).raw(kEvil).i32(2).i32(-5);
+    const std::string name = kEvil.substr(0, 200);
+    x.i32(1).i32(std::int32_t(name.size())).raw(name).i32(2).i32(-5);
     const std::string xim = dir + "/p.xim";
     x.save(xim);
     expect_safe([&] { read_xim(xim); }, ".xim property name");
@@ -106,7 +111,9 @@ TEST(MessageSafety, BinaryAndDicomReadersEscapeAndCutWhatTheyQuote) {
     // RTSTRUCT: the structure names listed when the asked one is missing.
     test::dcm::Structure st;
     st.name = kEvil;
-    st.contours.push_back({{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}});
+    test::dcm::Contour c;
+    c.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+    st.contours.push_back(c);
     const std::string rs = dir + "/rs.dcm";
     test::dcm::write_bytes(rs, test::dcm::part10(test::dcm::rtstruct_dataset({st})));
     GridGeometry grid;

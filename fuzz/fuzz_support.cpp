@@ -8,10 +8,9 @@
 
 namespace lt::fuzz {
 
-std::string write_input(const uint8_t* data, size_t size, const std::string& suffix) {
-    const auto dir = std::filesystem::temp_directory_path() / ("lt-fuzz-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    const std::string path = (dir / ("input" + suffix)).string();
+namespace {
+
+void write_file(const std::string& path, const uint8_t* data, size_t size) {
     FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) throw std::runtime_error(path + ": cannot write the fuzz input");
     if (size > 0 && std::fwrite(data, 1, size, f) != size) {
@@ -19,6 +18,15 @@ std::string write_input(const uint8_t* data, size_t size, const std::string& suf
         throw std::runtime_error(path + ": cannot write the fuzz input");
     }
     std::fclose(f);
+}
+
+}  // namespace
+
+std::string write_input(const uint8_t* data, size_t size, const std::string& suffix) {
+    const auto dir = std::filesystem::temp_directory_path() / ("lt-fuzz-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const std::string path = (dir / ("input" + suffix)).string();
+    write_file(path, data, size);
     return path;
 }
 
@@ -36,10 +44,10 @@ std::string companion_dir(const std::string& name) {
 
 std::string write_into_companions(const std::string& companions, const std::string& file_name, const uint8_t* data,
                                   size_t size) {
+    // Written in place, not copied: copy_file (sendfile) fails with EINTR when libFuzzer's
+    // timer signal lands during the copy, which ended a run of fuzz_xvi_frames as a "crash".
     const std::string dir = companion_dir(companions);
-    const std::string written = write_input(data, size, ".in");
-    std::filesystem::copy_file(written, std::filesystem::path(dir) / file_name,
-                               std::filesystem::copy_options::overwrite_existing);
+    write_file((std::filesystem::path(dir) / file_name).string(), data, size);
     return dir;
 }
 

@@ -22,6 +22,7 @@
 #include "app/progress.h"
 #include "app/qa_report.h"
 #include "app/results_inputs.h"
+#include "app/setup_pose_step.h"
 #include "app/track_csv.h"
 #include "app/track_motion3d.h"
 #include "core/atomic_file.h"
@@ -74,7 +75,7 @@ int cmd_track(const CommandArgs& argv) {
     const Args a(argv,
                  {"ct", "series", "tumor", "structure", "geometry", "isocenter-mm", "out", "groundtruth", "backend", "window-scale", "search-radius-px",
                   "intensification", "drr-method", "step-vox", "ncc", "max-projections", "recover-below-cc",
-                  "motion-margin-mm"},
+                  "motion-margin-mm", "register-pose"},
                  {"report", "quiet"});
     const std::string ct_path = a.str("ct"), tumor_path = a.str("tumor"), geometry_path = a.str("geometry");
     const std::string out = a.str("out");
@@ -98,13 +99,14 @@ int cmd_track(const CommandArgs& argv) {
     const auto t_setup = Clock::now();
     const CbctGeometry geometry = read_geometry_arg(a, geometry_path);
     CaseInfo case_info;
-    const VolumeF ct = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
-    const VolumeU8 label = read_tumor_input(tumor_path, a.str_or("structure", ""), ct, case_info);
+    VolumeF ct = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
+    VolumeU8 label = read_tumor_input(tumor_path, a.str_or("structure", ""), ct, case_info);
     std::vector<TruthPoint> truth;
     if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
     std::size_t n = geometry.projections.size();
     if (a.has("max-projections")) n = std::min(n, std::size_t(a.int_or("max-projections", int(n), 1, 1 << 20)));
     choice.drr_method = method ? *method : default_tracking_drr_method(ct.grid);
+    const nlohmann::json setup_pose = register_and_apply_setup_pose(a, geometry, n, ct, label);  // before the scene
     const Scene scene = make_scene(ct, label);
     const double setup_s = seconds_since(t_setup);
 
@@ -153,6 +155,7 @@ int cmd_track(const CommandArgs& argv) {
     s["status_counts"] = status_counts;
     s["untrusted_runs"] = untrusted_runs(results);
     s["full_searches"] = full_searches;
+    s["setup_pose"] = setup_pose;
     s["options"] = {{"window_scale", topt.window_scale},
                     {"search_radius_px", topt.search_radius_px},
                     {"intensification", to_string(topt.intensification)},

@@ -5,6 +5,7 @@ add_library(lt_core STATIC
   sha256.cpp
   printable.cpp
   memory_budget.cpp
+  rigid_pose.cpp
 )
 target_include_directories(lt_core PUBLIC ${LT_ROOT})
 target_link_libraries(lt_core PUBLIC glm::glm Threads::Threads)

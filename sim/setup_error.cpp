@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/rigid_pose.h"
 #include "sim/rng.h"
 
 namespace lt::sim {
@@ -9,23 +10,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-glm::dmat3 axis_rotation(int axis, double rad) {
-    const double c = std::cos(rad), s = std::sin(rad);
-    glm::dmat3 m(1.0);  // glm: m[col][row]
-    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-    m[a][a] = c;
-    m[b][a] = -s;
-    m[a][b] = s;
-    m[b][b] = c;
-    return m;
-}
-
 }  // namespace
 
-glm::dmat3 SetupError::rotation() const {
-    const glm::dvec3 r = rotation_deg * (kPi / 180.0);
-    return axis_rotation(2, r.z) * axis_rotation(1, r.y) * axis_rotation(0, r.x);
-}
+glm::dmat3 SetupError::rotation() const { return rotation_xyz_deg(rotation_deg); }
 
 glm::dvec3 SetupError::to_room(const glm::dvec3& p) const {
     return isocenter_mm + rotation() * (p - isocenter_mm) + shift_mm;

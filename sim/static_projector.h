@@ -11,6 +11,7 @@
 #include "core/geometry.h"
 #include "core/image.h"
 #include "core/volume.h"
+#include "renderer/volume_downsample.h"  // downsample_mean, used with the projector
 
 namespace lt::sim {
 
@@ -36,10 +37,6 @@ private:
     glm::dvec3 box_lo_{0.0}, box_hi_{-1.0};          // clip box, unpadded index coords
     double step_mm_ = 1.0;
 };
-
-// Mean over factor^3 blocks (the last block may be partial): a band-limited coarse copy.
-// factor_z may differ (thin slices are kept when factor_z == 1).
-VolumeF downsample_mean(const VolumeF& v, int factor_xy, int factor_z);
 
 // Bilinear upsampling of a binned detector image back to full resolution: binned pixel
 // b covers full pixels [b·f, b·f + f), so its centre sits at full coordinate b·f + (f−1)/2.

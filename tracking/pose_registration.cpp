@@ -1,0 +1,367 @@
+#include "tracking/pose_registration.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "core/errors.h"
+#include "renderer/attenuation.h"
+#include "renderer/drr_cpu.h"
+#include "renderer/volume_downsample.h"
+#include "tracking/image_ops.h"
+#include "tracking/tracker.h"
+
+namespace lt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kParams = 6;  // shift x, y, z (mm), rotation x, y, z (deg)
+using Params = std::array<double, kParams>;
+constexpr int kMinFrames = 4;
+// Central-difference steps at the fine level (the coarse level takes twice these): about a
+// tenth of a fine DRR voxel, and the rotation that moves anatomy 150 mm from the isocentre as much.
+constexpr double kStepShiftMm = 0.4, kStepRotationDeg = 0.15;
+// Converged when a step moves less than this (mm, deg).
+constexpr double kTinyShiftMm = 0.02, kTinyRotationDeg = 0.01;
+
+RigidPose to_pose(const Params& p, const glm::dvec3& iso) {
+    RigidPose r;
+    r.shift_mm = {p[0], p[1], p[2]};
+    r.rotation_deg = {p[3], p[4], p[5]};
+    r.isocenter_mm = iso;
+    return r;
+}
+
+// Smallest power of two b with pixel_mm·b at least target_mm (within 1 %).
+int binning_for(double pixel_mm, double target_mm) {
+    int b = 1;
+    while (pixel_mm * b < 0.99 * target_mm && b < 64) b *= 2;
+    return b;
+}
+
+ImageF bin_image(ImageF img, int binning) {
+    for (int b = 1; b < binning; b *= 2) img = downsample2(img);
+    return img;
+}
+
+int block_factor(double spacing_mm, double target_mm) {
+    return std::max(1, int(std::lround(target_mm / spacing_mm)));
+}
+
+struct Frame {
+    ViewGeometry view;
+    std::vector<int> mask;      // pixel indices used: interior, outside the tumour's box
+    std::vector<float> target;  // the projection's gradients there, zero mean, unit norm
+};
+
+struct Level {
+    MuVolume vol;               // block-mean CT; its grid is moved to each pose in turn
+    GridGeometry planned_grid;
+    std::vector<Frame> frames;
+    std::size_t length = 0;     // sum of the frames' target sizes
+};
+
+// [gx, gy] by central differences at the mask pixels, minus their mean, over their norm.
+// A flat image gives zeros (correlation 0 with anything).
+void normalised_gradient(const ImageF& img, const std::vector<int>& mask, float* out) {
+    const int w = img.width;
+    double sum = 0.0;
+    for (std::size_t m = 0; m < mask.size(); ++m) {
+        const int p = mask[m];
+        const float gx = 0.5f * (img.px[p + 1] - img.px[p - 1]);
+        const float gy = 0.5f * (img.px[p + w] - img.px[p - w]);
+        out[2 * m] = gx;
+        out[2 * m + 1] = gy;
+        sum += double(gx) + double(gy);
+    }
+    const std::size_t n = 2 * mask.size();
+    const double mean = n ? sum / double(n) : 0.0;
+    double ss = 0.0;
+    for (std::size_t i = 0; i < n; ++i) ss += (out[i] - mean) * (out[i] - mean);
+    const double inv = ss > 0.0 ? 1.0 / std::sqrt(ss) : 0.0;
+    for (std::size_t i = 0; i < n; ++i) out[i] = float((out[i] - mean) * inv);
+}
+
+// The detector pixels (of `view`) the tumour's planned box, grown by margin_mm, can cover.
+RectI tumor_shadow(const VolumeU8& label, const ViewGeometry& view, double margin_mm) {
+    const auto& sz = label.grid.size;
+    std::array<int, 3> lo{sz[0], sz[1], sz[2]}, hi{-1, -1, -1};
+    std::size_t v = 0;
+    for (int k = 0; k < sz[2]; ++k)
+        for (int j = 0; j < sz[1]; ++j)
+            for (int i = 0; i < sz[0]; ++i, ++v)
+                if (label.voxels[v]) {
+                    lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
+                    hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
+                }
+    if (hi[0] < 0) return {};
+    glm::dvec3 wlo(std::numeric_limits<double>::infinity()), whi(-std::numeric_limits<double>::infinity());
+    for (int c = 0; c < 8; ++c) {
+        glm::dvec3 ijk;
+        for (int a = 0; a < 3; ++a) ijk[a] = (c >> a) & 1 ? hi[a] + 0.5 : lo[a] - 0.5;
+        const glm::dvec3 w = label.grid.index_to_world(ijk);
+        wlo = glm::min(wlo, w);
+        whi = glm::max(whi, w);
+    }
+    wlo -= glm::dvec3(margin_mm);
+    whi += glm::dvec3(margin_mm);
+    double c0 = std::numeric_limits<double>::infinity(), r0 = c0, c1 = -c0, r1 = -c0;
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 w((c & 1) ? whi.x : wlo.x, (c & 2) ? whi.y : wlo.y, (c & 4) ? whi.z : wlo.z);
+        glm::dvec2 cr;
+        if (!view.project(w, cr)) return RectI{0, 0, view.cols, view.rows};  // box around the source: all of it
+        c0 = std::min(c0, cr.x), c1 = std::max(c1, cr.x), r0 = std::min(r0, cr.y), r1 = std::max(r1, cr.y);
+    }
+    const int x0 = int(std::floor(c0)), y0 = int(std::floor(r0));
+    return RectI{x0, y0, int(std::ceil(c1)) + 1 - x0, int(std::ceil(r1)) + 1 - y0};
+}
+
+class Registration {
+public:
+    Registration(const VolumeF& hu, const VolumeU8& label, const CbctGeometry& g, std::size_t n,
+                 const ProjectionLoader& load, const PoseRegistrationOptions& o)
+        : iso_(g.isocenter_mm), opts_(o) {
+        if (!label.grid.same_grid(hu.grid) || label.voxels.size() != hu.voxels.size())
+            throw UsageError("setup registration: the tumour label is not on the CT's grid");
+        const std::vector<std::pair<std::size_t, ImageF>> projections = load_frames(g, n, load);
+        const int fine_bin = binning_for(g.detector.pixel_u_mm, o.fine_pixel_mm);
+        levels_[0] = make_level(hu, label, g, projections, 2 * fine_bin, 2.0 * o.fine_voxel_mm);
+        levels_[1] = make_level(hu, label, g, projections, fine_bin, o.fine_voxel_mm);
+        for (const auto& [i, img] : projections) frames_.push_back(i);
+    }
+
+    const std::vector<std::size_t>& frames() const { return frames_; }
+    int evaluations() const { return evaluations_; }
+
+    // 1 - mean gradient correlation at level l for pose p.
+    double cost(int l, const Params& p) { return cost_of(l, render(l, p)); }
+
+    // Gauss-Newton / Levenberg-Marquardt from p at level l.
+    Params optimise(int l, Params p) {
+        const double scale = l == 0 ? 2.0 : 1.0;
+        const Params h{kStepShiftMm * scale, kStepShiftMm * scale, kStepShiftMm * scale,
+                       kStepRotationDeg * scale, kStepRotationDeg * scale, kStepRotationDeg * scale};
+        std::vector<float> model = render(l, p);
+        double c = cost_of(l, model);
+        double lambda = 1e-3;
+        const std::vector<float>& target = target_of(l);
+        for (int it = 0; it < opts_.iterations_per_level; ++it) {
+            std::array<std::vector<float>, kParams> jac;
+            for (int k = 0; k < kParams; ++k) {
+                Params a = p, b = p;
+                a[k] += h[k];
+                b[k] -= h[k];
+                const std::vector<float> ma = render(l, a), mb = render(l, b);
+                jac[k].resize(ma.size());
+                for (std::size_t i = 0; i < ma.size(); ++i) jac[k][i] = float((ma[i] - mb[i]) / (2.0 * h[k]));
+            }
+            std::array<std::array<double, kParams>, kParams> H{};
+            std::array<double, kParams> grad{};
+            for (int a = 0; a < kParams; ++a) {
+                for (int b = a; b < kParams; ++b) {
+                    double s = 0.0;
+                    for (std::size_t i = 0; i < model.size(); ++i) s += double(jac[a][i]) * jac[b][i];
+                    H[a][b] = H[b][a] = s;
+                }
+                double s = 0.0;
+                for (std::size_t i = 0; i < model.size(); ++i) s += double(jac[a][i]) * (model[i] - target[i]);
+                grad[a] = s;
+            }
+            bool accepted = false;
+            Params step{};
+            for (int tries = 0; tries < 5 && !accepted; ++tries) {
+                auto A = H;
+                for (int a = 0; a < kParams; ++a) A[a][a] += lambda * std::max(H[a][a], 1e-12);
+                std::array<double, kParams> rhs;
+                for (int a = 0; a < kParams; ++a) rhs[a] = -grad[a];
+                if (!solve(A, rhs)) {
+                    lambda *= 8.0;
+                    continue;
+                }
+                Params q = p;
+                for (int a = 0; a < kParams; ++a) q[a] += rhs[a], step[a] = rhs[a];
+                std::vector<float> mq = render(l, q);
+                const double cq = cost_of(l, mq);
+                if (cq < c) {
+                    p = q;
+                    model = std::move(mq);
+                    c = cq;
+                    lambda = std::max(lambda * 0.25, 1e-6);
+                    accepted = true;
+                } else {
+                    lambda *= 8.0;
+                }
+            }
+            if (!accepted) break;
+            const double ds = std::sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]);
+            const double dr = std::max({std::abs(step[3]), std::abs(step[4]), std::abs(step[5])});
+            if (ds < kTinyShiftMm && dr < kTinyRotationDeg) break;
+        }
+        return p;
+    }
+
+private:
+    // Frames spread over the series by index (angles may run either way and wrap); a missing
+    // or unreadable one is replaced by the next readable index of its stretch.
+    std::vector<std::pair<std::size_t, ImageF>> load_frames(const CbctGeometry& g, std::size_t n,
+                                                            const ProjectionLoader& load) const {
+        std::vector<std::pair<std::size_t, ImageF>> out;
+        n = std::min(n, g.projections.size());
+        const std::size_t k = std::min<std::size_t>(n, std::size_t(std::max(0, opts_.frames)));
+        for (std::size_t j = 0; j < k; ++j) {
+            const std::size_t b = j * n / k, e = (j + 1) * n / k, mid = (b + e) / 2;
+            for (std::size_t t = 0; t < e - b; ++t) {
+                const std::size_t i = b + (mid - b + t) % (e - b);
+                try {
+                    out.emplace_back(i, load(i));
+                    break;
+                } catch (const InputError&) {
+                    // unreadable: try the next index of this stretch
+                }
+            }
+        }
+        return out;
+    }
+
+    Level make_level(const VolumeF& hu, const VolumeU8& label, const CbctGeometry& g,
+                     const std::vector<std::pair<std::size_t, ImageF>>& projections, int binning, double voxel_mm) {
+        Level L;
+        const int fxy = block_factor(std::min(hu.grid.spacing_mm.x, hu.grid.spacing_mm.y), voxel_mm);
+        const int fz = block_factor(hu.grid.spacing_mm.z, voxel_mm);
+        L.vol = make_mu_volume(hu_volume_to_mu(downsample_mean(hu, fxy, fz)));
+        L.planned_grid = L.vol.mu.grid;
+        for (const auto& [i, full] : projections) {
+            Frame f;
+            f.view = binned_view(ViewGeometry::make(g, i), binning);
+            const ImageF img = bin_image(full, binning);
+            if (img.width != f.view.cols || img.height != f.view.rows) continue;
+            const RectI shadow = tumor_shadow(label, f.view, opts_.tumor_margin_mm);
+            for (int y = 1; y + 1 < img.height; ++y)
+                for (int x = 1; x + 1 < img.width; ++x)
+                    if (!shadow.contains_point(x, y)) f.mask.push_back(y * img.width + x);
+            if (f.mask.size() < 64) continue;  // nothing but tumour on this view
+            f.target.resize(2 * f.mask.size());
+            normalised_gradient(img, f.mask, f.target.data());
+            L.length += f.target.size();
+            L.frames.push_back(std::move(f));
+        }
+        return L;
+    }
+
+    const std::vector<float>& target_of(int l) {
+        std::vector<float>& t = target_[l];
+        if (t.empty())
+            for (const Frame& f : levels_[l].frames) t.insert(t.end(), f.target.begin(), f.target.end());
+        return t;
+    }
+
+    std::vector<float> render(int l, const Params& p) {
+        Level& L = levels_[l];
+        L.vol.mu.grid = posed_grid(L.planned_grid, to_pose(p, iso_));
+        std::vector<float> out(L.length);
+        std::size_t at = 0;
+        DrrOptions d;
+        d.method = DrrMethod::Exact;
+        d.threads = opts_.threads;
+        for (const Frame& f : L.frames) {
+            const ImageF drr = render_drr_cpu(L.vol, f.view, d);
+            normalised_gradient(drr, f.mask, out.data() + at);
+            at += f.target.size();
+        }
+        L.vol.mu.grid = L.planned_grid;
+        ++evaluations_;
+        return out;
+    }
+
+    // Each frame's residual has squared norm 2 - 2·correlation: the sum over 2·frames is
+    // 1 - mean correlation.
+    double cost_of(int l, const std::vector<float>& model) {
+        const std::vector<float>& t = target_of(l);
+        double s = 0.0;
+        for (std::size_t i = 0; i < t.size(); ++i) s += double(model[i] - t[i]) * (model[i] - t[i]);
+        const std::size_t nf = levels_[l].frames.size();
+        return nf ? s / (2.0 * double(nf)) : 1.0;
+    }
+
+    // Gaussian elimination with partial pivoting; false when singular.
+    static bool solve(std::array<std::array<double, kParams>, kParams> A, std::array<double, kParams>& b) {
+        for (int c = 0; c < kParams; ++c) {
+            int piv = c;
+            for (int r = c + 1; r < kParams; ++r)
+                if (std::abs(A[r][c]) > std::abs(A[piv][c])) piv = r;
+            if (!(std::abs(A[piv][c]) > 1e-300)) return false;
+            std::swap(A[c], A[piv]);
+            std::swap(b[c], b[piv]);
+            for (int r = c + 1; r < kParams; ++r) {
+                const double f = A[r][c] / A[c][c];
+                for (int k = c; k < kParams; ++k) A[r][k] -= f * A[c][k];
+                b[r] -= f * b[c];
+            }
+        }
+        for (int c = kParams - 1; c >= 0; --c) {
+            double s = b[c];
+            for (int k = c + 1; k < kParams; ++k) s -= A[c][k] * b[k];
+            b[c] = s / A[c][c];
+        }
+        return std::all_of(b.begin(), b.end(), [](double v) { return std::isfinite(v); });
+    }
+
+    glm::dvec3 iso_;
+    PoseRegistrationOptions opts_;
+    std::array<Level, 2> levels_;
+    std::array<std::vector<float>, 2> target_;
+    std::vector<std::size_t> frames_;
+    int evaluations_ = 0;
+};
+
+}  // namespace
+
+PoseRegistration register_setup_pose(const VolumeF& hu, const VolumeU8& label, const CbctGeometry& geometry,
+                                     std::size_t projections, const ProjectionLoader& load,
+                                     const PoseRegistrationOptions& opts) {
+    const auto t0 = Clock::now();
+    PoseRegistration out;
+    out.pose.isocenter_mm = geometry.isocenter_mm;
+    Registration reg(hu, label, geometry, projections, load, opts);
+    out.frames = reg.frames();
+    const Params identity{};
+    if (out.frames.size() < std::size_t(kMinFrames)) {
+        out.note = "fewer than " + std::to_string(kMinFrames) + " usable projections";
+    } else {
+        out.cost_identity = reg.cost(1, identity);
+        const Params coarse = reg.optimise(0, identity);
+        const Params fine = reg.optimise(1, coarse);
+        out.cost_final = reg.cost(1, fine);
+        const RigidPose pose = to_pose(fine, geometry.isocenter_mm);
+        const bool plausible = glm::length(pose.shift_mm) <= opts.max_shift_mm &&
+                               std::abs(fine[3]) <= opts.max_rotation_deg && std::abs(fine[4]) <= opts.max_rotation_deg &&
+                               std::abs(fine[5]) <= opts.max_rotation_deg;
+        if (!(out.cost_final < out.cost_identity)) {
+            out.note = "no pose improves on the plan's";
+            out.cost_final = out.cost_identity;
+        } else if (!plausible) {
+            out.note = "the best pose is no plausible setup error";
+            out.cost_final = out.cost_identity;
+        } else {
+            out.pose = pose;
+            out.applied = true;
+        }
+    }
+    out.evaluations = reg.evaluations();
+    out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    return out;
+}
+
+double setup_pose_cost(const VolumeF& hu, const VolumeU8& label, const CbctGeometry& geometry,
+                       std::size_t projections, const ProjectionLoader& load, const RigidPose& pose,
+                       const PoseRegistrationOptions& opts) {
+    Registration reg(hu, label, geometry, projections, load, opts);
+    const glm::dvec3 d = pose.isocenter_mm - geometry.isocenter_mm;
+    if (glm::length(d) > 1e-9) throw UsageError("setup_pose_cost: the pose must be about the geometry's isocentre");
+    return reg.cost(1, Params{pose.shift_mm.x, pose.shift_mm.y, pose.shift_mm.z, pose.rotation_deg.x,
+                              pose.rotation_deg.y, pose.rotation_deg.z});
+}
+
+}  // namespace lt

@@ -11,6 +11,7 @@
 #include "app/commands.h"
 #include "app/motion3d_panel.h"
 #include "app/results_inputs.h"
+#include "app/setup_pose_step.h"
 #include "app/track_csv.h"
 #include "app/view_session.h"
 #include "app/workstation.h"
@@ -54,7 +55,7 @@ WindowOptions window_options(const Args& args, const std::string& results, bool 
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
-                     "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px"},
+                     "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px", "register-pose"},
                     {"hidden"});
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
@@ -91,9 +92,10 @@ int cmd_view(const CommandArgs& argv) {
     std::unique_ptr<Scene> scene;
     CaseInfo case_info;
     if (with_tracker) {
-        const VolumeF ct = read_ct_input(*ct_path, args.str_or("series", ""), &case_info);
-        scene = std::make_unique<Scene>(
-            make_scene(ct, read_tumor_input(*tumor_path, args.str_or("structure", ""), ct, case_info)));
+        VolumeF ct = read_ct_input(*ct_path, args.str_or("series", ""), &case_info);
+        VolumeU8 label = read_tumor_input(*tumor_path, args.str_or("structure", ""), ct, case_info);
+        register_and_apply_setup_pose(args, geometry, geometry.projections.size(), ct, label);  // as track does
+        scene = std::make_unique<Scene>(make_scene(ct, label));
         if (!case_title(case_info).empty()) window.title = "lungtrack view - " + case_title(case_info) + " - " + results;
     }
     std::unique_ptr<ScriptPlayer> script;

@@ -33,7 +33,9 @@ const std::vector<Entry>& entries() {
          "                 [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n",
          "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
          "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
-         "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"},
+         "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"
+         "First the patient's setup error (3 shifts, 3 rotations about the isocentre) is registered on 12\n"
+         "projections and the CT posed by it (--register-pose auto|on|off; summary.json \"setup_pose\").\n"},
         {"view",
          "lungtrack view   [--results DIR] [same inputs as track] [--backend gl|cpu] [--script F] [--screenshot P]\n",
          "The QA workstation window over DIR: scrub the angles, mark misses (M) with notes. The inputs the\n"

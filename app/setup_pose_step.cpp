@@ -33,6 +33,7 @@ nlohmann::json setup_pose_json(const PoseRegistration& r, RegisterPose mode) {
     j["frames"] = r.frames;
     j["drr_sets"] = r.evaluations;
     j["time_s"] = r.time_s;
+    j["cpu_s"] = r.cpu_s;
     if (!r.note.empty()) j["note"] = r.note;
     return j;
 }
@@ -51,8 +52,8 @@ nlohmann::json register_and_apply_setup_pose(const Args& a, const CbctGeometry& 
     }
     const glm::dvec3 s = r.pose.shift_mm, d = r.pose.rotation_deg;
     std::printf("setup pose: shift (%.2f, %.2f, %.2f) mm, rotation (%.2f, %.2f, %.2f) deg, cost %.4f -> %.4f, "
-                "%zu projections, %.1f s%s%s\n",
-                s.x, s.y, s.z, d.x, d.y, d.z, r.cost_identity, r.cost_final, r.frames.size(), r.time_s,
+                "%zu projections, %.1f s (CPU %.1f s)%s%s\n",
+                s.x, s.y, s.z, d.x, d.y, d.z, r.cost_identity, r.cost_final, r.frames.size(), r.time_s, r.cpu_s,
                 r.applied ? "" : ": plan kept, ", r.note.c_str());
     return setup_pose_json(r, mode);
 }

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 
 #include "core/errors.h"
@@ -57,8 +58,6 @@ struct Frame {
 };
 
 struct Level {
-    MuVolume vol;               // block-mean CT; its grid is moved to each pose in turn
-    GridGeometry planned_grid;
     std::vector<Frame> frames;
     std::size_t length = 0;     // sum of the frames' target sizes
 };
@@ -126,9 +125,15 @@ public:
         if (!label.grid.same_grid(hu.grid) || label.voxels.size() != hu.voxels.size())
             throw UsageError("setup registration: the tumour label is not on the CT's grid");
         const std::vector<std::pair<std::size_t, ImageF>> projections = load_frames(g, n, load);
+        // One block-mean copy of the CT for both levels (a coarser one for the coarse level
+        // moved its optimum by up to 1 degree on the realistic phantom).
+        const int fxy = block_factor(std::min(hu.grid.spacing_mm.x, hu.grid.spacing_mm.y), o.voxel_mm);
+        const int fz = block_factor(hu.grid.spacing_mm.z, o.voxel_mm);
+        vol_ = make_mu_volume(hu_volume_to_mu(downsample_mean(hu, fxy, fz)));
+        planned_grid_ = vol_.mu.grid;
         const int fine_bin = binning_for(g.detector.pixel_u_mm, o.fine_pixel_mm);
-        levels_[0] = make_level(hu, label, g, projections, 2 * fine_bin, 2.0 * o.fine_voxel_mm);
-        levels_[1] = make_level(hu, label, g, projections, fine_bin, o.fine_voxel_mm);
+        levels_[0] = make_level(label, g, projections, 2 * fine_bin);
+        levels_[1] = make_level(label, g, projections, fine_bin);
         for (const auto& [i, img] : projections) frames_.push_back(i);
     }
 
@@ -148,6 +153,26 @@ public:
         double lambda = 1e-3;
         const std::vector<float>& target = target_of(l);
         for (int it = 0; it < opts_.iterations_per_level; ++it) {
+            // Robust (Cauchy) weights from this iteration's residuals: edges that breathe or
+            // were not in the plan disagree by far more than the noise and count less.
+            std::vector<float> w(model.size(), 1.0f);
+            double cscale = 0.0;
+            if (opts_.robust_scale > 0.0) {
+                std::vector<float> ar(model.size());
+                for (std::size_t i = 0; i < model.size(); ++i) ar[i] = std::abs(model[i] - target[i]);
+                std::nth_element(ar.begin(), ar.begin() + ar.size() / 2, ar.end());
+                cscale = opts_.robust_scale * 1.4826 * ar[ar.size() / 2];
+                if (cscale > 0.0) {
+                    for (std::size_t i = 0; i < model.size(); ++i) {
+                        const double u = (model[i] - target[i]) / cscale;
+                        w[i] = float(1.0 / (1.0 + u * u));
+                    }
+                    c = robust_cost(model, target, cscale);
+                }
+            }
+            const auto objective = [&](const std::vector<float>& m) {
+                return cscale > 0.0 ? robust_cost(m, target, cscale) : cost_of(l, m);
+            };
             std::array<std::vector<float>, kParams> jac;
             for (int k = 0; k < kParams; ++k) {
                 Params a = p, b = p;
@@ -162,11 +187,11 @@ public:
             for (int a = 0; a < kParams; ++a) {
                 for (int b = a; b < kParams; ++b) {
                     double s = 0.0;
-                    for (std::size_t i = 0; i < model.size(); ++i) s += double(jac[a][i]) * jac[b][i];
+                    for (std::size_t i = 0; i < model.size(); ++i) s += double(w[i]) * jac[a][i] * jac[b][i];
                     H[a][b] = H[b][a] = s;
                 }
                 double s = 0.0;
-                for (std::size_t i = 0; i < model.size(); ++i) s += double(jac[a][i]) * (model[i] - target[i]);
+                for (std::size_t i = 0; i < model.size(); ++i) s += double(w[i]) * jac[a][i] * (model[i] - target[i]);
                 grad[a] = s;
             }
             bool accepted = false;
@@ -183,13 +208,26 @@ public:
                 Params q = p;
                 for (int a = 0; a < kParams; ++a) q[a] += rhs[a], step[a] = rhs[a];
                 std::vector<float> mq = render(l, q);
-                const double cq = cost_of(l, mq);
+                const double cq = objective(mq);
                 if (cq < c) {
                     p = q;
                     model = std::move(mq);
                     c = cq;
                     lambda = std::max(lambda * 0.25, 1e-6);
                     accepted = true;
+                    // The linearised gradient images under-reach far from the optimum: go on
+                    // along the step while that keeps lowering the cost.
+                    for (int ext = 0; ext < opts_.max_extrapolations; ++ext) {
+                        Params e = p;
+                        for (int a = 0; a < kParams; ++a) e[a] += step[a];
+                        std::vector<float> me = render(l, e);
+                        const double ce = objective(me);
+                        if (!(ce < c)) break;
+                        p = e;
+                        model = std::move(me);
+                        c = ce;
+                        for (int a = 0; a < kParams; ++a) step[a] *= 2.0;
+                    }
                 } else {
                     lambda *= 8.0;
                 }
@@ -225,13 +263,9 @@ private:
         return out;
     }
 
-    Level make_level(const VolumeF& hu, const VolumeU8& label, const CbctGeometry& g,
-                     const std::vector<std::pair<std::size_t, ImageF>>& projections, int binning, double voxel_mm) {
+    Level make_level(const VolumeU8& label, const CbctGeometry& g,
+                     const std::vector<std::pair<std::size_t, ImageF>>& projections, int binning) const {
         Level L;
-        const int fxy = block_factor(std::min(hu.grid.spacing_mm.x, hu.grid.spacing_mm.y), voxel_mm);
-        const int fz = block_factor(hu.grid.spacing_mm.z, voxel_mm);
-        L.vol = make_mu_volume(hu_volume_to_mu(downsample_mean(hu, fxy, fz)));
-        L.planned_grid = L.vol.mu.grid;
         for (const auto& [i, full] : projections) {
             Frame f;
             f.view = binned_view(ViewGeometry::make(g, i), binning);
@@ -258,21 +292,30 @@ private:
     }
 
     std::vector<float> render(int l, const Params& p) {
-        Level& L = levels_[l];
-        L.vol.mu.grid = posed_grid(L.planned_grid, to_pose(p, iso_));
+        const Level& L = levels_[l];
+        vol_.mu.grid = posed_grid(planned_grid_, to_pose(p, iso_));
         std::vector<float> out(L.length);
         std::size_t at = 0;
         DrrOptions d;
         d.method = DrrMethod::Exact;
         d.threads = opts_.threads;
         for (const Frame& f : L.frames) {
-            const ImageF drr = render_drr_cpu(L.vol, f.view, d);
+            const ImageF drr = render_drr_cpu(vol_, f.view, d);
             normalised_gradient(drr, f.mask, out.data() + at);
             at += f.target.size();
         }
-        L.vol.mu.grid = L.planned_grid;
+        vol_.mu.grid = planned_grid_;
         ++evaluations_;
         return out;
+    }
+
+    static double robust_cost(const std::vector<float>& m, const std::vector<float>& t, double c) {
+        double s = 0.0;
+        for (std::size_t i = 0; i < t.size(); ++i) {
+            const double u = (m[i] - t[i]) / c;
+            s += std::log1p(u * u);
+        }
+        return s;
     }
 
     // Each frame's residual has squared norm 2 - 2·correlation: the sum over 2·frames is
@@ -310,6 +353,8 @@ private:
 
     glm::dvec3 iso_;
     PoseRegistrationOptions opts_;
+    MuVolume vol_;               // block-mean CT; its grid is moved to each pose in turn
+    GridGeometry planned_grid_;
     std::array<Level, 2> levels_;
     std::array<std::vector<float>, 2> target_;
     std::vector<std::size_t> frames_;
@@ -322,6 +367,7 @@ PoseRegistration register_setup_pose(const VolumeF& hu, const VolumeU8& label, c
                                      std::size_t projections, const ProjectionLoader& load,
                                      const PoseRegistrationOptions& opts) {
     const auto t0 = Clock::now();
+    const std::clock_t c0 = std::clock();
     PoseRegistration out;
     out.pose.isocenter_mm = geometry.isocenter_mm;
     Registration reg(hu, label, geometry, projections, load, opts);
@@ -351,6 +397,7 @@ PoseRegistration register_setup_pose(const VolumeF& hu, const VolumeU8& label, c
     }
     out.evaluations = reg.evaluations();
     out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    out.cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
     return out;
 }
 

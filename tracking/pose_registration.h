@@ -26,9 +26,11 @@ namespace lt {
 struct PoseRegistrationOptions {
     int frames = 12;                 // projections used, spread over the series by index
     double fine_pixel_mm = 3.2;      // detector pixel of the fine level (the coarse one is twice it)
-    double fine_voxel_mm = 3.6;      // CT voxel the fine level's DRRs are rendered from
+    double voxel_mm = 3.6;           // CT voxel (block means) both levels' DRRs are rendered from
     double tumor_margin_mm = 12.0;   // around the label's box, left out of the similarity
     int iterations_per_level = 6;
+    int max_extrapolations = 3;      // after a good step, up to this many more of it (doubling)
+    double robust_scale = 2.0;       // Cauchy weights at this many robust sigmas of the residual (0: none)
     // Beyond these the optimum is not a setup error (the similarity was fooled): identity kept.
     double max_shift_mm = 25.0, max_rotation_deg = 6.0;
     int threads = 0;                 // DRR threads (0: all cores)
@@ -41,7 +43,8 @@ struct PoseRegistration {
     double cost_final = 0.0;         // ... and at `pose`
     std::vector<std::size_t> frames; // projection indices used
     int evaluations = 0;             // DRR sets rendered (one DRR per frame each)
-    double time_s = 0.0;
+    double time_s = 0.0;             // wall clock
+    double cpu_s = 0.0;              // process CPU time meanwhile (all threads): the cost on a shared machine
     std::string note;                // why the identity was kept, when it was
 };
 

@@ -169,8 +169,42 @@ void expect_realistic_level(const RealisticLevel& lv) {
     EXPECT_EQ(sum["status_counts"].value("ok", 0), ok);
 }
 
-TEST(TrackCli, RealisticSmallSeed1HoldsItsMeasuredLevel) { expect_realistic_level({1, 0.40, 0.45}); }
-TEST(TrackCli, RealisticSmallSeed2HoldsItsMeasuredLevel) { expect_realistic_level({2, 0.65, 0.70}); }
+// Measured with the setup registration (--register-pose auto): 77.8 % and 73.6 % within 2 mm,
+// 87.8 % and 88.5 % of the ok frames within 2 mm (docs/benchmarks.md "Setup registration").
+TEST(TrackCli, RealisticSmallSeed1HoldsItsMeasuredLevel) { expect_realistic_level({1, 0.72, 0.80}); }
+TEST(TrackCli, RealisticSmallSeed2HoldsItsMeasuredLevel) { expect_realistic_level({2, 0.68, 0.80}); }
+
+// A pure setup rotation (1.5 deg about each axis) cost 18-22 % of the frames before the setup
+// registration (docs/benchmarks.md "Pure setup errors"): registered, it is tracked as the plain
+// series is, and summary.json says which pose was applied (the truth's, not its inverse).
+TEST(TrackCli, ASetupRotationIsRegisteredAndTrackedWithinTwoMillimetres) {
+    const std::string d = test::scratch_dir("track_cli_rotation_" + std::to_string(getpid()));
+    const test::RunResult s = test::run_lungtrack("synth --preset small --seed 1 --setup-rotation-deg 1.5,-1.5,1.5 --out " + d);
+    ASSERT_EQ(s.exit_status, 0) << s.output;
+    const std::string out = d + "/track";
+    const test::RunResult r = test::run_lungtrack("track " + inputs(d) + " --groundtruth " + d + "/groundtruth.csv --quiet --out " + out);
+    ASSERT_EQ(r.exit_status, 0) << r.output;
+    EXPECT_NE(r.output.find("setup pose: "), std::string::npos) << r.output;
+    const nlohmann::json sum = nlohmann::json::parse(read_text(out + "/summary.json"));
+    const double within2 = sum["groundtruth"]["within_2mm"].get<double>();
+    EXPECT_TRUE(within2 >= 0.98) << within2;
+    const nlohmann::json& pose = sum["setup_pose"];
+    EXPECT_EQ(pose["mode"], "auto");
+    EXPECT_TRUE(pose["applied"].get<bool>());
+    const double want[3] = {1.5, -1.5, 1.5};
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_TRUE(std::abs(pose["rotation_deg"][a].get<double>() - want[a]) < 0.15) << pose.dump();
+        EXPECT_TRUE(std::abs(pose["shift_mm"][a].get<double>()) < 0.3) << pose.dump();
+    }
+    EXPECT_TRUE(pose["cost_after"].get<double>() < pose["cost_before"].get<double>());
+    EXPECT_EQ(pose["frames_used"].get<int>(), 12);
+    // Off trusts geometry.json: the plan's pose, and the summary says so.
+    const test::RunResult off = test::run_lungtrack("track " + inputs(d) + " --quiet --register-pose off --max-projections 2 --out " + out + "_off");
+    ASSERT_EQ(off.exit_status, 0) << off.output;
+    const nlohmann::json so = nlohmann::json::parse(read_text(out + "_off/summary.json"));
+    EXPECT_EQ(so["setup_pose"]["mode"], "off");
+    EXPECT_FALSE(so["setup_pose"]["applied"].get<bool>());
+}
 
 TEST(TrackCli, MismatchedOrUnreadableInputsExitTwoAndWriteNothing) {
     const std::string& d = small_phantom();
@@ -199,6 +233,7 @@ TEST(TrackCli, MismatchedOrUnreadableInputsExitTwoAndWriteNothing) {
         {inputs(d) + " --out " + out + " --window-scale 0.5", "window-scale"},
         {inputs(d) + " --out " + out + " --intensification nope", "nope"},
         {inputs(d) + " --out " + out + " --frobnicate 1", "frobnicate"},
+        {inputs(d) + " --out " + out + " --register-pose maybe", "register-pose"},
         {"--ct " + d + "/ct.mha --out " + out, "--tumor"},
     };
     for (const auto& [args, named] : cases) {

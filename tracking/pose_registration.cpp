@@ -35,10 +35,10 @@ RigidPose to_pose(const Params& p, const glm::dvec3& iso) {
     return r;
 }
 
-// Smallest power of two b with pixel_mm·b at least target_mm (within 1 %).
-int binning_for(double pixel_mm, double target_mm) {
+// Smallest power of two b that bins the detector to at most max_px across.
+int binning_for(const DetectorSpec& d, int max_px) {
     int b = 1;
-    while (pixel_mm * b < 0.99 * target_mm && b < 64) b *= 2;
+    while (std::max(d.cols, d.rows) > max_px * b && b < 64) b *= 2;
     return b;
 }
 
@@ -131,7 +131,7 @@ public:
         const int fz = block_factor(hu.grid.spacing_mm.z, o.voxel_mm);
         vol_ = make_mu_volume(hu_volume_to_mu(downsample_mean(hu, fxy, fz)));
         planned_grid_ = vol_.mu.grid;
-        const int fine_bin = binning_for(g.detector.pixel_u_mm, o.fine_pixel_mm);
+        const int fine_bin = binning_for(g.detector, o.fine_detector_px);
         levels_[0] = make_level(label, g, projections, 2 * fine_bin);
         levels_[1] = make_level(label, g, projections, fine_bin);
         for (const auto& [i, img] : projections) frames_.push_back(i);

@@ -25,7 +25,8 @@ namespace lt {
 
 struct PoseRegistrationOptions {
     int frames = 12;                 // projections used, spread over the series by index
-    double fine_pixel_mm = 3.2;      // detector pixel of the fine level (the coarse one is twice it)
+    int fine_detector_px = 64;       // the fine level's detector at most this many pixels across
+                                     // (2x2 means, powers of two); the coarse level half of it
     double voxel_mm = 3.6;           // CT voxel (block means) both levels' DRRs are rendered from
     double tumor_margin_mm = 12.0;   // around the label's box, left out of the similarity
     int iterations_per_level = 6;

@@ -3,7 +3,6 @@
 #include <cstdio>
 
 #include "core/errors.h"
-#include "core/rigid_pose.h"
 #include "io/projection_io.h"
 
 namespace lt {
@@ -46,10 +45,7 @@ nlohmann::json register_and_apply_setup_pose(const Args& a, const CbctGeometry& 
         ct, label, geometry, projections, [&](std::size_t i) { return load_projection(geometry, i); });
     if (mode == RegisterPose::On && r.frames.size() < 4)
         throw UsageError("--register-pose on: " + r.note + " (" + std::to_string(r.frames.size()) + " read)");
-    if (r.applied) {
-        ct.grid = posed_grid(ct.grid, r.pose);
-        label.grid = posed_grid(label.grid, r.pose);
-    }
+    if (r.applied) apply_setup_pose(r.pose, ct, label);
     const glm::dvec3 s = r.pose.shift_mm, d = r.pose.rotation_deg;
     std::printf("setup pose: shift (%.2f, %.2f, %.2f) mm, rotation (%.2f, %.2f, %.2f) deg, cost %.4f -> %.4f, "
                 "%zu projections, %.1f s (CPU %.1f s)%s%s\n",

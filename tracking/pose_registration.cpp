@@ -401,6 +401,11 @@ PoseRegistration register_setup_pose(const VolumeF& hu, const VolumeU8& label, c
     return out;
 }
 
+void apply_setup_pose(const RigidPose& pose, VolumeF& ct, VolumeU8& label) {
+    ct.grid = posed_grid(ct.grid, pose);
+    label.grid = posed_grid(label.grid, pose);
+}
+
 double setup_pose_cost(const VolumeF& hu, const VolumeU8& label, const CbctGeometry& geometry,
                        std::size_t projections, const ProjectionLoader& load, const RigidPose& pose,
                        const PoseRegistrationOptions& opts) {

@@ -58,6 +58,10 @@ PoseRegistration register_setup_pose(const VolumeF& hu, const VolumeU8& label, c
                                      std::size_t projections, const ProjectionLoader& load,
                                      const PoseRegistrationOptions& opts = {});
 
+// Moves the CT's and the label's grids by `pose` (origin, direction; the voxels stay): what
+// track and view do with an applied registration before they make the scene.
+void apply_setup_pose(const RigidPose& pose, VolumeF& ct, VolumeU8& label);
+
 // The similarity alone (for tests and tools): 1 - mean gradient correlation at the fine level
 // for `pose`, on the same frames and masks register_setup_pose uses.
 double setup_pose_cost(const VolumeF& hu, const VolumeU8& label, const CbctGeometry& geometry,

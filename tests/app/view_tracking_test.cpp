@@ -17,6 +17,7 @@
 #include "renderer/scene.h"
 #include "support/test_support.h"
 #include "tracking/cpu_backend.h"
+#include "tracking/pose_registration.h"
 #include "tracking/tracker.h"
 
 namespace lt {
@@ -67,8 +68,13 @@ void expect_view_tracks_like_cpu(ViewTracking& t, const std::string& backend, do
 
     // The reference: the same tracker with the same (default) options, run here in order.
     const CbctGeometry g = read_geometry_json(t.phantom_ + "/geometry.json");
-    const VolumeF ct = read_ct_hu(t.phantom_ + "/ct.mha");
-    const Scene scene = make_scene(ct, read_label(t.phantom_ + "/tumor.mha", ct.grid));
+    VolumeF ct = read_ct_hu(t.phantom_ + "/ct.mha");
+    VolumeU8 label = read_label(t.phantom_ + "/tumor.mha", ct.grid);
+    // As track and view do first (--register-pose auto): the CT posed by the setup registration.
+    const PoseRegistration pose = register_setup_pose(ct, label, g, g.projections.size(),
+                                                      [&](std::size_t i) { return load_projection(g, i); });
+    if (pose.applied) apply_setup_pose(pose.pose, ct, label);
+    const Scene scene = make_scene(ct, label);
     CpuBackendOptions o;
     o.drr.method = default_tracking_drr_method(ct.grid);  // what track and view choose
     CpuBackend cpu(scene, o);

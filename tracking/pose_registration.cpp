@@ -149,6 +149,7 @@ public:
         const Params h{kStepShiftMm * scale, kStepShiftMm * scale, kStepShiftMm * scale,
                        kStepRotationDeg * scale, kStepRotationDeg * scale, kStepRotationDeg * scale};
         std::vector<float> model = render(l, p);
+        if (model.empty()) return p;  // no view kept anything outside the tumour's shadow
         double c = cost_of(l, model);
         double lambda = 1e-3;
         const std::vector<float>& target = target_of(l);

@@ -8,8 +8,9 @@
 // (renderer/drr_cpu.h, exact). Similarity: normalised correlation of the image gradients
 // (insensitive to the projection's offset, gain and smooth scatter), outside the tumour's
 // planned projection plus a margin (the tumour moves and changed). Gauss-Newton with central
-// finite differences and Levenberg damping, coarse to fine, from identity. The pose is kept
-// only if it lowers the cost at the fine level and is a plausible setup error.
+// finite differences, Levenberg damping, step doubling and Cauchy weights (edges that breathe
+// count less), coarse to fine, from identity. The pose is kept only if it lowers the cost at
+// the fine level and is a plausible setup error. docs/benchmarks.md "Setup registration".
 #pragma once
 #include <cstddef>
 #include <functional>

@@ -40,10 +40,11 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     (void)OIIO::geterror();  // drop stale global errors so they are not blamed on this file
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
-    // The reader the extension names, and only that one: ImageInput::open would try every other
-    // format on a file its own reader refuses (fuzz finding: a ".tif" holding an EXR header got to
-    // OpenEXR without the check above, which then allocated 1.6 GB).
-    auto in = OIIO::ImageInput::create(path, /*do_open=*/false, &config);
+    // The reader the extension names, and only that one: given a file name, ImageInput::open and
+    // ::create try every other format on a file its own reader refuses (fuzz findings: a ".tif"
+    // and a ".png" holding an EXR header got to OpenEXR past the check above, which then allocated
+    // 1.6 GB). Given a format name ("tif", "png"), create makes that reader without looking.
+    auto in = OIIO::ImageInput::create(lower_ext(path).substr(1), /*do_open=*/false, &config);
     OIIO::ImageSpec opened;
     if (!in || !in->open(path, opened, config)) {
         std::string msg = in ? in->geterror() : std::string();

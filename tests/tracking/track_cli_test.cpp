@@ -234,6 +234,7 @@ TEST(TrackCli, MismatchedOrUnreadableInputsExitTwoAndWriteNothing) {
         {inputs(d) + " --out " + out + " --intensification nope", "nope"},
         {inputs(d) + " --out " + out + " --frobnicate 1", "frobnicate"},
         {inputs(d) + " --out " + out + " --register-pose maybe", "register-pose"},
+        {inputs(d) + " --out " + out + " --register-pose on --max-projections 2", "register-pose on"},
         {"--ct " + d + "/ct.mha --out " + out, "--tumor"},
     };
     for (const auto& [args, named] : cases) {

@@ -82,6 +82,7 @@ nlohmann::json tracker_settings(const TrackerOptions& o) {
             {"motion_margin_mm", o.motion_margin_mm},
             {"placement_steps", o.placement_steps},
             {"placement_binning", o.placement_binning},
+            {"full_search_mm", o.full_search_mm},
             {"recover_below_cc", o.recover_below_cc},
             {"ambiguity_margin", o.ambiguity_margin},
             {"weak_second_cc", o.weak_second_cc},

@@ -233,6 +233,20 @@ bool Tracker::place_window(Frame& f, TrackResult& r) {
     return true;
 }
 
+// A full first search's candidates: the window's positions within full_search_mm (at the
+// isocentre) of the plan, clipped to the detector; every position when that is 0. On the clinical
+// realistic series an unbounded re-acquisition matched a look-alike 95 mm away, and such far rivals
+// within 0.02 of the right peak kept every later frame ambiguous, so the track never came back.
+RectI Tracker::full_search_candidates(const Frame& f, const RectI& all) const {
+    if (!(opts_.full_search_mm > 0.0)) return RectI{};
+    const ViewGeometry& v = f.view;
+    const double mm_to_px = v.sid_mm / v.sad_mm;
+    const int ru = int(std::ceil(opts_.full_search_mm * mm_to_px / v.pixel_u_mm));
+    const int rv = int(std::ceil(opts_.full_search_mm * mm_to_px / v.pixel_v_mm));
+    const RectI cand = RectI{f.W.x - ru, f.W.y - rv, 2 * ru + 1, 2 * rv + 1}.intersect(all);
+    return cand.empty() ? RectI{} : cand;
+}
+
 // First search: the matching window over the projection, constrained around the prediction;
 // full search at the start, as recovery, and when the constrained peak is weak, ambiguous or
 // on the border of its candidates.
@@ -251,7 +265,7 @@ NccPeak Tracker::first_search(Frame& f, TrackResult& r) {
                peak_at_border(peak, cand, all);
     }
     if (full) {
-        peak = backend_.search(f.window, f.proj, RectI{}, excl1);
+        peak = backend_.search(f.window, f.proj, full_search_candidates(f, all), excl1);
         r.full_search = true;
     }
     return peak;

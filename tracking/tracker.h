@@ -41,6 +41,9 @@ struct TrackerOptions {
                                      // second search looks only there. Must cover the breathing amplitude.
     int placement_steps = 3;         // candidate offsets per axis
     int placement_binning = 4;       // coarse DRR used to score placements
+    double full_search_mm = 40.0;    // a full first search looks for anatomy shifts up to this far from the
+                                     // plan (at the isocentre): the setup error plus the breathing of the
+                                     // window's anatomy; 0: over the whole detector
     double recover_below_cc = 0.5;   // first-search peak weaker than this -> full search
     double ambiguity_margin = 0.02;  // second peak within this of the best -> full search (1st search), weak (2nd)
     double weak_second_cc = 0.3;     // second-search peak below this -> status "weak"
@@ -123,6 +126,7 @@ private:
     bool place_window(Frame& f, TrackResult& r);
     std::size_t choose_placement(const Frame& f, TrackResult& r, const std::vector<int>& xs, const std::vector<int>& ys);
     NccPeak first_search(Frame& f, TrackResult& r);
+    RectI full_search_candidates(const Frame& f, const RectI& all) const;
     glm::dvec2 align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass);
     BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude);
     TumorPeak second_search(Frame& f, const BackendImage& intensified, const RectI& region);

@@ -128,6 +128,40 @@ TEST(Tracker, MotionLargerThanTheSearchRadiusTriggersRecovery) {
     }
 }
 
+TEST(Tracker, AFullSearchLooksOnlyWithinTheAnatomyRangeOfThePlan) {
+    // The anatomy jumps 14.5 px (7.6 mm at the isocentre) to the side at frame 3: with the full
+    // search bounded to 5 mm of the plan the match stops at the bound; with the default 40 mm the
+    // jump is found and the frame recovered.
+    constexpr double kPxPerMm = 1.536 / 0.8;  // small_geometry: magnification / pixel
+    for (const double range_mm : {5.0, 40.0}) {
+        Rig rig(test::small_geometry(5), glm::dvec3(0.0));
+        TrackerOptions o;
+        o.search_radius_px = 5;
+        o.full_search_mm = range_mm;
+        Tracker tracker(rig.backend, rig.scene, rig.g, o);
+        for (int i = 0; i < 5; ++i) {
+            const Frame f{i < 3 ? glm::dvec2(0.5, 0.2) : glm::dvec2(14.5, 0.2), {2.0, -3.0}};
+            const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+            const double bound_px = std::ceil(range_mm * kPxPerMm) + 1.0;  // + the sub-pixel fit
+            const bool within = std::abs(r.anatomy_shift_px.x) <= bound_px && std::abs(r.anatomy_shift_px.y) <= bound_px;
+            if (r.full_search && !within) {
+                ADD_FAILURE() << range_mm << " mm, frame " << i << ": full search matched at " << r.anatomy_shift_px.x << ", "
+                              << r.anatomy_shift_px.y << " px";
+            }
+            if (i != 3) continue;
+            EXPECT_TRUE(r.full_search) << range_mm;
+            if (range_mm < 10.0) {
+                // The match ends on the bound, short of the jump: the search did not look farther.
+                EXPECT_TRUE(r.anatomy_shift_px.x >= bound_px - 2.0 && r.anatomy_shift_px.x < 14.5 - 2.0) << r.anatomy_shift_px.x;
+            } else {
+                EXPECT_EQ(r.status, TrackStatus::Recovered);
+                const double e = error_px(r, rig.c0, f);
+                EXPECT_TRUE(e < 0.1) << "40 mm: error " << e << " px";
+            }
+        }
+    }
+}
+
 TEST(Tracker, TumourDriftBeyondTheMotionMarginIsRejectedNotFollowed) {
     // Motion room ~10 px (5 mm at the isocentre); the tumour drifts 2 px per frame to 18 px
     // below its planned position and back. Within the room it is found; beyond it (issue #18:

@@ -1,11 +1,13 @@
 // lungtrack-track-debug DIR OUT [FRAME...]: tracks the phantom folder DIR (ct.mha, tumor.mha,
 // geometry.json, groundtruth.csv) on the CPU with the default options and writes, for each
-// FRAME, PNGs of the matching-window DRR, the projection where it was found, the intensified
-// region and the tumour template (OUT/fNNNN_*.png), and one line per frame to stdout. A
+// FRAME, one PNG (OUT/fNNNN_montage.png) of the matching-window DRR, the projection where it was found,
+// the intensified region and the tumour template side by side, and one line per frame to stdout
+// (LT_DEBUG_FRAMES=N: the first N only; LT_OPT: options, below). A
 // measurement aid for docs/benchmarks.md (not part of the test suite).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <set>
 #include <string>
 #include <vector>
@@ -49,6 +51,32 @@ ImageF montage(const std::vector<ImageF>& imgs, int k) {
     return out;
 }
 
+// LT_OPT="name=value,...": a few TrackerOptions by name, for measurements (false: an unknown name).
+bool apply_env_options(TrackerOptions& opt) {
+    const char* e = std::getenv("LT_OPT");
+    if (!e) return true;
+    const std::string all = e;
+    for (std::size_t p = 0; p < all.size();) {
+        const std::size_t q = std::min(all.find(',', p), all.size());
+        const std::string kv = all.substr(p, q - p);
+        const std::size_t eq = kv.find('=');
+        const std::string k = kv.substr(0, eq);
+        const double v = eq == std::string::npos ? 0.0 : std::atof(kv.substr(eq + 1).c_str());
+        if (k == "full_search_mm") opt.full_search_mm = v;
+        else if (k == "anatomy_tolerance_mm") opt.anatomy_tolerance_mm = v;
+        else if (k == "passes") opt.passes = int(v);
+        else if (k == "search_radius_px") opt.search_radius_px = int(v);
+        else if (k == "motion_margin_mm") opt.motion_margin_mm = v;
+        else if (k == "window_scale") opt.window_scale = v;
+        else {
+            std::fprintf(stderr, "lungtrack-track-debug: unknown option %s in LT_OPT\n", k.c_str());
+            return false;
+        }
+        p = q + 1;
+    }
+    return true;
+}
+
 int run(int argc, char** argv) {
     if (argc < 3) {
         std::fprintf(stderr, "usage: lungtrack-track-debug DIR OUT [FRAME...]\n");
@@ -67,28 +95,7 @@ int run(int argc, char** argv) {
     auto be = make_backend(scene, choice);
     TrackerOptions opt;
     opt.keep_images = true;
-    // LT_OPT="name=value,...": a few TrackerOptions by name, for measurements.
-    if (const char* e = std::getenv("LT_OPT")) {
-        std::string all = e;
-        for (std::size_t p = 0; p < all.size();) {
-            const std::size_t q = std::min(all.find(',', p), all.size());
-            const std::string kv = all.substr(p, q - p);
-            const std::size_t eq = kv.find('=');
-            const std::string k = kv.substr(0, eq);
-            const double v = std::atof(kv.substr(eq + 1).c_str());
-            if (k == "full_search_mm") opt.full_search_mm = v;
-            else if (k == "anatomy_tolerance_mm") opt.anatomy_tolerance_mm = v;
-            else if (k == "passes") opt.passes = int(v);
-            else if (k == "search_radius_px") opt.search_radius_px = int(v);
-            else if (k == "motion_margin_mm") opt.motion_margin_mm = v;
-            else if (k == "window_scale") opt.window_scale = v;
-            else {
-                std::fprintf(stderr, "unknown option %s\n", k.c_str());
-                return 2;
-            }
-            p = q + 1;
-        }
-    }
+    if (!apply_env_options(opt)) return 2;
     Tracker tracker(*be, scene, g, opt);
     std::size_t n = g.projections.size();
     if (const char* m = std::getenv("LT_DEBUG_FRAMES")) n = std::min(n, std::size_t(std::atol(m)));  // the first N only
@@ -114,4 +121,11 @@ int run(int argc, char** argv) {
 }  // namespace
 }  // namespace lt
 
-int main(int argc, char** argv) { return lt::run(argc, argv); }
+int main(int argc, char** argv) {
+    try {
+        return lt::run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "lungtrack-track-debug: %s\n", e.what());
+        return 2;
+    }
+}

@@ -34,6 +34,8 @@ const std::vector<Entry>& entries() {
          "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
          "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
          "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"
+         "First the patient's setup error (3 shifts, 3 rotations about the isocentre) is registered on 12\n"
+         "projections and the CT posed by it (--register-pose auto|on|off; summary.json \"setup_pose\").\n"
          "--backend: cpu (the default, the reference), gl (fails when no GL 4.5 context can be made), or auto\n"
          "(gl where it can run, else cpu with a one-line notice); the same for drr and demo.\n"},
         {"view",

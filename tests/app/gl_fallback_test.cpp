@@ -78,8 +78,11 @@ TEST(GlFallback, TrackAutoFallsBackToTheCpuWithOneNoticeAndGlFailsInOneLine) {
 
         const auto g = test::run_lungtrack("track" + inputs() + " --out " + dir + "/gl --backend gl --quiet");
         EXPECT_EQ(g.exit_status, 3) << g.output;
-        EXPECT_EQ(std::count(g.output.begin(), g.output.end(), '\n'), 1) << g.output;
-        EXPECT_NE(g.output.find("LT_GL_DISABLE"), std::string::npos) << g.output;
+        // One line says it (the setup-pose step may have printed its own line before).
+        EXPECT_EQ(count(g.output, "GL error"), 1u) << g.output;
+        const auto ge = g.output.find("lungtrack track: GL error: ");
+        ASSERT_NE(ge, std::string::npos) << g.output;
+        EXPECT_NE(g.output.find("LT_GL_DISABLE", ge), std::string::npos) << g.output;
         EXPECT_FALSE(fs::exists(dir + "/gl/track.csv"));
         EXPECT_FALSE(fs::exists(dir + "/gl/summary.json"));
 

@@ -1,7 +1,10 @@
 // `lungtrack track`: the two-stage NCC tracker over a CBCT series (DESIGN.md command line).
 // Writes DIR/track.csv and DIR/summary.json (atomically; the summary remembers the inputs and
 // settings), and with --report the QA report (app/qa_report.h) into DIR/report/. Ground truth
-// only scores.
+// only scores. The projections are read on a thread of their own (app/frame_feed.h); with
+// --follow they are tracked as the scan writes them (issue #15), each row also appended to
+// DIR/track.live.csv as it is found, and the latency from a file's completion to its row is
+// measured.
 
 #include <algorithm>
 #include <chrono>
@@ -17,8 +20,9 @@
 
 #include "app/args.h"
 #include "app/backend_args.h"
-#include "app/geometry_args.h"
 #include "app/commands.h"
+#include "app/frame_feed.h"
+#include "app/geometry_args.h"
 #include "app/progress.h"
 #include "app/qa_report.h"
 #include "app/results_inputs.h"
@@ -29,7 +33,6 @@
 #include "io/case_inputs.h"
 #include "io/groundtruth.h"
 #include "io/metaimage.h"
-#include "io/projection_io.h"
 #include "renderer/scene.h"
 #include "tracking/backend_factory.h"
 #include "tracking/metrics.h"
@@ -68,175 +71,273 @@ nlohmann::json untrusted_runs(const std::vector<TrackResult>& results) {
     return runs;
 }
 
-}  // namespace
-
-int cmd_track(const CommandArgs& argv) {
-    const Args a(argv,
-                 {"ct", "series", "tumor", "structure", "geometry", "isocenter-mm", "out", "groundtruth", "backend", "window-scale", "search-radius-px",
-                  "intensification", "drr-method", "step-vox", "ncc", "max-projections", "recover-below-cc",
-                  "motion-margin-mm"},
-                 {"report", "quiet"});
-    const std::string ct_path = a.str("ct"), tumor_path = a.str("tumor"), geometry_path = a.str("geometry");
-    const std::string out = a.str("out");
-    if (out.empty()) throw UsageError("option --out: empty folder name");
+// What the command line asks for, checked before anything is read.
+struct TrackRequest {
+    std::string ct_path, tumor_path, geometry_path, out, groundtruth_path;
     BackendChoice choice;
-    choice.kind = parse_backend(a, BackendKind::Cpu);
-
+    std::optional<DrrMethod> method;  // "auto" (nullopt): default_tracking_drr_method, as the view's tracker
     TrackerOptions topt;
-    topt.window_scale = a.number_or("window-scale", topt.window_scale, 1.2, 6.0);
-    topt.search_radius_px = a.int_or("search-radius-px", topt.search_radius_px, 0, 256);
-    topt.recover_below_cc = a.number_or("recover-below-cc", topt.recover_below_cc, -1.0, 1.0);
-    topt.motion_margin_mm = a.number_or("motion-margin-mm", topt.motion_margin_mm, 0.0, 100.0);
-    if (a.has("intensification")) topt.intensification = parse_intensification(a.str("intensification"));
-    // "auto" (nullopt): default_tracking_drr_method (tracking/tracker.h), as the view's tracker.
-    const std::optional<DrrMethod> method = parse_drr_method(a, "drr-method", "auto", choice.kind, true);
-    choice.step_vox = a.number_or("step-vox", 1.0, 0.05, 4.0);
-    parse_ncc(a, choice);
-    const bool report = a.flag("report"), quiet = a.flag("quiet");
+    FollowOptions follow;
+    bool report = false, quiet = false;
+};
 
-    // Inputs: everything is read and checked before anything is written.
-    const auto t_setup = Clock::now();
-    const CbctGeometry geometry = read_geometry_arg(a, geometry_path);
+TrackRequest parse_track_request(const Args& a) {
+    TrackRequest q;
+    q.ct_path = a.str("ct");
+    q.tumor_path = a.str("tumor");
+    q.geometry_path = a.str("geometry");
+    q.out = a.str("out");
+    if (q.out.empty()) throw UsageError("option --out: empty folder name");
+    q.groundtruth_path = a.str_or("groundtruth", "");
+    q.choice.kind = parse_backend(a, BackendKind::Cpu);
+    TrackerOptions& t = q.topt;
+    t.window_scale = a.number_or("window-scale", t.window_scale, 1.2, 6.0);
+    t.search_radius_px = a.int_or("search-radius-px", t.search_radius_px, 0, 256);
+    t.recover_below_cc = a.number_or("recover-below-cc", t.recover_below_cc, -1.0, 1.0);
+    t.motion_margin_mm = a.number_or("motion-margin-mm", t.motion_margin_mm, 0.0, 100.0);
+    if (a.has("intensification")) t.intensification = parse_intensification(a.str("intensification"));
+    q.method = parse_drr_method(a, "drr-method", "auto", q.choice.kind, true);
+    q.choice.step_vox = a.number_or("step-vox", 1.0, 0.05, 4.0);
+    parse_ncc(a, q.choice);
+    q.follow.follow = a.flag("follow");
+    if (a.has("timeout-s") && !q.follow.follow) throw UsageError("option --timeout-s: only with --follow");
+    q.follow.timeout_s = a.number_or("timeout-s", q.follow.timeout_s, 0.01, 86400.0);
+    q.report = a.flag("report");
+    q.quiet = a.flag("quiet");
+    return q;
+}
+
+// The case, read and checked before anything is written.
+struct TrackCase {
+    CbctGeometry geometry;
     CaseInfo case_info;
-    const VolumeF ct = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
-    const VolumeU8 label = read_tumor_input(tumor_path, a.str_or("structure", ""), ct, case_info);
     std::vector<TruthPoint> truth;
-    if (a.has("groundtruth")) truth = match_truth(a.str("groundtruth"), read_groundtruth_csv(a.str("groundtruth")), geometry);
-    std::size_t n = geometry.projections.size();
-    if (a.has("max-projections")) n = std::min(n, std::size_t(a.int_or("max-projections", int(n), 1, 1 << 20)));
-    choice.drr_method = method ? *method : default_tracking_drr_method(ct.grid);
-    const Scene scene = make_scene(ct, label);
-    const double setup_s = seconds_since(t_setup);
+    std::size_t n = 0;  // projections to track
+    Scene scene;
+};
 
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec || !fs::is_directory(out)) throw UsageError("cannot create output folder '" + out + "': " + ec.message());
+// The scene the tracker projects, from the planning CT and its tumour label.
+Scene build_scene(const VolumeF& ct, const VolumeU8& label) { return make_scene(ct, label); }
 
-    // One tracker, two compute backends: the CPU one is the reference the GL one is tested against.
-    const std::unique_ptr<ComputeBackend> backend_ptr = make_backend(scene, choice);
-    ComputeBackend& backend = *backend_ptr;
-    Tracker tracker(backend, scene, geometry, topt);
+TrackCase read_track_case(const Args& a, TrackRequest& q) {
+    TrackCase c;
+    if (q.follow.follow) wait_for_path(q.geometry_path, q.follow);  // the scan may not have started yet
+    c.geometry = read_geometry_arg(a, q.geometry_path);
+    const VolumeF ct = read_ct_input(q.ct_path, a.str_or("series", ""), &c.case_info);
+    const VolumeU8 label = read_tumor_input(q.tumor_path, a.str_or("structure", ""), ct, c.case_info);
+    if (!q.groundtruth_path.empty())
+        c.truth = match_truth(q.groundtruth_path, read_groundtruth_csv(q.groundtruth_path), c.geometry);
+    c.n = c.geometry.projections.size();
+    if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
+    q.choice.drr_method = q.method ? *q.method : default_tracking_drr_method(ct.grid);
+    c.scene = build_scene(ct, label);
+    return c;
+}
+
+// What the tracking loop measured besides the results.
+struct TrackRun {
     std::vector<TrackResult> results;
-    results.reserve(n);
-    Progress bar("track", n, quiet);
-    double load_s = 0.0;
     StageTimes sum;
+    double load_s = 0.0;         // reading and decoding projections (the loader's thread)
+    double wait_s = 0.0;         // the tracker waiting for the next frame
+    double track_s = 0.0;        // the whole loop
+    double first_result_s = NAN; // command start to the first tracked projection
+    std::vector<double> latency_ms;  // follow: a file's completion to its row in track.live.csv
     std::map<std::string, int> status_counts;
-    std::size_t weak = 0, full_searches = 0;
+    std::size_t full_searches = 0;
+    std::string ended_early;     // follow: why the scan ended before its planned frames
+};
+
+// Tracks the frames the feed delivers, in order. Follow: each row goes to DIR/track.live.csv as found.
+TrackRun run_tracking(Tracker& tracker, const TrackCase& c, const TrackRequest& q, Clock::time_point t_start) {
+    TrackRun run;
+    run.results.reserve(c.n);
+    Progress bar(q.follow.follow ? "follow" : "track", c.n, q.quiet);
+    std::FILE* live = nullptr;
+    const std::string live_path = (fs::path(q.out) / "track.live.csv").string();
+    if (q.follow.follow && !(live = std::fopen(live_path.c_str(), "w"))) throw OutputError(live_path, "cannot open for writing");
+    std::size_t weak = 0;
+    FrameFeed feed(c.geometry, c.n, q.follow);
     const auto t_track = Clock::now();
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto t0 = Clock::now();
-        const ImageF proj = load_projection(geometry, i);
-        load_s += seconds_since(t0);
-        TrackResult r = tracker.track(i, proj);
-        sum.drr_s += r.times.drr_s;
-        sum.first_search_s += r.times.first_search_s;
-        sum.intensify_s += r.times.intensify_s;
-        sum.second_search_s += r.times.second_search_s;
-        ++status_counts[track_status_name(r.status)];
+    for (;;) {
+        const auto t_wait = Clock::now();
+        std::optional<FedFrame> f = feed.next();
+        run.wait_s += seconds_since(t_wait);
+        if (!f) break;
+        run.load_s += f->load_s;
+        TrackResult r = tracker.track(f->index, f->image);
+        if (live) {
+            const std::string text = track_csv({r}, {}, c.geometry);
+            const std::size_t row = run.results.empty() ? 0 : text.find('\n') + 1;  // the header once
+            if (std::fputs(text.c_str() + row, live) < 0 || std::fflush(live) != 0) throw OutputError(live_path, "write failed");
+            const auto written = std::chrono::system_clock::now();
+            run.latency_ms.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(written - f->complete).count()));
+        }
+        if (run.results.empty()) run.first_result_s = seconds_since(t_start);
+        run.sum.drr_s += r.times.drr_s;
+        run.sum.first_search_s += r.times.first_search_s;
+        run.sum.intensify_s += r.times.intensify_s;
+        run.sum.second_search_s += r.times.second_search_s;
+        ++run.status_counts[track_status_name(r.status)];
         weak += r.status == TrackStatus::Weak || r.status == TrackStatus::Lost || r.status == TrackStatus::NoTumor;
-        full_searches += r.full_search;
-        results.push_back(std::move(r));
-        bar.update(i + 1, "weak " + std::to_string(weak));
+        run.full_searches += r.full_search;
+        run.results.push_back(std::move(r));
+        bar.update(run.results.size(), "weak " + std::to_string(weak));
     }
-    const double track_s = seconds_since(t_track);
+    run.track_s = seconds_since(t_track);
+    run.ended_early = feed.end_reason();
+    if (live) std::fclose(live);
+    return run;
+}
 
-    // track.csv
-    const std::string csv = track_csv(results, truth, geometry);
+// The summary's scores against the ground truth.
+nlohmann::json groundtruth_block(const TrackCase& c, const TrackRun& run, const std::string& path) {
+    std::vector<double> errors;
+    nlohmann::json misses = nlohmann::json::array();
+    for (const TrackResult& r : run.results) {
+        const TruthPoint& t = c.truth[r.index];
+        const double e = error_at_iso_mm(c.geometry, r.u_px, r.v_px, t.u_px, t.v_px);
+        errors.push_back(e);
+        if (!(e <= kMissThresholdMm))
+            misses.push_back({{"index", r.index}, {"angle_deg", r.angle_deg}, {"error_mm", num(e)}, {"status", track_status_name(r.status)}});
+    }
+    const ErrorSummary es = summarize_errors(errors);
+    return {{"file", path},           {"scored", es.scored},           {"within_1mm", es.within_1mm},
+            {"within_2mm", es.within_2mm}, {"within_3mm", es.within_3mm}, {"median_mm", num(es.median_mm)},
+            {"p95_mm", num(es.p95_mm)}, {"max_mm", num(es.max_mm)},    {"miss_threshold_mm", kMissThresholdMm},
+            {"misses", misses}};
+}
 
-    // summary.json
+// Timings, and with --follow the latency and how the scan ended.
+void add_timings(nlohmann::json& s, const TrackRun& run, double setup_s, const TrackRequest& q, std::size_t planned) {
+    const StageTimes& t = run.sum;
+    s["timings_s"] = {{"setup", setup_s},           {"load_projections", run.load_s}, {"wait_for_frames", run.wait_s},
+                      {"drr", t.drr_s},             {"first_search", t.first_search_s}, {"intensify", t.intensify_s},
+                      {"second_search", t.second_search_s}, {"tracking", run.track_s}, {"total", setup_s + run.track_s},
+                      {"first_result", num(run.first_result_s)}};
+    if (!q.follow.follow) return;
+    const std::vector<double>& l = run.latency_ms;
+    s["latency_ms"] = {{"p50", num(percentile(l, 50.0))}, {"p95", num(percentile(l, 95.0))},
+                       {"max", num(l.empty() ? NAN : *std::max_element(l.begin(), l.end()))}, {"frames", l.size()}};
+    s["follow"] = {{"planned_frames", planned}, {"tracked_frames", run.results.size()}, {"timeout_s", q.follow.timeout_s},
+                   {"ended", run.ended_early.empty() ? "all planned frames tracked" : run.ended_early}};
+}
+
+nlohmann::json track_summary(const CommandArgs& argv, const Args& a, const TrackRequest& q, const TrackCase& c,
+                             const TrackRun& run, const ComputeBackend& backend, double setup_s) {
     nlohmann::json s;
     s["format"] = "lungtrack-track-summary";
     s["version"] = 1;
     s["backend"] = backend.name();
-    s["projections"] = n;
-    s["status_counts"] = status_counts;
-    s["untrusted_runs"] = untrusted_runs(results);
-    s["full_searches"] = full_searches;
-    s["options"] = {{"window_scale", topt.window_scale},
-                    {"search_radius_px", topt.search_radius_px},
-                    {"intensification", to_string(topt.intensification)},
-                    {"recover_below_cc", topt.recover_below_cc},
-                    {"motion_margin_mm", topt.motion_margin_mm},
-                    {"drr_method", to_string(choice.drr_method)},
-                    {"step_vox", choice.step_vox},
-                    {"ncc", ncc_name(choice)}};
-    s["timings_s"] = {{"setup", setup_s},          {"load_projections", load_s},
-                      {"drr", sum.drr_s},          {"first_search", sum.first_search_s},
-                      {"intensify", sum.intensify_s}, {"second_search", sum.second_search_s},
-                      {"tracking", track_s},       {"total", setup_s + track_s}};
+    s["projections"] = run.results.size();
+    s["status_counts"] = run.status_counts;
+    s["untrusted_runs"] = untrusted_runs(run.results);
+    s["full_searches"] = run.full_searches;
+    const TrackerOptions& t = q.topt;
+    s["options"] = {{"window_scale", t.window_scale},         {"search_radius_px", t.search_radius_px},
+                    {"intensification", to_string(t.intensification)}, {"recover_below_cc", t.recover_below_cc},
+                    {"motion_margin_mm", t.motion_margin_mm}, {"drr_method", to_string(q.choice.drr_method)},
+                    {"step_vox", q.choice.step_vox},          {"ncc", ncc_name(q.choice)}};
+    add_timings(s, run, setup_s, q, c.n);
     // What the results remember, so `report`/`view --results DIR` need nothing else (app/results_inputs.h).
     s["software"] = {{"name", "lungtrack"}, {"version", LT_VERSION}};
     s["command"] = command_line("track", argv);
-    s["case"] = {{"patient_id", case_info.patient_id}, {"series_description", case_info.series_description}};
-    s["device"] = choice.kind == BackendKind::Gl ? backend.name() : cpu_description();
-    s["inputs"] = describe_inputs({{"ct", ct_path}, {"tumor", tumor_path}, {"geometry", geometry_path},
-                                   {"groundtruth", a.str_or("groundtruth", "")}});
-    s["settings"] = tracker_settings(topt);
+    s["case"] = {{"patient_id", c.case_info.patient_id}, {"series_description", c.case_info.series_description}};
+    s["device"] = q.choice.kind == BackendKind::Gl ? backend.name() : cpu_description();
+    s["inputs"] = describe_inputs({{"ct", q.ct_path}, {"tumor", q.tumor_path}, {"geometry", q.geometry_path},
+                                   {"groundtruth", q.groundtruth_path}});
+    s["settings"] = tracker_settings(t);
     s["settings"].update(s["options"]);
-    s["settings"]["backend"] = choice.kind == BackendKind::Gl ? "gl" : "cpu";
+    s["settings"]["backend"] = q.choice.kind == BackendKind::Gl ? "gl" : "cpu";
     if (a.has("series")) s["settings"]["series"] = a.str("series");
-    if (a.has("isocenter-mm")) s["settings"]["isocenter_mm"] = {geometry.isocenter_mm.x, geometry.isocenter_mm.y, geometry.isocenter_mm.z};
+    const glm::dvec3& iso = c.geometry.isocenter_mm;
+    if (a.has("isocenter-mm")) s["settings"]["isocenter_mm"] = {iso.x, iso.y, iso.z};
     if (a.has("structure")) s["settings"]["structure"] = a.str("structure");
-    if (!truth.empty()) {
-        std::vector<double> errors;
-        nlohmann::json misses = nlohmann::json::array();
-        for (const TrackResult& r : results) {
-            const TruthPoint& t = truth[r.index];
-            const double e = error_at_iso_mm(geometry, r.u_px, r.v_px, t.u_px, t.v_px);
-            errors.push_back(e);
-            if (!(e <= kMissThresholdMm)) {
-                misses.push_back({{"index", r.index}, {"angle_deg", r.angle_deg}, {"error_mm", num(e)}, {"status", track_status_name(r.status)}});
-            }
-        }
-        const ErrorSummary es = summarize_errors(errors);
-        s["groundtruth"] = {{"file", a.str("groundtruth")},
-                            {"scored", es.scored},
-                            {"within_1mm", es.within_1mm},
-                            {"within_2mm", es.within_2mm},
-                            {"within_3mm", es.within_3mm},
-                            {"median_mm", num(es.median_mm)},
-                            {"p95_mm", num(es.p95_mm)},
-                            {"max_mm", num(es.max_mm)},
-                            {"miss_threshold_mm", kMissThresholdMm},
-                            {"misses", misses}};
-    }
+    if (!c.truth.empty()) s["groundtruth"] = groundtruth_block(c, run, q.groundtruth_path);
+    return s;
+}
 
-    // The tumour's 3D motion from the trusted 2D positions (issue #13).
-    const Motion3dOutputs m3 = motion3d_outputs(geometry, results, scene.tumor_centroid_mm, a.str_or("groundtruth", ""));
-    s["motion3d"] = m3.block;
-    if (!m3.scores.is_null()) s["motion3d_groundtruth"] = m3.scores;
-
-    write_text_atomically((fs::path(out) / "trajectory3d.csv").string(), m3.csv);
-    write_text_atomically((fs::path(out) / "track.csv").string(), csv);
-    write_text_atomically((fs::path(out) / "summary.json").string(), s.dump(2) + "\n");
-
+// The console's account: time per stage in all and per frame (the budget a live scan has), statuses, scores.
+void print_track_console(const nlohmann::json& s, const TrackRun& run, const TrackRequest& q, double setup_s,
+                         const Motion3dOutputs& m3) {
+    const std::size_t n = run.results.size();
+    const StageTimes& t = run.sum;
     std::printf("track: %zu projections in %.1f s (setup %.1f s; drr %.1f, first %.1f, intensify %.1f, second %.1f, load %.1f)\n",
-                n, setup_s + track_s, setup_s, sum.drr_s, sum.first_search_s, sum.intensify_s, sum.second_search_s, load_s);
-    for (const auto& [k, v] : status_counts) std::printf("  %s: %d\n", k.c_str(), v);
+                n, setup_s + run.track_s, setup_s, t.drr_s, t.first_search_s, t.intensify_s, t.second_search_s, run.load_s);
+    if (n > 0) {
+        const double k = 1000.0 / double(n);
+        std::printf("  per frame: %.1f ms (drr %.1f, first %.1f, intensify %.1f, second %.1f; load %.1f on its own thread, "
+                    "waited %.1f); first result %.2f s after start\n",
+                    k * run.track_s, k * t.drr_s, k * t.first_search_s, k * t.intensify_s, k * t.second_search_s,
+                    k * run.load_s, k * run.wait_s, run.first_result_s);
+    }
+    if (s.contains("latency_ms")) {
+        const auto& l = s["latency_ms"];
+        auto ms = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
+        std::printf("  latency (file complete -> row written): p50 %.1f ms, p95 %.1f ms, max %.1f ms over %zu frames\n",
+                    ms(l["p50"]), ms(l["p95"]), ms(l["max"]), run.latency_ms.size());
+    }
+    if (!run.ended_early.empty()) std::fprintf(stderr, "lungtrack track: %s\n", run.ended_early.c_str());
+    for (const auto& [k, v] : run.status_counts) std::printf("  %s: %d\n", k.c_str(), v);
     if (s.contains("groundtruth")) {
         const auto& gt = s["groundtruth"];
         std::printf("  within 1/2/3 mm: %.1f%% / %.1f%% / %.1f%%, median %.2f mm, p95 %.2f mm, misses %zu\n",
                     100.0 * gt["within_1mm"].get<double>(), 100.0 * gt["within_2mm"].get<double>(),
                     100.0 * gt["within_3mm"].get<double>(), gt["median_mm"].is_number() ? gt["median_mm"].get<double>() : NAN,
-                    gt["p95_mm"].is_number() ? gt["p95_mm"].get<double>() : NAN,
-                    gt["misses"].size());
+                    gt["p95_mm"].is_number() ? gt["p95_mm"].get<double>() : NAN, gt["misses"].size());
     }
     std::printf("%s\n", motion3d_console_line(m3).c_str());
-    std::printf("  results: %s/track.csv, %s/summary.json, %s/trajectory3d.csv\n", out.c_str(), out.c_str(), out.c_str());
-    if (report) {  // the QA report of these results, as `lungtrack report` makes it
-        QaReportRequest q;
-        q.results_dir = out;
-        q.out_dir = (fs::path(out) / "report").string();
-        q.geometry_path = geometry_path;
-        if (a.has("groundtruth")) q.groundtruth_path = a.str("groundtruth");
-        q.tolerance_mm = kMissThresholdMm;
-        q.max_images = kMaxMissImages;
-        q.quiet = quiet;
-        q.command = s["command"].get<std::string>();
-        const QaReportOutcome r = write_qa_report(q);
-        std::printf("  report: %s (%d pages, %d projection images)\n", r.pdf_path.c_str(), r.pages, r.images);
-    }
+    const char* o = q.out.c_str();
+    std::printf("  results: %s/track.csv, %s/summary.json, %s/trajectory3d.csv\n", o, o, o);
+}
+
+// The QA report of these results, as `lungtrack report` makes it.
+void write_track_report(const TrackRequest& q, const std::string& command) {
+    QaReportRequest r;
+    r.results_dir = q.out;
+    r.out_dir = (fs::path(q.out) / "report").string();
+    r.geometry_path = q.geometry_path;
+    if (!q.groundtruth_path.empty()) r.groundtruth_path = q.groundtruth_path;
+    r.tolerance_mm = kMissThresholdMm;
+    r.max_images = kMaxMissImages;
+    r.quiet = q.quiet;
+    r.command = command;
+    const QaReportOutcome o = write_qa_report(r);
+    std::printf("  report: %s (%d pages, %d projection images)\n", o.pdf_path.c_str(), o.pages, o.images);
+}
+
+}  // namespace
+
+int cmd_track(const CommandArgs& argv) {
+    const auto t_start = Clock::now();
+    const Args a(argv,
+                 {"ct", "series", "tumor", "structure", "geometry", "isocenter-mm", "out", "groundtruth", "backend",
+                  "window-scale", "search-radius-px", "intensification", "drr-method", "step-vox", "ncc",
+                  "max-projections", "recover-below-cc", "motion-margin-mm", "timeout-s"},
+                 {"report", "quiet", "follow"});
+    TrackRequest q = parse_track_request(a);
+    const TrackCase c = read_track_case(a, q);
+    const double setup_s = seconds_since(t_start);
+
+    std::error_code ec;
+    fs::create_directories(q.out, ec);
+    if (ec || !fs::is_directory(q.out)) throw UsageError("cannot create output folder '" + q.out + "': " + ec.message());
+
+    // One tracker, two compute backends: the CPU one is the reference the GL one is tested against.
+    const std::unique_ptr<ComputeBackend> backend = make_backend(c.scene, q.choice);
+    Tracker tracker(*backend, c.scene, c.geometry, q.topt);
+    const TrackRun run = run_tracking(tracker, c, q, t_start);
+
+    nlohmann::json s = track_summary(argv, a, q, c, run, *backend, setup_s);
+    // The tumour's 3D motion from the trusted 2D positions (issue #13).
+    const Motion3dOutputs m3 = motion3d_outputs(c.geometry, run.results, c.scene.tumor_centroid_mm, q.groundtruth_path);
+    s["motion3d"] = m3.block;
+    if (!m3.scores.is_null()) s["motion3d_groundtruth"] = m3.scores;
+    write_text_atomically((fs::path(q.out) / "trajectory3d.csv").string(), m3.csv);
+    write_text_atomically((fs::path(q.out) / "track.csv").string(), track_csv(run.results, c.truth, c.geometry));
+    write_text_atomically((fs::path(q.out) / "summary.json").string(), s.dump(2) + "\n");
+    print_track_console(s, run, q, setup_s, m3);
+    if (q.report) write_track_report(q, s["command"].get<std::string>());
     return 0;
 }
 

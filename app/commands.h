@@ -11,6 +11,7 @@ using CommandArgs = std::vector<std::string>;  // arguments after the subcommand
 int cmd_synth(const CommandArgs& args);
 int cmd_drr(const CommandArgs& args);
 int cmd_track(const CommandArgs& args);
+int cmd_replay(const CommandArgs& args);
 int cmd_view(const CommandArgs& args);
 int cmd_report(const CommandArgs& args);
 int cmd_bench(const CommandArgs& args);

@@ -30,10 +30,19 @@ const std::vector<Entry>& entries() {
          "Digitally reconstructed radiographs of the CT at the geometry's angles (line integrals).\n"},
         {"track",
          "lungtrack track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
-         "                 [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n",
+         "                 [--backend cpu|gl] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n"
+         "                 [--follow [--timeout-s S]]\n",
          "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
          "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
-         "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"},
+         "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"
+         "--follow tracks the frames as the scan writes them (the geometry lists the planned frames; a frame\n"
+         "still being written is waited for), appends each row to DIR/track.live.csv as it is found, records\n"
+         "the latency from a file's completion to its row (summary.json \"latency_ms\"), and ends when every\n"
+         "planned frame is tracked or after S seconds (default 30) without a new one.\n"},
+        {"replay",
+         "lungtrack replay --from SERIES_DIR --to DIR [--fps F] [--quiet]\n",
+         "Writes a recorded series into DIR as a scanner would: geometry.json first, then each frame at its\n"
+         "time_s (or F frames per second), by a temporary name and a rename. For track --follow and view --follow.\n"},
         {"view",
          "lungtrack view   [--results DIR] [same inputs as track] [--backend gl|cpu] [--script F] [--screenshot P]\n",
          "The QA workstation window over DIR: scrub the angles, mark misses (M) with notes. The inputs the\n"

@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
         if (cmd == "synth") return lt::cmd_synth(args);
         if (cmd == "drr") return lt::cmd_drr(args);
         if (cmd == "track") return lt::cmd_track(args);
+        if (cmd == "replay") return lt::cmd_replay(args);
         if (cmd == "view") return lt::cmd_view(args);
         if (cmd == "report") return lt::cmd_report(args);
         if (cmd == "bench") return lt::cmd_bench(args);

@@ -116,8 +116,11 @@ struct TrackCase {
     Scene scene;
 };
 
-// The scene the tracker projects, from the planning CT and its tumour label.
-Scene build_scene(const VolumeF& ct, const VolumeU8& label) { return make_scene(ct, label); }
+// The scene the tracker projects, from the planning CT and its tumour label: on the CPU only the
+// volumes the tracker reads (the GL backend uploads all three).
+Scene build_scene(const VolumeF& ct, const VolumeU8& label, BackendKind kind) {
+    return kind == BackendKind::Cpu ? make_tracking_scene(ct, label) : make_scene(ct, label);
+}
 
 TrackCase read_track_case(const Args& a, TrackRequest& q) {
     TrackCase c;
@@ -130,7 +133,7 @@ TrackCase read_track_case(const Args& a, TrackRequest& q) {
     c.n = c.geometry.projections.size();
     if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
     q.choice.drr_method = q.method ? *q.method : default_tracking_drr_method(ct.grid);
-    c.scene = build_scene(ct, label);
+    c.scene = build_scene(ct, label, q.choice.kind);
     return c;
 }
 

@@ -55,6 +55,14 @@ MuVolume make_mu_volume(VolumeF mu) {
     return out;
 }
 
+void renderer_read_box(const std::array<int, 3>& n, const std::array<int, 3>& nz_min, const std::array<int, 3>& nz_max,
+                       std::array<int, 3>& lo, std::array<int, 3>& size) {
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(0, nz_min[a] - 1);
+        size[a] = std::max(1, std::min(n[a] - 1, nz_max[a] + 2) - lo[a] + 1);
+    }
+}
+
 void check_source_outside(const GridGeometry& grid, const ViewGeometry& view) {
     const glm::dvec3 s = grid.world_to_index(view.source_mm);
     for (int a = 0; a < 3; ++a)

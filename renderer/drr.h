@@ -29,15 +29,37 @@ std::string to_string(DrrMethod m);
 
 // An attenuation volume ready to project: mu in 1/mm plus the tight box of its non-zero
 // voxels, so rays are clipped to what contributes (the integral elsewhere is exactly 0).
+// mu.grid is the CT's grid: the index space of the boxes and of the rays. mu.voxels holds the
+// voxels of the kept box only (x fastest): the whole grid, or for a volume that is zero outside
+// a small box (the tumour-only one) that box grown by what the renderers read past it, so three
+// whole float copies of a 512x512x200 CT are not needed; the voxels outside it are 0.
 struct MuVolume {
     VolumeF mu;
     std::array<int, 3> nz_min{0, 0, 0};  // inclusive voxel bounds of mu > 0
     std::array<int, 3> nz_max{-1, -1, -1};
+    std::array<int, 3> kept_min{0, 0, 0};   // first voxel of mu.voxels
+    std::array<int, 3> kept_size{0, 0, 0};  // its size; all 0: the whole grid
     bool empty() const { return nz_max[0] < nz_min[0]; }
+    std::array<int, 3> kept() const { return kept_size[0] == 0 ? mu.grid.size : kept_size; }
+    // mu.voxels holds the kept box (a volume that was never built does not).
+    bool built() const {
+        const std::array<int, 3> k = kept();
+        return mu.voxels.size() == std::size_t(k[0]) * std::size_t(k[1]) * std::size_t(k[2]);
+    }
+    // Voxel (i, j, k) of the grid, which must lie in the kept box.
+    const float* voxel(int i, int j, int k) const {
+        const std::array<int, 3> n = kept();
+        return mu.voxels.data() + (std::size_t(k - kept_min[2]) * std::size_t(n[1]) + std::size_t(j - kept_min[1])) * std::size_t(n[0]) +
+               std::size_t(i - kept_min[0]);
+    }
 };
 // Takes mu (1/mm, finite, >= 0: negative or non-finite voxels are a UsageError since they
 // can only come from a bug upstream) and computes the non-zero box.
 MuVolume make_mu_volume(VolumeF mu);
+// The box of voxels a renderer reads for a volume with non-zero box [nz_min, nz_max]: one voxel
+// before it and two after (the trilinear sampler reads the voxel past its clamp), within the grid.
+void renderer_read_box(const std::array<int, 3>& grid_size, const std::array<int, 3>& nz_min,
+                       const std::array<int, 3>& nz_max, std::array<int, 3>& lo, std::array<int, 3>& size);
 
 struct DrrOptions {
     DrrMethod method = DrrMethod::Exact;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "core/errors.h"
@@ -27,7 +28,10 @@ struct Prepared {
     double tri_lo[3], tri_hi[3];      // ... and of the trilinear one
     double min_spacing_mm = 1.0;
 
+    std::ptrdiff_t base = 0;  // index of the kept box's first voxel in grid strides (subtracted)
+
     explicit Prepared(const MuVolume& v) {
+        if (!v.built()) throw std::logic_error("DRR of an attenuation volume that was not built");
         mu = v.mu.voxels.data();
         for (int a = 0; a < 3; ++a) {
             n[a] = v.mu.grid.size[a];
@@ -41,8 +45,10 @@ struct Prepared {
             tri_lo[a] = tri.lo[a];
             tri_hi[a] = tri.hi[a];
         }
-        stride[1] = n[0];
-        stride[2] = std::ptrdiff_t(n[0]) * n[1];
+        const std::array<int, 3> kept = v.kept();
+        stride[1] = kept[0];
+        stride[2] = std::ptrdiff_t(kept[0]) * kept[1];
+        base = v.kept_min[0] + v.kept_min[1] * stride[1] + v.kept_min[2] * stride[2];
         min_spacing_mm = lt::min_spacing_mm(v.mu.grid);
     }
 };
@@ -106,7 +112,7 @@ inline double traverse_exact(const Prepared& P, const glm::dvec3& a, const glm::
         // [first, last] on any axis, whatever the rounding.
         if (remaining[ax] == 0) tnext[ax] = kInf;
     }
-    std::ptrdiff_t idx = i0[0] + i0[1] * P.stride[1] + i0[2] * P.stride[2];
+    std::ptrdiff_t idx = i0[0] + i0[1] * P.stride[1] + i0[2] * P.stride[2] - P.base;
     // Walk cell by cell along the major axis (largest |d|: the others cross at most once
     // per major cell, so the common step is one predictable branch and no 3-way minimum).
     const int M = std::abs(d[0]) >= std::abs(d[1]) ? (std::abs(d[0]) >= std::abs(d[2]) ? 0 : 2)
@@ -160,7 +166,7 @@ inline double sample_trilinear(const Prepared& P, double x, double y, double z) 
         f[ax] = std::min(1.0, c - i);
         hi_off[ax] = n >= 2 ? P.stride[ax] : 0;
     }
-    const float* b = P.mu + lo[0] + lo[1] * P.stride[1] + lo[2] * P.stride[2];
+    const float* b = P.mu + (lo[0] + lo[1] * P.stride[1] + lo[2] * P.stride[2] - P.base);
     const double c00 = b[0] + f[0] * (double(b[hi_off[0]]) - b[0]);
     const float* b1 = b + hi_off[1];
     const double c10 = b1[0] + f[0] * (double(b1[hi_off[0]]) - b1[0]);

@@ -1,6 +1,8 @@
 #define GL_GLEXT_PROTOTYPES
 #include "renderer/gl_drr.h"
 
+#include <stdexcept>
+
 #include <GL/glcorearb.h>
 
 #include <algorithm>
@@ -14,6 +16,7 @@
 namespace lt {
 
 GlVolume::GlVolume(const MuVolume& vol) {
+    if (!vol.built()) throw std::logic_error("GL upload of an attenuation volume that was not built");
     grid_ = vol.mu.grid;
     nz_min = vol.nz_min;
     nz_max = vol.nz_max;
@@ -28,7 +31,7 @@ GlVolume::GlVolume(const MuVolume& vol) {
     std::size_t o = 0;
     for (int k = 0; k < tex_size[2]; ++k)
         for (int j = 0; j < tex_size[1]; ++j) {
-            const float* row = &vol.mu.at(tex_origin[0], tex_origin[1] + j, tex_origin[2] + k);
+            const float* row = vol.voxel(tex_origin[0], tex_origin[1] + j, tex_origin[2] + k);
             std::copy(row, row + tex_size[0], box.begin() + std::ptrdiff_t(o));
             o += std::size_t(tex_size[0]);
         }

@@ -2,11 +2,13 @@
 #include "renderer/scene.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "renderer/attenuation.h"
 
 namespace lt {
@@ -120,7 +122,10 @@ VolumeF make_tumor_only_hu(const VolumeF& hu, const VolumeU8& label) {
     return out;
 }
 
-Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm) {
+namespace {
+
+// The label's box and centroid; the volumes are left to the caller.
+Scene scene_without_volumes(const VolumeF& hu, const VolumeU8& label) {
     check_same_grid(hu, label);
     const LabelBox box = label_box(label);
     if (box.count == 0) throw UsageError("tumour label is empty");
@@ -133,9 +138,95 @@ Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_m
             for (int i = box.lo[0]; i <= box.hi[0]; ++i)
                 if (label.at(i, j, k)) sum_ijk += glm::dvec3(i, j, k);
     s.tumor_centroid_mm = hu.grid.index_to_world(sum_ijk / double(box.count));
+    return s;
+}
+
+// Inclusive box of voxels with mu > 0, grown voxel by voxel.
+struct NzBox {
+    std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{-1, -1, -1};
+    void add(int i, int j, int k) {
+        lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
+        hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
+    }
+    void add(const NzBox& b) {
+        if (b.hi[0] < 0) return;
+        add(b.lo[0], b.lo[1], b.lo[2]);
+        add(b.hi[0], b.hi[1], b.hi[2]);
+    }
+};
+
+// mu of `hu` over the box [lo, lo+size) of the grid, HU of labelled voxels replaced by
+// `label_hu` (the tumour-free volume) or of unlabelled ones by -1000 (the tumour-only one), in
+// one parallel pass that also finds the non-zero box: the values of make_scene's volumes.
+MuVolume convert_box(const VolumeF& hu, const VolumeU8& label, bool keep_label, float label_hu,
+                     const std::array<int, 3>& lo, const std::array<int, 3>& size, double mu_water_per_mm) {
+    MuVolume m;
+    m.mu.grid = hu.grid;
+    m.mu.voxels.assign(std::size_t(size[0]) * std::size_t(size[1]) * std::size_t(size[2]), 0.0f);
+    const bool whole = lo == std::array<int, 3>{0, 0, 0} && size == hu.grid.size;
+    if (!whole) {
+        m.kept_min = lo;
+        m.kept_size = size;
+    }
+    std::vector<NzBox> slabs(static_cast<std::size_t>(size[2]));
+    parallel_for(size[2], [&](int z0, int z1) {
+        for (int z = z0; z < z1; ++z) {
+            NzBox& b = slabs[std::size_t(z)];
+            const int k = lo[2] + z;
+            for (int j = lo[1]; j < lo[1] + size[1]; ++j) {
+                const std::size_t src = (std::size_t(k) * std::size_t(hu.grid.size[1]) + std::size_t(j)) * std::size_t(hu.grid.size[0]);
+                float* out = m.mu.voxels.data() + (std::size_t(z) * std::size_t(size[1]) + std::size_t(j - lo[1])) * std::size_t(size[0]);
+                for (int i = lo[0]; i < lo[0] + size[0]; ++i) {
+                    const bool labelled = label.voxels[src + std::size_t(i)] != 0;
+                    const float h = keep_label ? (labelled ? hu.voxels[src + std::size_t(i)] : -1000.0f)
+                                               : (labelled ? label_hu : hu.voxels[src + std::size_t(i)]);
+                    const float v = hu_to_mu(h, mu_water_per_mm);
+                    if (!(v >= 0.0f) || !std::isfinite(v))
+                        throw UsageError("attenuation volume: non-finite mu at voxel " + std::to_string(i) + "," +
+                                         std::to_string(j) + "," + std::to_string(k));
+                    out[i - lo[0]] = v;
+                    if (v > 0.0f) b.add(i, j, k);
+                }
+            }
+        }
+    }, 2);
+    NzBox all;
+    for (const NzBox& b : slabs) all.add(b);
+    if (all.hi[0] >= 0) {
+        m.nz_min = all.lo;
+        m.nz_max = all.hi;
+    }
+    return m;
+}
+
+}  // namespace
+
+Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm) {
+    Scene s = scene_without_volumes(hu, label);
     s.full = make_mu_volume(hu_volume_to_mu(hu, mu_water_per_mm));
     s.tumor_free = make_mu_volume(hu_volume_to_mu(make_tumor_free_hu(hu, label), mu_water_per_mm));
     s.tumor_only = make_mu_volume(hu_volume_to_mu(make_tumor_only_hu(hu, label), mu_water_per_mm));
+    return s;
+}
+
+Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm) {
+    Scene s = scene_without_volumes(hu, label);
+    s.full.mu.grid = hu.grid;  // geometry only: the tracker never projects the full CT
+    s.full.kept_size = {0, 0, 0};
+    s.tumor_free = convert_box(hu, label, false, tumor_fill_hu(hu, label), {0, 0, 0}, hu.grid.size, mu_water_per_mm);
+    // Zero outside the label: converted over the label's box only, then kept over what the
+    // renderers read around its non-zero box.
+    std::array<int, 3> size;
+    for (int a = 0; a < 3; ++a) size[a] = s.tumor_max[a] - s.tumor_min[a] + 1;
+    MuVolume only = convert_box(hu, label, true, 0.0f, s.tumor_min, size, mu_water_per_mm);
+    std::array<int, 3> lo, kept;
+    if (only.empty()) {
+        lo = s.tumor_min;
+        kept = size;
+    } else {
+        renderer_read_box(hu.grid.size, only.nz_min, only.nz_max, lo, kept);
+    }
+    s.tumor_only = convert_box(hu, label, true, 0.0f, lo, kept, mu_water_per_mm);
     return s;
 }
 

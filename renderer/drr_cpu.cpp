@@ -31,7 +31,6 @@ struct Prepared {
     std::ptrdiff_t base = 0;  // index of the kept box's first voxel in grid strides (subtracted)
 
     explicit Prepared(const MuVolume& v) {
-        if (!v.built()) throw std::logic_error("DRR of an attenuation volume that was not built");
         mu = v.mu.voxels.data();
         for (int a = 0; a < 3; ++a) {
             n[a] = v.mu.grid.size[a];
@@ -213,6 +212,7 @@ double integrate(const Prepared& P, DrrMethod method, const glm::dvec3& a, const
 
 double integrate_segment(const MuVolume& vol, const glm::dvec3& from_mm, const glm::dvec3& to_mm, DrrMethod method,
                          double step_vox) {
+    if (!vol.built()) throw std::logic_error("DRR of an attenuation volume that was not built");
     if (vol.empty()) return 0.0;
     const Prepared P(vol);
     const glm::dvec3 a = vol.mu.grid.world_to_index(from_mm);
@@ -225,6 +225,7 @@ double integrate_segment(const MuVolume& vol, const glm::dvec3& from_mm, const g
 }  // namespace
 
 ImageF render_drr_cpu(const MuVolume& vol, const ViewGeometry& view, const DrrOptions& opts) {
+    if (!vol.built()) throw std::logic_error("DRR of an attenuation volume that was not built");
     if (opts.method == DrrMethod::Slices)
         throw UsageError("the CPU DRR has no slices method: the two-directional slice rendering is a GL pass");
     check_source_outside(vol.mu.grid, view);

@@ -24,7 +24,8 @@ namespace lt {
 
 // Line integrals (mu·mm) for every detector pixel of `view` (or of opts.roi: the result
 // then has the ROI's size, pixel (0,0) being detector pixel (roi.x, roi.y)).
-// UsageError when a check of renderer/drr.h fails or the method is Slices (a GL pass only).
+// UsageError when a check of renderer/drr.h fails or the method is Slices (a GL pass only);
+// std::logic_error for a volume that was never built (a tracking scene's full CT).
 ImageF render_drr_cpu(const MuVolume& vol, const ViewGeometry& view, const DrrOptions& opts = {});
 
 // One ray's integral, for tests and tools: the segment from_mm -> to_mm.

@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "core/errors.h"
 #include "renderer/attenuation.h"
+#include "renderer/drr_cpu.h"
 #include "renderer/scene.h"
 #include "tests/renderer/drr_test_util.h"
 
@@ -146,6 +148,93 @@ TEST(Scene, EmptyOrMismatchedLabelIsRefused) {
     const VolumeU8 other(centred_grid({10, 10, 10}, glm::dvec3(1.0)), 1);
     EXPECT_THROW(make_tumor_only_hu(p.hu, other), UsageError);
     EXPECT_THROW(make_scene(p.hu, other), UsageError);
+}
+
+}  // namespace
+}  // namespace lt
+
+namespace lt {
+namespace {
+
+// make_tracking_scene (issue #15) holds make_scene's values where it keeps voxels, zero is
+// what make_scene has where it does not, and every DRR the tracker asks for is bit for bit the
+// same; the full-CT volume is not built and refuses to be projected.
+void expect_same_drrs(const Scene& whole, const Scene& lean, const CbctGeometry& g) {
+    for (double angle : {0.0, 37.0, 90.0, 211.0}) {
+        const ViewGeometry view = ViewGeometry::make(g, angle);
+        for (DrrMethod method : {DrrMethod::Exact, DrrMethod::Trilinear}) {
+            DrrOptions o;
+            o.method = method;
+            o.step_vox = 0.5;
+            for (DrrMode mode : {DrrMode::TumorFree, DrrMode::TumorOnly}) {
+                const ImageF a = render_drr_cpu(whole.volume(mode), view, o), b = render_drr_cpu(lean.volume(mode), view, o);
+                ASSERT_EQ(a.px.size(), b.px.size());
+                std::size_t differ = 0, nonzero = 0;
+                for (std::size_t i = 0; i < a.px.size(); ++i) {
+                    differ += a.px[i] != b.px[i];
+                    nonzero += a.px[i] != 0.0f;
+                }
+                EXPECT_EQ(differ, 0u) << "angle " << angle << " method " << to_string(method);
+                EXPECT_GT(nonzero, 0u);
+            }
+        }
+    }
+}
+
+void expect_lean_scene_matches(const VolumeF& hu, const VolumeU8& label) {
+    const Scene whole = make_scene(hu, label, 0.02), lean = make_tracking_scene(hu, label, 0.02);
+    EXPECT_EQ(lean.tumor_min, whole.tumor_min);
+    EXPECT_EQ(lean.tumor_max, whole.tumor_max);
+    EXPECT_EQ(lean.tumor_centroid_mm, whole.tumor_centroid_mm);
+    EXPECT_EQ(lean.tumor_free.nz_min, whole.tumor_free.nz_min);
+    EXPECT_EQ(lean.tumor_free.nz_max, whole.tumor_free.nz_max);
+    EXPECT_EQ(lean.tumor_free.mu.voxels, whole.tumor_free.mu.voxels);
+    EXPECT_EQ(lean.tumor_only.nz_min, whole.tumor_only.nz_min);
+    EXPECT_EQ(lean.tumor_only.nz_max, whole.tumor_only.nz_max);
+    const MuVolume& t = lean.tumor_only;
+    ASSERT_TRUE(t.built());
+    EXPECT_LT(t.mu.voxels.size(), whole.tumor_only.mu.voxels.size());
+    const auto& n = hu.grid.size;
+    std::size_t kept = 0;
+    for (int k = 0; k < n[2]; ++k)
+        for (int j = 0; j < n[1]; ++j)
+            for (int i = 0; i < n[0]; ++i) {
+                const bool in = i >= t.kept_min[0] && j >= t.kept_min[1] && k >= t.kept_min[2] &&
+                                i < t.kept_min[0] + t.kept_size[0] && j < t.kept_min[1] + t.kept_size[1] &&
+                                k < t.kept_min[2] + t.kept_size[2];
+                const float w = whole.tumor_only.mu.at(i, j, k);
+                if (in) {
+                    ++kept;
+                    if (!(*t.voxel(i, j, k) == w)) ADD_FAILURE() << "voxel " << i << "," << j << "," << k;
+                } else if (w != 0.0f) {
+                    ADD_FAILURE() << "non-zero voxel outside the kept box " << i << "," << j << "," << k;
+                }
+            }
+    EXPECT_EQ(kept, t.mu.voxels.size());
+    EXPECT_FALSE(lean.full.built());
+    EXPECT_EQ(lean.full.mu.grid.size, hu.grid.size);
+    const CbctGeometry g = test::small_cbct(48, 40, 2.0);
+    EXPECT_THROW(render_drr_cpu(lean.full, ViewGeometry::make(g, 0.0), {}), std::logic_error);
+    expect_same_drrs(whole, lean, g);
+}
+
+TEST(Scene, TrackingSceneHoldsTheSameValuesInLessMemory) {
+    const Phantom p = make_phantom();
+    expect_lean_scene_matches(p.hu, p.label);
+}
+
+TEST(Scene, TrackingSceneOfATumourAtTheGridsCorner) {
+    // The kept box is clipped by the grid: a label in a corner, against two faces.
+    Phantom p = make_phantom();
+    p.label = VolumeU8(p.hu.grid, 0);
+    const auto& n = p.hu.grid.size;
+    for (int k = n[2] - 3; k < n[2]; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 1; i < 4; ++i) {
+                p.label.at(i, j, k) = 1;
+                p.hu.at(i, j, k) = 40.0f;
+            }
+    expect_lean_scene_matches(p.hu, p.label);
 }
 
 }  // namespace

@@ -54,8 +54,8 @@ WindowOptions window_options(const Args& args, const std::string& results, bool 
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
-                     "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px"},
-                    {"hidden"});
+                     "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px", "timeout-s"},
+                    {"hidden", "follow"});
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
     const std::string results = args.has("results") ? args.str("results") : args.str("out");
@@ -79,10 +79,18 @@ int cmd_view(const CommandArgs& argv) {
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
 
+    // --follow: the frames are tracked as the scan writes them (app/frame_feed.h).
+    FollowOptions follow;
+    follow.follow = args.flag("follow");
+    if (follow.follow && !with_tracker) throw UsageError("view --follow: give --ct and --tumor (the view tracks the scan)");
+    if (args.has("timeout-s") && !follow.follow) throw UsageError("option --timeout-s: only with --follow");
+    follow.timeout_s = args.number_or("timeout-s", follow.timeout_s, 0.01, 86400.0);
+    if (follow.follow) wait_for_path(geometry_path, follow);
+
     // All inputs are read and checked before a window opens.
     const CbctGeometry geometry = read_geometry_arg(args, geometry_path);
     const std::string csv_path = results + "/track.csv";
-    const bool have_csv = std::filesystem::exists(csv_path);
+    const bool have_csv = !follow.follow && std::filesystem::exists(csv_path);  // following: a new track
     if (!have_csv && !with_tracker)
         throw InputError(csv_path, "missing (run 'lungtrack track' first, or give --ct and --tumor to track here)");
     std::vector<TrackRow> rows = have_csv ? read_track_csv(csv_path) : pending_rows(geometry);
@@ -112,6 +120,7 @@ int cmd_view(const CommandArgs& argv) {
     so.scene = scene.get();
     so.tracker_on_gl = backend_kind == BackendKind::Gl;
     so.track_at_start = with_tracker && !have_csv;
+    so.follow = follow;
     so.tracker = topt;
     so.screenshot_path = screenshot_path;
     so.forced_ui_scale = forced_scale;

@@ -52,6 +52,7 @@ ViewSession::ViewSession(Workstation& ws, ViewSessionOptions opts)
     if (opts_.scene) {
         tracker_ = std::make_unique<BackgroundTracker>(*opts_.scene, *opts_.geometry,
                                                        opts_.tracker_on_gl ? gl_.get() : nullptr);
+        tracker_->set_follow(opts_.follow);
         ws_.set_images_lookup([t = tracker_.get()](int index) { return t->images(index); });
         if (opts_.track_at_start) tracker_->start(0, opts_.tracker);
         was_running_ = opts_.track_at_start;

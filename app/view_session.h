@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "app/frame_feed.h"
 #include "app/report.h"
 #include "app/window.h"
 #include "app/workstation.h"
@@ -27,6 +28,7 @@ struct ViewSessionOptions {
     const Scene* scene = nullptr;    // null: no background tracker
     bool tracker_on_gl = true;       // the tracker's compute passes in the window's context
     bool track_at_start = false;     // no track.csv yet: track everything first
+    FollowOptions follow;            // --follow: track the frames as the scan writes them
     TrackerOptions tracker;
     std::unique_ptr<ScriptPlayer> script;  // null: a person drives the window
     std::string screenshot_path;     // saved at the end (after the script, or the third frame)

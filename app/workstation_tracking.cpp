@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include "app/track_csv.h"
 #include "core/atomic_file.h"
@@ -73,7 +75,7 @@ std::unique_ptr<BackgroundTracker::Run> BackgroundTracker::make_run(std::size_t 
     run->opts = opts;
     run->tracker = std::make_unique<Tracker>(*run->backend, scene_, geometry_, opts);
     run->next = first;
-    run->t0 = std::chrono::steady_clock::now();
+    run->t0 = run->last_frame = std::chrono::steady_clock::now();
     return run;
 }
 
@@ -87,7 +89,8 @@ void BackgroundTracker::fail(const std::exception& e) {
 void BackgroundTracker::run_thread(std::size_t first, TrackerOptions opts) {
     try {
         const auto run = make_run(first, opts);
-        while (run->next < geometry_.projections.size() && !stop_) track_one(*run);
+        while (run->next < geometry_.projections.size() && !stop_)
+            if (!track_one(*run)) std::this_thread::sleep_for(std::chrono::duration<double>(follow_.poll_s));
     } catch (const std::exception& e) {
         fail(e);
     }
@@ -104,7 +107,7 @@ void BackgroundTracker::step(double budget_s) {
                 running_ = false;
                 return;
             }
-            track_one(*gl_run_);
+            if (!track_one(*gl_run_)) return;  // follow: the frame is not there yet; the UI goes on
         } while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < budget_s);
     } catch (const std::exception& e) {
         gl_run_.reset();
@@ -112,11 +115,27 @@ void BackgroundTracker::step(double budget_s) {
     }
 }
 
-void BackgroundTracker::track_one(Run& run) {
-    const std::size_t i = run.next++;
+bool BackgroundTracker::track_one(Run& run) {
+    const std::size_t i = run.next;
+    ImageF proj;
+    if (follow_.follow) {
+        std::string why;
+        std::optional<FedFrame> f = try_frame(geometry_, i, &why);
+        const auto now = std::chrono::steady_clock::now();
+        if (!f) {
+            if (std::chrono::duration<double>(now - run.last_frame).count() > follow_.timeout_s)
+                throw InputError(frame_path(geometry_, i), "no new frame for " + std::to_string(int(follow_.timeout_s)) +
+                                                               " s, following stopped (" + why + ")");
+            return false;
+        }
+        run.last_frame = now;
+        proj = std::move(f->image);
+    } else {
+        proj = load_projection(geometry_, i);
+    }
+    ++run.next;
     ComputeBackend& backend = *run.backend;
     const TrackerOptions& opts = run.opts;
-    const ImageF proj = load_projection(geometry_, i);
     TrackResult res = run.tracker->track(i, proj);
     auto imgs = std::make_shared<TrackImages>();
     // The NCC maps for the view: both searches again around what was found (the tracker
@@ -151,6 +170,7 @@ void BackgroundTracker::track_one(Run& run) {
     ++done_;
     seconds_per_projection_ =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count() / double(done_.load());
+    return true;
 }
 
 std::vector<TrackRow> BackgroundTracker::take_new_rows() {

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/frame_feed.h"
 #include "app/workstation_data.h"
 #include "core/geometry.h"
 #include "renderer/gl_context.h"
@@ -36,6 +37,10 @@ public:
 
     // (Re)starts at projection `first` (a fresh tracker: full search first) and runs to the end.
     void start(std::size_t first, const TrackerOptions& opts);
+    // Follow a scan being written (`view --follow`, app/frame_feed.h): a frame not there yet, or
+    // not yet whole, is waited for (GL mode: tried again at the next step); a run that gets no
+    // new frame for opts.timeout_s stops with that as its error. Before start().
+    void set_follow(const FollowOptions& opts) { follow_ = opts; }
     void stop();
     // GL mode: tracks projections until `budget_s` has passed (at least one per call while
     // running). A no-op in thread mode.
@@ -65,15 +70,18 @@ private:
         TrackerOptions opts;
         std::size_t next = 0;
         std::chrono::steady_clock::time_point t0;
+        std::chrono::steady_clock::time_point last_frame;  // follow: when the previous frame came
     };
     std::unique_ptr<Run> make_run(std::size_t first, TrackerOptions opts) const;
-    void track_one(Run& run);  // tracks run.next and publishes its row
+    // Tracks run.next and publishes its row; false (follow) when that frame is not ready yet.
+    bool track_one(Run& run);
     void fail(const std::exception& e);
     void run_thread(std::size_t first, TrackerOptions opts);
 
     const Scene& scene_;
     const CbctGeometry& geometry_;
     GlContext* gl_ = nullptr;
+    FollowOptions follow_;
     std::unique_ptr<Run> gl_run_;  // GL mode's current run
     std::thread thread_;
     std::atomic<bool> stop_{false}, running_{false};

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "app/track_csv.h"
 #include "app/workstation_data.h"
@@ -113,6 +114,33 @@ TEST_F(ViewTracking, CpuViewWritesTheTrackCsvOfTrack) {
     const std::string a = text(out + "/track.csv"), b = text(ref + "/track.csv");
     EXPECT_NE(a.find(",truth_u_px,truth_v_px,error_mm\n"), std::string::npos);
     EXPECT_EQ(a, b);
+}
+
+// `view --follow` (issue #15): a scan replayed into a folder while the view follows it leaves the
+// track.csv the batch `track` writes.
+TEST_F(ViewTracking, FollowShowsAReplayedScanAsItIsWritten) {
+    const std::string out = test::scratch_dir("view_tracking_follow"), ref = test::scratch_dir("view_tracking_follow_ref");
+    const std::string live = out + "/scan";
+    test::RunResult replay;
+    std::thread writer([&] { replay = test::run_lungtrack("replay --from " + phantom_ + " --to " + live + " --fps 60 --quiet"); });
+    const auto v = view("--ct " + phantom_ + "/ct.mha --tumor " + phantom_ + "/tumor.mha --geometry " + live +
+                        "/geometry.json --follow --timeout-s 30 --backend cpu --out " + out + " --script " +
+                        script(out, "wait_tracking\n"));
+    writer.join();
+    ASSERT_EQ(replay.exit_status, 0) << replay.output;
+    ASSERT_EQ(v.exit_status, 0) << v.output;
+    EXPECT_NE(v.output.find("tracked 72 projections (from 0)"), std::string::npos) << v.output;
+    const auto t = test::run_lungtrack("track " + inputs() + " --out " + ref + " --quiet");
+    ASSERT_EQ(t.exit_status, 0) << t.output;
+    auto text = [](const std::string& path) {
+        std::ostringstream o;
+        o << std::ifstream(path).rdbuf();
+        return o.str();
+    };
+    EXPECT_EQ(text(out + "/track.csv"), text(ref + "/track.csv"));
+    const auto bad = view("--geometry " + live + "/geometry.json --follow --out " + out + "/none");
+    EXPECT_EQ(bad.exit_status, 2) << bad.output;
+    EXPECT_NE(bad.output.find("give --ct and --tumor"), std::string::npos) << bad.output;
 }
 
 TEST_F(ViewTracking, RetrackFromAProjectionRestartsThere) {

@@ -46,7 +46,8 @@ const std::vector<Entry>& entries() {
         {"view",
          "lungtrack view   [--results DIR] [same inputs as track] [--backend gl|cpu] [--script F] [--screenshot P]\n",
          "The QA workstation window over DIR: scrub the angles, mark misses (M) with notes. The inputs the\n"
-         "results remember are used unless given again (a changed file is reported as a warning).\n"},
+         "results remember are used unless given again (a changed file is reported as a warning). With --ct and\n"
+         "--tumor it tracks as it shows; --follow [--timeout-s S] tracks and shows each frame as the scan writes it.\n"},
         {"report",
          "lungtrack report --results DIR --out DIR [--geometry G] [--groundtruth GT.csv] [--quiet]\n",
          "The QA report of tracked results with the physicist's marks: OUT/report.pdf (cover with inputs and\n"

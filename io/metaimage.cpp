@@ -637,7 +637,7 @@ VolumeU8 read_label(const std::string& path, const GridGeometry& ct_grid, const 
     v.voxels.resize(m.data.size());
     for (std::size_t i = 0; i < m.data.size(); ++i) {
         float x = m.data[i];
-        if (!(x >= 0.0f && x <= 255.0f && x == std::floor(x)))
+        if (!(x >= 0.0f && x <= 255.0f && x == float(int(x))))  // int(x): floor here, without a libm call per voxel
             fail(path, "label value " + std::to_string(x) + " at voxel " + std::to_string(i) +
                            " is not an integer in 0..255");
         v.voxels[i] = std::uint8_t(x);

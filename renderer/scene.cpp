@@ -2,6 +2,7 @@
 #include "renderer/scene.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <climits>
 #include <cmath>
 #include <string>
@@ -176,16 +177,24 @@ MuVolume convert_box(const VolumeF& hu, const VolumeU8& label, bool keep_label, 
             for (int j = lo[1]; j < lo[1] + size[1]; ++j) {
                 const std::size_t src = (std::size_t(k) * std::size_t(hu.grid.size[1]) + std::size_t(j)) * std::size_t(hu.grid.size[0]);
                 float* out = m.mu.voxels.data() + (std::size_t(z) * std::size_t(size[1]) + std::size_t(j - lo[1])) * std::size_t(size[0]);
+                int first = INT_MAX, last = -1;  // the row's non-zero voxels
+                bool finite = true;
                 for (int i = lo[0]; i < lo[0] + size[0]; ++i) {
                     const bool labelled = label.voxels[src + std::size_t(i)] != 0;
                     const float h = keep_label ? (labelled ? hu.voxels[src + std::size_t(i)] : -1000.0f)
                                                : (labelled ? label_hu : hu.voxels[src + std::size_t(i)]);
                     const float v = hu_to_mu(h, mu_water_per_mm);
-                    if (!(v >= 0.0f) || !std::isfinite(v))
-                        throw UsageError("attenuation volume: non-finite mu at voxel " + std::to_string(i) + "," +
-                                         std::to_string(j) + "," + std::to_string(k));
+                    finite = finite && v <= FLT_MAX;  // hu_to_mu is >= 0 (NaN HU gives 0)
                     out[i - lo[0]] = v;
-                    if (v > 0.0f) b.add(i, j, k);
+                    if (v > 0.0f) {
+                        first = std::min(first, i);
+                        last = i;
+                    }
+                }
+                if (!finite) throw UsageError("attenuation volume: non-finite mu in row " + std::to_string(j) + " of slice " + std::to_string(k));
+                if (last >= 0) {
+                    b.add(first, j, k);
+                    b.add(last, j, k);
                 }
             }
         }

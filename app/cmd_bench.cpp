@@ -201,6 +201,7 @@ int cmd_bench(const CommandArgs& argv) {
     bench_drr(cfg, in, rep);
     bench_search(cfg, in, rep);
     bench_series(cfg, in, rep);
+    bench_realtime(cfg, in, rep);
     link_peers(rep.rows);
     recommend(rep);
 

@@ -87,6 +87,7 @@ std::string to_markdown(const BenchReport& rep) {
         {"series", "Whole series, end to end (time per projection)"},
         {"sweep-drr", "Sweep: DRR step, method and detector binning"},
         {"sweep-track", "Sweep: tracker knobs (time per projection)"},
+        {"realtime", "Real time: the whole series as lungtrack track runs it, the first result, a followed scan"},
     };
     for (const auto& [key, title] : sections) {
         bool any = false;

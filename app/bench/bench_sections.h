@@ -35,6 +35,10 @@ void bench_search(const BenchConfig& cfg, const BenchInputs& in, BenchReport& re
 // against the ground truth.
 void bench_series(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep);
 
+// Real-time rows (issue #15): the whole series as `lungtrack track` (setup included; with the
+// ratio to this run's plastimatch exact DRR when there is one, so call after bench_drr), the time
+// to the first result, and the latency of a replayed scan followed by `track --follow`.
+void bench_realtime(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep);
 // Bilinear upsampling of a DRR rendered on binned_view(view, b) back to the fine detector.
 ImageF upsample_binned(const ImageF& coarse, int binning, int cols, int rows);
 

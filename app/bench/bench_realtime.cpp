@@ -48,6 +48,37 @@ const BenchRow* plastimatch_drr(const BenchReport& rep) {
     return nullptr;
 }
 
+// A scan replayed at a frame rate while track --follow runs on it: the latency row.
+BenchRow follow_row(const BenchConfig& cfg, const BenchInputs& in, const std::string& exe, const std::string& inputs) {
+    const double fps = 15.0;  // the acquisition rate: 66.7 ms a frame
+    std::fprintf(cfg.log, "bench: realtime, replay at %g frames/s followed by track --follow\n", fps);
+    std::fflush(cfg.log);
+    const std::string live = cfg.work_dir + "/realtime_scan", out = cfg.work_dir + "/realtime_follow";
+    std::error_code ec;
+    fs::remove_all(live, ec);
+    const std::string cmd = quoted(exe) + " replay --from " + quoted(fs::path(in.geometry_path).parent_path().string()) + " --to " + quoted(live) + " --fps " +
+                            format_double("%g", fps) + " --quiet > /dev/null & " + quoted(exe) + " track" + inputs +
+                            " --geometry " + quoted(live + "/geometry.json") + " --follow --timeout-s 60 --out " +
+                            quoted(out) + " > /dev/null; status=$?; wait; exit $status";
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0) throw OutputError(out, "the bench's follow run failed (status " + std::to_string(rc) + ")");
+    const nlohmann::json f = read_summary(out);
+    BenchRow lat;
+    lat.section = "realtime";
+    lat.variant = "followed scan replayed at " + format_double("%g", fps) + " frames/s: latency p95 (file complete to row written)";
+    lat.engine = "cpu";
+    lat.time = summarize({number(f, "latency_ms", "p95") / 1000.0});
+    lat.within_2mm = number(f, "groundtruth", "within_2mm");
+    lat.median_mm = number(f, "groundtruth", "median_mm");
+    lat.p95_mm = number(f, "groundtruth", "p95_mm");
+    lat.note = "p50 " + format_double("%.1f", number(f, "latency_ms", "p50")) + " ms, max " +
+               format_double("%.1f", number(f, "latency_ms", "max")) + " ms over " +
+               std::to_string(f["latency_ms"].value("frames", 0)) + " frames; a frame every " +
+               format_double("%.1f", 1000.0 / fps) + " ms";
+    return lat;
+}
+
+
 }  // namespace
 
 void bench_realtime(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep) {
@@ -97,34 +128,7 @@ void bench_realtime(const BenchConfig& cfg, const BenchInputs& in, BenchReport& 
     first.within_2mm = first.median_mm = first.p95_mm = NAN;
     first.note = "reading the CT and label, building the scene, the first projection's full search";
     rep.rows.push_back(first);
-
-    // A scan replayed at a frame rate while track --follow runs on it.
-    const double fps = 15.0;  // the acquisition rate: 66.7 ms a frame
-    std::fprintf(cfg.log, "bench: realtime, replay at %g frames/s followed by track --follow\n", fps);
-    std::fflush(cfg.log);
-    const std::string live = cfg.work_dir + "/realtime_scan", out = cfg.work_dir + "/realtime_follow";
-    std::error_code ec;
-    fs::remove_all(live, ec);
-    const std::string cmd = quoted(exe) + " replay --from " + quoted(fs::path(in.geometry_path).parent_path().string()) + " --to " + quoted(live) + " --fps " +
-                            format_double("%g", fps) + " --quiet > /dev/null & " + quoted(exe) + " track" + inputs +
-                            " --geometry " + quoted(live + "/geometry.json") + " --follow --timeout-s 60 --out " +
-                            quoted(out) + " > /dev/null; status=$?; wait; exit $status";
-    const int rc = std::system(cmd.c_str());
-    if (rc != 0) throw OutputError(out, "the bench's follow run failed (status " + std::to_string(rc) + ")");
-    const nlohmann::json f = read_summary(out);
-    BenchRow lat;
-    lat.section = "realtime";
-    lat.variant = "followed scan replayed at " + format_double("%g", fps) + " frames/s: latency p95 (file complete to row written)";
-    lat.engine = "cpu";
-    lat.time = summarize({number(f, "latency_ms", "p95") / 1000.0});
-    lat.within_2mm = number(f, "groundtruth", "within_2mm");
-    lat.median_mm = number(f, "groundtruth", "median_mm");
-    lat.p95_mm = number(f, "groundtruth", "p95_mm");
-    lat.note = "p50 " + format_double("%.1f", number(f, "latency_ms", "p50")) + " ms, max " +
-               format_double("%.1f", number(f, "latency_ms", "max")) + " ms over " +
-               std::to_string(f["latency_ms"].value("frames", 0)) + " frames; a frame every " +
-               format_double("%.1f", 1000.0 / fps) + " ms";
-    rep.rows.push_back(lat);
+    rep.rows.push_back(follow_row(cfg, in, exe, inputs));
 }
 
 }  // namespace lt::bench

@@ -114,6 +114,7 @@ struct TrackCase {
     std::vector<TruthPoint> truth;
     std::size_t n = 0;  // projections to track
     Scene scene;
+    double waited_s = 0.0;  // follow: waiting for the scan's geometry (not setup)
 };
 
 // The scene the tracker projects, from the planning CT and its tumour label: on the CPU only the
@@ -124,16 +125,25 @@ Scene build_scene(const VolumeF& ct, const VolumeU8& label, BackendKind kind) {
 
 TrackCase read_track_case(const Args& a, TrackRequest& q) {
     TrackCase c;
-    if (q.follow.follow) wait_for_path(q.geometry_path, q.follow);  // the scan may not have started yet
-    c.geometry = read_geometry_arg(a, q.geometry_path);
+    // Following, the scene is built first and then the scan awaited, so the frames find the
+    // tracker ready; in batch the geometry, the quickest to check, is read first.
+    if (!q.follow.follow) c.geometry = read_geometry_arg(a, q.geometry_path);
     const VolumeF ct = read_ct_input(q.ct_path, a.str_or("series", ""), &c.case_info);
     const VolumeU8 label = read_tumor_input(q.tumor_path, a.str_or("structure", ""), ct, c.case_info);
+    q.choice.drr_method = q.method ? *q.method : default_tracking_drr_method(ct.grid);
+    c.scene = build_scene(ct, label, q.choice.kind);
+    if (q.follow.follow) {
+        std::printf("track: ready, following %s\n", q.geometry_path.c_str());
+        std::fflush(stdout);
+        const auto t0 = Clock::now();
+        wait_for_path(q.geometry_path, q.follow);  // the scan may not have started yet
+        c.waited_s = seconds_since(t0);
+        c.geometry = read_geometry_arg(a, q.geometry_path);
+    }
     if (!q.groundtruth_path.empty())
         c.truth = match_truth(q.groundtruth_path, read_groundtruth_csv(q.groundtruth_path), c.geometry);
     c.n = c.geometry.projections.size();
     if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
-    q.choice.drr_method = q.method ? *q.method : default_tracking_drr_method(ct.grid);
-    c.scene = build_scene(ct, label, q.choice.kind);
     return c;
 }
 
@@ -176,7 +186,7 @@ TrackRun run_tracking(Tracker& tracker, const TrackCase& c, const TrackRequest& 
             const auto written = std::chrono::system_clock::now();
             run.latency_ms.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(written - f->complete).count()));
         }
-        if (run.results.empty()) run.first_result_s = seconds_since(t_start);
+        if (run.results.empty()) run.first_result_s = seconds_since(t_start) - c.waited_s;
         run.sum.drr_s += r.times.drr_s;
         run.sum.first_search_s += r.times.first_search_s;
         run.sum.intensify_s += r.times.intensify_s;
@@ -320,7 +330,7 @@ int cmd_track(const CommandArgs& argv) {
                  {"report", "quiet", "follow"});
     TrackRequest q = parse_track_request(a);
     const TrackCase c = read_track_case(a, q);
-    const double setup_s = seconds_since(t_start);
+    const double setup_s = seconds_since(t_start) - c.waited_s;
 
     std::error_code ec;
     fs::create_directories(q.out, ec);

@@ -56,10 +56,13 @@ BenchRow follow_row(const BenchConfig& cfg, const BenchInputs& in, const std::st
     const std::string live = cfg.work_dir + "/realtime_scan", out = cfg.work_dir + "/realtime_follow";
     std::error_code ec;
     fs::remove_all(live, ec);
-    const std::string cmd = quoted(exe) + " replay --from " + quoted(fs::path(in.geometry_path).parent_path().string()) + " --to " + quoted(live) + " --fps " +
-                            format_double("%g", fps) + " --quiet > /dev/null & " + quoted(exe) + " track" + inputs +
-                            " --geometry " + quoted(live + "/geometry.json") + " --follow --timeout-s 60 --out " +
-                            quoted(out) + " > /dev/null; status=$?; wait; exit $status";
+    // The follower first: it builds its scene and waits; the scan starts once it is ready.
+    const std::string log = cfg.work_dir + "/realtime_follow.log";
+    const std::string cmd = quoted(exe) + " track" + inputs + " --geometry " + quoted(live + "/geometry.json") +
+                            " --follow --timeout-s 60 --out " + quoted(out) + " > " + quoted(log) + " 2>&1 & pid=$!; " +
+                            "until grep -q 'track: ready' " + quoted(log) + " || ! kill -0 $pid 2>/dev/null; do sleep 0.05; done; " +
+                            quoted(exe) + " replay --from " + quoted(fs::path(in.geometry_path).parent_path().string()) +
+                            " --to " + quoted(live) + " --fps " + format_double("%g", fps) + " --quiet > /dev/null; wait $pid";
     const int rc = std::system(cmd.c_str());
     if (rc != 0) throw OutputError(out, "the bench's follow run failed (status " + std::to_string(rc) + ")");
     const nlohmann::json f = read_summary(out);

@@ -66,12 +66,16 @@ TEST(TrackFollow, ReplayedScanIsTrackedAsTheBatchWithItsLatency) {
     const test::RunResult rb = test::run_lungtrack("track " + case_args(d, d + "/geometry.json") + " --out " + batch);
     ASSERT_EQ(rb.exit_status, 0) << rb.output;
     fs::remove_all(live);  // the follower waits for the geometry too
-    // The replay in the background at a high rate, the follower started at the same time.
+    // The follower first (it builds its scene, then waits for the scan), the replay at a high
+    // rate once it is ready.
+    const std::string log = out + "/track.log";
     const test::RunResult rf = test::run_lungtrack(
-        "replay --from " + d + " --to " + live + " --fps 120 --quiet > " + out + "/replay.log 2>&1 & " + LT_BINARY +
-        " track " + case_args(d, live + "/geometry.json") + " --follow --timeout-s 30 --out " + out + "; wait");
-    ASSERT_EQ(rf.exit_status, 0) << rf.output;
-    EXPECT_NE(rf.output.find("latency (file complete -> row written)"), std::string::npos) << rf.output;
+        "track " + case_args(d, live + "/geometry.json") + " --follow --timeout-s 30 --out " + out + " > " + log +
+        " 2>&1 & pid=$!; until grep -q 'track: ready' " + log + " || ! kill -0 $pid 2>/dev/null; do sleep 0.05; done; " +
+        LT_BINARY + " replay --from " + d + " --to " + live + " --fps 120 --quiet > " + out + "/replay.log 2>&1; wait $pid");
+    const std::string output = read_text(log);
+    ASSERT_EQ(rf.exit_status, 0) << output << rf.output;
+    EXPECT_NE(output.find("latency (file complete -> row written)"), std::string::npos) << output;
     EXPECT_NE(read_text(out + "/replay.log").find("replay: 72 frames"), std::string::npos) << read_text(out + "/replay.log");
 
     const std::vector<std::string> a = positions(batch + "/track.csv"), b = positions(out + "/track.csv");

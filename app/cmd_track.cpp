@@ -26,6 +26,7 @@
 #include "app/progress.h"
 #include "app/qa_report.h"
 #include "app/results_inputs.h"
+#include "app/setup_pose_step.h"
 #include "app/track_csv.h"
 #include "app/track_motion3d.h"
 #include "core/atomic_file.h"
@@ -114,6 +115,7 @@ struct TrackCase {
     std::vector<TruthPoint> truth;
     std::size_t n = 0;  // projections to track
     Scene scene;
+    nlohmann::json setup_pose;  // summary.json "setup_pose"
     double waited_s = 0.0;  // follow: waiting for the scan's geometry (not setup)
 };
 
@@ -123,27 +125,45 @@ Scene build_scene(const VolumeF& ct, const VolumeU8& label, BackendKind kind) {
     return kind == BackendKind::Cpu ? make_tracking_scene(ct, label) : make_scene(ct, label);
 }
 
+// Following, no setup registration: it reads projections the scan has not written yet.
+nlohmann::json follow_setup_pose(const Args& a) {
+    if (a.has("register-pose") && parse_register_pose(a.str("register-pose")) == RegisterPose::On)
+        throw UsageError("option --register-pose on: not with --follow (the registration reads projections before tracking)");
+    nlohmann::json j = setup_pose_json(PoseRegistration{}, RegisterPose::Off);
+    j["note"] = "not registered: --follow tracks frames as they are written";
+    return j;
+}
+
+void count_projections(const Args& a, TrackCase& c) {
+    c.n = c.geometry.projections.size();
+    if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
+}
+
 TrackCase read_track_case(const Args& a, TrackRequest& q) {
     TrackCase c;
     // Following, the scene is built first and then the scan awaited, so the frames find the
     // tracker ready; in batch the geometry, the quickest to check, is read first.
     if (!q.follow.follow) c.geometry = read_geometry_arg(a, q.geometry_path);
-    const VolumeF ct = read_ct_input(q.ct_path, a.str_or("series", ""), &c.case_info);
-    const VolumeU8 label = read_tumor_input(q.tumor_path, a.str_or("structure", ""), ct, c.case_info);
+    VolumeF ct = read_ct_input(q.ct_path, a.str_or("series", ""), &c.case_info);
+    VolumeU8 label = read_tumor_input(q.tumor_path, a.str_or("structure", ""), ct, c.case_info);
     q.choice.drr_method = q.method ? *q.method : default_tracking_drr_method(ct.grid);
-    c.scene = build_scene(ct, label, q.choice.kind);
     if (q.follow.follow) {
+        c.setup_pose = follow_setup_pose(a);
+        c.scene = build_scene(ct, label, q.choice.kind);
         std::printf("track: ready, following %s\n", q.geometry_path.c_str());
         std::fflush(stdout);
         const auto t0 = Clock::now();
         wait_for_path(q.geometry_path, q.follow);  // the scan may not have started yet
         c.waited_s = seconds_since(t0);
         c.geometry = read_geometry_arg(a, q.geometry_path);
+        count_projections(a, c);
+    } else {
+        count_projections(a, c);
+        c.setup_pose = register_and_apply_setup_pose(a, c.geometry, c.n, ct, label);  // before the scene
+        c.scene = build_scene(ct, label, q.choice.kind);
     }
     if (!q.groundtruth_path.empty())
         c.truth = match_truth(q.groundtruth_path, read_groundtruth_csv(q.groundtruth_path), c.geometry);
-    c.n = c.geometry.projections.size();
-    if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
     return c;
 }
 
@@ -246,6 +266,7 @@ nlohmann::json track_summary(const CommandArgs& argv, const Args& a, const Track
     s["status_counts"] = run.status_counts;
     s["untrusted_runs"] = untrusted_runs(run.results);
     s["full_searches"] = run.full_searches;
+    s["setup_pose"] = c.setup_pose;
     const TrackerOptions& t = q.topt;
     s["options"] = {{"window_scale", t.window_scale},         {"search_radius_px", t.search_radius_px},
                     {"intensification", to_string(t.intensification)}, {"recover_below_cc", t.recover_below_cc},
@@ -326,7 +347,7 @@ int cmd_track(const CommandArgs& argv) {
     const Args a(argv,
                  {"ct", "series", "tumor", "structure", "geometry", "isocenter-mm", "out", "groundtruth", "backend",
                   "window-scale", "search-radius-px", "intensification", "drr-method", "step-vox", "ncc",
-                  "max-projections", "recover-below-cc", "motion-margin-mm", "timeout-s"},
+                  "max-projections", "recover-below-cc", "motion-margin-mm", "timeout-s", "register-pose"},
                  {"report", "quiet", "follow"});
     TrackRequest q = parse_track_request(a);
     const TrackCase c = read_track_case(a, q);

@@ -18,6 +18,7 @@
 #include "renderer/scene.h"
 #include "support/test_support.h"
 #include "tracking/cpu_backend.h"
+#include "tracking/pose_registration.h"
 #include "tracking/tracker.h"
 
 namespace lt {
@@ -68,8 +69,13 @@ void expect_view_tracks_like_cpu(ViewTracking& t, const std::string& backend, do
 
     // The reference: the same tracker with the same (default) options, run here in order.
     const CbctGeometry g = read_geometry_json(t.phantom_ + "/geometry.json");
-    const VolumeF ct = read_ct_hu(t.phantom_ + "/ct.mha");
-    const Scene scene = make_scene(ct, read_label(t.phantom_ + "/tumor.mha", ct.grid));
+    VolumeF ct = read_ct_hu(t.phantom_ + "/ct.mha");
+    VolumeU8 label = read_label(t.phantom_ + "/tumor.mha", ct.grid);
+    // As track and view do first (--register-pose auto): the CT posed by the setup registration.
+    const PoseRegistration pose = register_setup_pose(ct, label, g, g.projections.size(),
+                                                      [&](std::size_t i) { return load_projection(g, i); });
+    if (pose.applied) apply_setup_pose(pose.pose, ct, label);
+    const Scene scene = make_scene(ct, label);
     CpuBackendOptions o;
     o.drr.method = default_tracking_drr_method(ct.grid);  // what track and view choose
     CpuBackend cpu(scene, o);
@@ -130,7 +136,8 @@ TEST_F(ViewTracking, FollowShowsAReplayedScanAsItIsWritten) {
     ASSERT_EQ(replay.exit_status, 0) << replay.output;
     ASSERT_EQ(v.exit_status, 0) << v.output;
     EXPECT_NE(v.output.find("tracked 72 projections (from 0)"), std::string::npos) << v.output;
-    const auto t = test::run_lungtrack("track " + inputs() + " --out " + ref + " --quiet");
+    // Following registers no setup pose (the frames are not there yet): neither does the reference.
+    const auto t = test::run_lungtrack("track " + inputs() + " --register-pose off --out " + ref + " --quiet");
     ASSERT_EQ(t.exit_status, 0) << t.output;
     auto text = [](const std::string& path) {
         std::ostringstream o;

@@ -63,7 +63,9 @@ TEST(TrackFollow, ReplayedScanIsTrackedAsTheBatchWithItsLatency) {
     const std::string& d = small_phantom();
     const std::string batch = test::scratch_dir("follow_batch"), live = test::scratch_dir("follow_live"),
                       out = test::scratch_dir("follow_out");
-    const test::RunResult rb = test::run_lungtrack("track " + case_args(d, d + "/geometry.json") + " --out " + batch);
+    // --follow registers no setup pose (the frames are not there yet): neither does the batch here.
+    const test::RunResult rb =
+        test::run_lungtrack("track " + case_args(d, d + "/geometry.json") + " --register-pose off --out " + batch);
     ASSERT_EQ(rb.exit_status, 0) << rb.output;
     fs::remove_all(live);  // the follower waits for the geometry too
     // The follower first (it builds its scene, then waits for the scan), the replay at a high
@@ -126,7 +128,7 @@ TEST(TrackFollow, HalfWrittenFrameIsWaitedForAndAnEarlyEndTimesOut) {
                       out = test::scratch_dir("follow_half_out");
     CbctGeometry g = read_geometry_json(d + "/geometry.json");
     const test::RunResult rb =
-        test::run_lungtrack("track " + case_args(d, d + "/geometry.json") + " --max-projections 8 --out " + batch);
+        test::run_lungtrack("track " + case_args(d, d + "/geometry.json") + " --max-projections 8 --register-pose off --out " + batch);
     ASSERT_EQ(rb.exit_status, 0) << rb.output;
     g.projections.resize(10);  // 10 planned, 8 written: the scan stops early
     write_geometry_json(live + "/geometry.json", g);
@@ -153,6 +155,11 @@ TEST(TrackFollow, ReplayRefusesWhatItCannotWriteFrameByFrame) {
     const test::RunResult t = test::run_lungtrack("track --ct a --tumor b --geometry c --out d --timeout-s 3");
     EXPECT_EQ(t.exit_status, 2) << t.output;
     EXPECT_NE(t.output.find("--timeout-s: only with --follow"), std::string::npos) << t.output;
+    const std::string& d = small_phantom();
+    const test::RunResult p = test::run_lungtrack("track " + case_args(d, dir + "/none.json") +
+                                                  " --follow --register-pose on --timeout-s 1 --out " + dir + "/o");
+    EXPECT_EQ(p.exit_status, 2) << p.output;
+    EXPECT_NE(p.output.find("--register-pose on: not with --follow"), std::string::npos) << p.output;
 }
 
 }  // namespace

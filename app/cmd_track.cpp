@@ -134,6 +134,11 @@ nlohmann::json follow_setup_pose(const Args& a) {
     return j;
 }
 
+void read_truth(const TrackRequest& q, TrackCase& c) {
+    if (!q.groundtruth_path.empty())
+        c.truth = match_truth(q.groundtruth_path, read_groundtruth_csv(q.groundtruth_path), c.geometry);
+}
+
 void count_projections(const Args& a, TrackCase& c) {
     c.n = c.geometry.projections.size();
     if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
@@ -157,13 +162,13 @@ TrackCase read_track_case(const Args& a, TrackRequest& q) {
         c.waited_s = seconds_since(t0);
         c.geometry = read_geometry_arg(a, q.geometry_path);
         count_projections(a, c);
+        read_truth(q, c);
     } else {
+        read_truth(q, c);  // every input checked before the registration's work
         count_projections(a, c);
         c.setup_pose = register_and_apply_setup_pose(a, c.geometry, c.n, ct, label);  // before the scene
         c.scene = build_scene(ct, label, q.choice.kind);
     }
-    if (!q.groundtruth_path.empty())
-        c.truth = match_truth(q.groundtruth_path, read_groundtruth_csv(q.groundtruth_path), c.geometry);
     return c;
 }
 

@@ -26,6 +26,48 @@ glm::dmat3 perpendicular(const glm::dvec3& d) { return glm::dmat3(1.0) - glm::ou
 
 }  // namespace
 
+PeakEvidence peak_evidence(const ImageF& map, glm::ivec2 peak, double exclusion_px, double mm_per_px) {
+    PeakEvidence e;
+    const int w = map.width, h = map.height;
+    if (peak.x < 1 || peak.y < 1 || peak.x >= w - 1 || peak.y >= h - 1) return e;  // no curvature
+    const double c0 = map.at(peak.x, peak.y);
+    std::vector<float> bg;
+    bg.reserve(map.px.size());
+    double rival = -1.0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double r = std::hypot(double(x - peak.x), double(y - peak.y));
+            if (r > 1.5) rival = std::max(rival, double(map.at(x, y)));
+            if (r > exclusion_px) bg.push_back(map.at(x, y));
+        }
+    if (!(c0 > 0.0)) return e;
+    e.best = !(rival > c0);
+    e.valid = true;
+    // A background smaller than the peak's own disc (a narrow corridor: a small motion margin)
+    // is mostly the peak's shoulders: nothing to measure the peak against.
+    if (double(bg.size()) < std::max(8.0, M_PI * exclusion_px * exclusion_px)) return e;
+    e.background = true;
+    double s1 = 0.0, s2 = 0.0;
+    for (float c : bg) {
+        s1 += c;
+        s2 += double(c) * c;
+    }
+    const double mean = s1 / double(bg.size()), sd = std::sqrt(std::max(0.0, s2 / double(bg.size()) - mean * mean));
+    // Curvature per pixel squared along u and v, from the neighbours two pixels away (one pixel
+    // away is within the sub-pixel peak's own rounding; closer to the map's width than to noise).
+    auto curvature = [&](int dx, int dy) {
+        const int k = peak.x - 2 * dx >= 0 && peak.x + 2 * dx < w && peak.y - 2 * dy >= 0 && peak.y + 2 * dy < h ? 2 : 1;
+        return (2.0 * c0 - map.at(peak.x - k * dx, peak.y - k * dy) - map.at(peak.x + k * dx, peak.y + k * dy)) / double(k * k);
+    };
+    const double ku = curvature(1, 0), kv = curvature(0, 1);
+    constexpr double kFloor = 1e-6;  // a flat background or a flat peak: certain / uncertain, not NaN
+    const double sd_eff = std::max(sd, kFloor);
+    e.significance = (c0 - mean) / sd_eff;
+    const double su = sd_eff / std::sqrt(c0 * std::max(ku, kFloor)), sv = sd_eff / std::sqrt(c0 * std::max(kv, kFloor));
+    e.uncertainty_mm = std::hypot(su, sv) * mm_per_px;
+    return e;
+}
+
 bool TrackGuard::agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double mm_per_px) const {
     if (!has_neighbour_) return true;
     // Two frames are never acquired at the same instant: equal times mean the scan has no clock

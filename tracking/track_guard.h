@@ -11,7 +11,29 @@
 
 #include <glm/glm.hpp>
 
+#include "core/image.h"
+
 namespace lt {
+
+// How well the second search's peak stands out from everything else the tumour template
+// matches in the region it searched (its NCC map), issue #18's evidence that does not depend
+// on the anatomy having been subtracted well. Both are the frame's own, but self-normalised:
+// NCC is invariant to the projection's gain and offset, and the map's background (its mean
+// and spread away from the peak) is measured on the same frame, so neither depends on dose,
+// detector, intensification or tumour size.
+struct PeakEvidence {
+    bool valid = false;         // the peak is inside the map (its curvature measurable) and positive
+    bool best = false;          // no entry farther than a pixel from the peak matches better
+    bool background = false;    // enough background to measure the peak against (else the next two are 0)
+    double significance = 0.0;  // (peak - background mean) / background spread
+    double uncertainty_mm = 0.0;// the peak's displacement background fluctuations of that spread could cause,
+                                // given the peak's curvature: spread / sqrt(peak * curvature), u and v in
+                                // quadrature, at the isocentre
+};
+
+// `map`: NCC per candidate position (detector pixels); `peak`: the peak's entry; entries within
+// `exclusion_px` of it are the peak's own, the rest its background (mean and spread).
+PeakEvidence peak_evidence(const ImageF& map, glm::ivec2 peak, double exclusion_px, double mm_per_px);
 
 struct GuardOptions {
     double neighbour_mm = 5.0;        // a trusted neighbour's relative position may differ by this (at the isocentre)
@@ -22,6 +44,11 @@ struct GuardOptions {
     int model_min_rays = 10;          // the model speaks only after this many trusted rays ...
     double model_min_span_s = 8.0;    // ... over at least this time (two breathing cycles), when times are known
     int model_history = 400;          // rays kept (the most recent)
+    // The second search's peak (PeakEvidence) must be its corridor's best match and this sure of
+    // its position, at the isocentre. Measured on the realistic, rotation-only, breathing-anatomy,
+    // random-setup-error, low-dose, fast-breathing, near-spine and plain small phantoms, 15 series
+    // (docs/benchmarks.md "Honest ok"); infinity turns the check off.
+    double max_peak_uncertainty_mm = 1.7;
 };
 
 class TrackGuard {

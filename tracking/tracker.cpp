@@ -77,6 +77,12 @@ bool peak_at_border(const NccPeak& p, const RectI& cand, const RectI& all) {
                        (p.y == cand.y && cand.y > 0) || (p.y == cand.y + cand.h - 1 && cand.y + cand.h < all.h));
 }
 
+// Target pixel of a search map's entry (0, 0): the candidates clipped to where the template fits.
+glm::ivec2 map_origin(const RectI& cand, const BackendImage& target, const BackendImage& templ) {
+    const RectI c = cand.intersect(RectI{0, 0, target.width - templ.width + 1, target.height - templ.height + 1});
+    return {c.x, c.y};
+}
+
 // Full-resolution candidates around a coarse (half-resolution) position.
 RectI fine_box(int cx, int cy) { return RectI{2 * cx - 2, 2 * cy - 2, 6, 6}; }
 
@@ -149,13 +155,17 @@ struct Tracker::Evidence {
     bool neighbour = true;    // agrees with the last trusted frame
     bool model = true;        // agrees with the running 3D estimate
     bool anatomy = true;      // the anatomy shift agrees with its prediction (or a full search found it)
+    bool peak = true;         // the tumour's peak stands out of its corridor's map and is sure (PeakEvidence)
     double model_distance = 0.0;
-    bool all() const { return inside && neighbour && model && anatomy; }
+    bool all() const { return inside && neighbour && model && anatomy && peak; }
 };
 
 struct Tracker::TumorPeak {
     NccPeak peak;             // in the searched region's pixels
     bool ambiguous = false;   // another tumour-like peak about as good
+    ImageF map;               // the corridor's full-resolution NCC map (last pass only)
+    glm::ivec2 map_origin{0}; // region pixel of map entry (0, 0)
+    glm::ivec2 map_peak{-1};  // the peak's entry in the map
 };
 
 // The placement (index into the row-major grid of xs x ys) with the most 2D structure on a
@@ -279,11 +289,12 @@ BackendImage Tracker::intensify_region(const Frame& f, glm::dvec2 s, const RectI
 
 // Second search: the tumour template inside the motion corridor of the intensified region,
 // coarse (half resolution) then fine; the peak in region pixels.
-Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, const RectI& region) {
+Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, const RectI& region, bool want_map) {
     const RectI& T = f.T;
     const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
     const RectI search = f.corridor.intersect(f.allowed);  // bounded following: never beyond the region
     const RectI cor{search.x - region.x, search.y - region.y, search.w, search.h};
+    TumorPeak out;
     NccPeak coarse_peak;
     RectI fine_cand = cor;
     if (T.w >= 8 && T.h >= 8) {
@@ -292,8 +303,12 @@ Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, 
         coarse_peak = backend_.search(f.coarse_tumor, backend_.downsample2(intens), cc, 0.5 * excl2);
         if (coarse_peak.valid) fine_cand = fine_box(coarse_peak.x, coarse_peak.y).intersect(cor);
     }
-    TumorPeak out;
-    out.peak = backend_.search(f.tumor, intens, fine_cand, excl2);
+    const bool whole = fine_cand.x == cor.x && fine_cand.y == cor.y && fine_cand.w == cor.w && fine_cand.h == cor.h;
+    out.peak = backend_.search(f.tumor, intens, fine_cand, excl2, whole && want_map ? &out.map : nullptr);
+    // The evidence for the status (PeakEvidence) is the corridor's full-resolution map: a coarse
+    // map's background is a few hundred smoothed entries, too few to measure the peak against.
+    if (want_map && !whole) backend_.search(f.tumor, intens, cor, excl2, &out.map);
+    out.map_origin = map_origin(cor, intens, f.tumor);
     if (coarse_peak.valid && is_ambiguous(coarse_peak)) {
         // Two places matched about as well at half resolution: decide at full resolution,
         // and call the frame ambiguous when that cannot tell them apart either.
@@ -310,7 +325,8 @@ Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, 
 // The found position against what it must agree with beyond its own CCs (issue #18): the
 // allowed region (planned position + motion margin: a sphere, projected), the last trusted
 // neighbour, the running 3D estimate, and for a constrained first search the anatomy's prediction.
-Tracker::Evidence Tracker::check(const Frame& f, const TrackResult& r, const NccPeak& peak2, glm::dvec2 s) {
+Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak& found, glm::dvec2 s) {
+    const NccPeak& peak2 = found.peak;
     const ViewGeometry& v = f.view;
     const double mm_per_px = 0.5 * (v.pixel_u_mm + v.pixel_v_mm) * v.sad_mm / v.sid_mm;
     const glm::dvec2 rel = r.tumor_shift_px - s;  // the tumour relative to the anatomy
@@ -326,6 +342,11 @@ Tracker::Evidence Tracker::check(const Frame& f, const TrackResult& r, const Ncc
     e.model_distance = guard_.model_distance(ray.origin_mm, ray.dir);
     e.model = !(e.model_distance > opts_.guard.model_sigmas);
     e.anatomy = r.full_search || !(glm::length(s - anatomy_.predicted_px()) * mm_per_px > opts_.anatomy_tolerance_mm);
+    const double excl2 = std::max(2.0, 0.5 * std::min(f.T.w, f.T.h));  // the second search's own exclusion
+    const PeakEvidence pe = peak_evidence(found.map, found.map_peak, excl2, mm_per_px);
+    r.peak_significance = pe.significance;
+    r.peak_uncertainty_mm = pe.uncertainty_mm;
+    e.peak = pe.valid && pe.best && !(pe.background && pe.uncertainty_mm > opts_.guard.max_peak_uncertainty_mm);
     return e;
 }
 
@@ -385,9 +406,10 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
         r.times.intensify_s += seconds_since(t0);
         if (opts_.keep_images) r.intensified = backend_.download(intens);
         t0 = Clock::now();
-        found = second_search(f, intens, region);
+        found = second_search(f, intens, region, pass + 1 == std::max(1, opts_.passes));
         r.times.second_search_s += seconds_since(t0);
         if (!found.peak.valid) break;
+        found.map_peak = glm::ivec2(found.peak.x, found.peak.y) - found.map_origin;
         found.peak.x += region.x;  // back to window pixels
         found.peak.y += region.y;
         found.peak.subpixel += glm::dvec2(region.x, region.y);
@@ -455,7 +477,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     r.second = RectI{r.first.x + peak2.x, r.first.y + peak2.y, T.w, T.h}.intersect(RectI{0, 0, view.cols, view.rows});
     r.second_ambiguous = found.ambiguous;
     const bool tumor_trusted = peak2.cc >= opts_.weak_second_cc && !found.ambiguous;
-    const Evidence e = check(f, r, peak2, s);
+    const Evidence e = check(f, r, found, s);
     r.model_distance = e.model_distance;
     r.rejected = !e.inside;
     if (r.rejected) r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();  // rejected, not followed

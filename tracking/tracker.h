@@ -73,6 +73,8 @@ struct TrackResult {
     bool second_ambiguous = false;   // the second search had a rival peak within ambiguity_margin (status weak)
     bool rejected = false;           // the found position fell outside the allowed region (not reported)
     double model_distance = 0.0;     // the ray's distance from the running 3D estimate, in spreads (0: no model yet)
+    double peak_significance = 0.0;  // the second search's peak against its corridor's map (PeakEvidence)
+    double peak_uncertainty_mm = 0.0;// ... and how sure its position is, at the isocentre
     TrackStatus status = TrackStatus::NoTumor;
     RectI first;                     // matching window as found on the projection
     RectI second;                    // tumour box as found on the projection
@@ -125,10 +127,10 @@ private:
     NccPeak first_search(Frame& f, TrackResult& r);
     glm::dvec2 align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass);
     BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude);
-    TumorPeak second_search(Frame& f, const BackendImage& intensified, const RectI& region);
+    TumorPeak second_search(Frame& f, const BackendImage& intensified, const RectI& region, bool want_map);
     TumorPeak find_tumor(Frame& f, TrackResult& r, glm::dvec2& s);  // intensify + second search, all passes
     struct Evidence;    // what a found position is checked against
-    Evidence check(const Frame& f, const TrackResult& r, const NccPeak& peak2, glm::dvec2 s);
+    Evidence check(const Frame& f, TrackResult& r, const TumorPeak& found, glm::dvec2 s);
     void predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool first_weak, const Evidence& e, bool trusted);
     void miss(bool search_all);
     void reacquire();

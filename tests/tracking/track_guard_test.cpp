@@ -62,6 +62,64 @@ TEST(TrackGuard, TimedModelWaitsForTwoBreathingCyclesAndNeighboursAllowForSpeed)
     EXPECT_TRUE(g.agrees_with_neighbour(glm::dvec2(0.0, 100.0), 11.85, 0.5));
 }
 
+// A map with a quadratic-topped peak of known height and curvature on a background of known
+// mean and spread (white, uniform): the evidence gives them back.
+ImageF peak_on_background(int w, int h, glm::ivec2 peak, double c0, double curv, double bg_mean, double bg_sd, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-std::sqrt(3.0) * bg_sd, std::sqrt(3.0) * bg_sd);  // sd = bg_sd
+    ImageF m(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const double r2 = double(x - peak.x) * (x - peak.x) + double(y - peak.y) * (y - peak.y);
+            m.at(x, y) = float(r2 <= 25.0 ? c0 - 0.5 * curv * r2 : bg_mean + u(rng));
+        }
+    return m;
+}
+
+TEST(TrackGuard, PeakEvidenceMeasuresTheBackgroundAndThePeaksCurvature) {
+    const glm::ivec2 pk(30, 25);
+    const double c0 = 0.9, curv = 0.02, mean = 0.1, sd = 0.05, mm_per_px = 0.5;
+    const ImageF m = peak_on_background(61, 51, pk, c0, curv, mean, sd, 7);
+    const PeakEvidence e = peak_evidence(m, pk, 5.0, mm_per_px);
+    ASSERT_TRUE(e.valid && e.background);
+    // (c0 - mean) / sd = 16; the background's sample mean and spread are within a few % of these
+    EXPECT_NEAR(e.significance, (c0 - mean) / sd, 0.05 * (c0 - mean) / sd);
+    // curvature 2·curv·(2 px)²/(2 px)² / 2 = curv per axis: sd / sqrt(c0 curv) px per axis, u and v in quadrature
+    const double expect_mm = std::sqrt(2.0) * sd / std::sqrt(c0 * curv) * mm_per_px;
+    EXPECT_NEAR(e.uncertainty_mm, expect_mm, 0.05 * expect_mm);
+    // A background twice as loud: half the significance, twice the uncertainty.
+    const PeakEvidence loud = peak_evidence(peak_on_background(61, 51, pk, c0, curv, mean, 2 * sd, 7), pk, 5.0, mm_per_px);
+    EXPECT_NEAR(loud.significance, 0.5 * e.significance, 0.06 * e.significance);
+    EXPECT_NEAR(loud.uncertainty_mm, 2.0 * e.uncertainty_mm, 0.1 * e.uncertainty_mm);
+}
+
+TEST(TrackGuard, PeakEvidenceNeedsAPeakInsideItsMapAndABackground) {
+    const ImageF m = peak_on_background(41, 41, {20, 20}, 0.9, 0.02, 0.1, 0.05, 3);
+    EXPECT_TRUE(peak_evidence(m, {20, 20}, 5.0, 1.0).valid);
+    EXPECT_TRUE(peak_evidence(m, {20, 20}, 5.0, 1.0).best);
+    // Not the map's best match: a rival elsewhere, or the peak's own top two pixels away.
+    ImageF rival = m;
+    rival.at(5, 5) = 0.95f;
+    EXPECT_FALSE(peak_evidence(rival, {20, 20}, 5.0, 1.0).best);
+    EXPECT_FALSE(peak_evidence(m, {22, 20}, 5.0, 1.0).best);
+    EXPECT_TRUE(peak_evidence(m, {21, 20}, 5.0, 1.0).best);  // a pixel off: the sub-pixel peak's rounding
+    EXPECT_FALSE(peak_evidence(m, {0, 20}, 5.0, 1.0).valid);   // on the map's edge: the peak may lie beyond
+    EXPECT_FALSE(peak_evidence(m, {20, 40}, 5.0, 1.0).valid);
+    EXPECT_TRUE(peak_evidence(m, {20, 20}, 5.0, 1.0).background);
+    const PeakEvidence narrow = peak_evidence(m, {20, 20}, 20.0, 1.0);  // the map is mostly the peak's own disc
+    EXPECT_TRUE(narrow.valid);
+    EXPECT_FALSE(narrow.background);
+    EXPECT_EQ(narrow.uncertainty_mm, 0.0);
+    EXPECT_FALSE(peak_evidence(ImageF(), {0, 0}, 5.0, 1.0).valid);
+    // A flat background (sd 0) and a flat top give finite numbers, not NaN.
+    ImageF flat(21, 21, 0.2f);
+    flat.at(10, 10) = 0.9f;
+    const PeakEvidence f = peak_evidence(flat, {10, 10}, 3.0, 1.0);
+    EXPECT_TRUE(f.valid);
+    EXPECT_TRUE(std::isfinite(f.significance) && std::isfinite(f.uncertainty_mm));
+    EXPECT_GT(f.significance, 1e3);
+}
+
 }  // namespace
 TEST(TrackGuard, AScanWithoutAClockBoundsNeighboursByTheLargestStepOnly) {
     GuardOptions o;  // neighbours within 5 mm or 40 mm/s, never more than 25 mm

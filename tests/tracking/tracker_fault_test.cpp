@@ -95,5 +95,61 @@ TEST(TrackerFaults, WrongAnatomyMatchOfTheFirstSearchIsNeverOkAndTheTrackReturns
                             std::to_string(length) + " frames");
 }
 
+// A second-search answer that creeps away from the tumour, 0.3 px (0.16 mm) more each frame for
+// 30 frames (to 9 px, 4.7 mm): slow enough for the neighbour check (5 mm) and, for most of the
+// way, the 3D model. The search's map is the image's (only its answer is wrong), so the answer is
+// no longer the map's best match once it is more than a pixel off: the rule promises that no
+// frame more than 2 mm off is ok (in fact none more than 1.5 px), and the track is back after.
+TEST(TrackerFaults, ASecondSearchAnswerDriftingAwayIsNeverOkBeyondTwoMillimetres) {
+    constexpr int kDrift = 30, kRun = kFaultStart + kDrift + 10;
+    Rig rig(test::small_geometry(kRun), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g, TrackerOptions{});
+    int last_bad = kFaultStart + kDrift - 1, ok_beyond_2mm = 0, ok_during = 0;
+    for (int i = 0; i < kRun; ++i) {
+        const bool inject = i >= kFaultStart && i < kFaultStart + kDrift;
+        const double off_px = inject ? 0.3 * (i - kFaultStart + 1) : 0.0;
+        rig.backend.second_fault = inject ? std::optional<glm::dvec2>(glm::dvec2(0.0, off_px)) : std::nullopt;
+        const Frame f = breathing_frame(i);
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        const double e = error_px(r, rig.c0, f);
+        if (i < kFaultStart) EXPECT_EQ(r.status, TrackStatus::Ok) << "clean frame " << i;
+        if (inject && r.status == TrackStatus::Ok) {
+            ++ok_during;
+            if (!(e <= 2.0 * kPxPerMm)) ++ok_beyond_2mm;
+            EXPECT_LE(off_px, 1.5) << "frame " << i << ": an answer " << off_px << " px off was ok";
+        }
+        if (!inject && i >= kFaultStart && !(trusted(r) && e < 1.0)) last_bad = i;
+    }
+    EXPECT_EQ(ok_beyond_2mm, 0);
+    EXPECT_LE(last_bad - (kFaultStart + kDrift - 1), 4) << "frames after the drift until the track is back";
+    EXPECT_LE(ok_during, 5);
+}
+
+// Bounded following: the tumour itself moves away from its planned position relative to the
+// anatomy, 1 px per frame to 48 px (25 mm at the isocentre), beyond a 10 mm motion margin. The
+// tracker follows while it is inside the allowed region; beyond it no frame is trusted (the
+// search never looks there), so no trusted position is ever outside the region or far from the
+// truth (issue #18: the largest error of a trusted frame <= 15 mm; here <= 1 px).
+TEST(TrackerFaults, ATumourLeavingTheAllowedRegionIsNeverTrustedOutsideIt) {
+    constexpr int kRun = 60;
+    constexpr double kMarginMm = 10.0;
+    Rig rig(test::small_geometry(kRun), glm::dvec3(0.0));
+    TrackerOptions o;
+    o.motion_margin_mm = kMarginMm;
+    Tracker tracker(rig.backend, rig.scene, rig.g, o);
+    int trusted_inside = 0, trusted_outside = 0;
+    double worst_trusted_px = 0.0;
+    for (int i = 0; i < kRun; ++i) {
+        const Frame f{{0.4, -0.3}, {0.0, std::min(48.0, std::max(0.0, i - 10.0))}};
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        if (!trusted(r)) continue;
+        worst_trusted_px = std::max(worst_trusted_px, error_px(r, rig.c0, f));
+        (f.tumor_shift.y * (1.0 / kPxPerMm) <= kMarginMm ? trusted_inside : trusted_outside) += 1;
+    }
+    EXPECT_GE(trusted_inside, 15);  // followed while inside
+    EXPECT_EQ(trusted_outside, 0);
+    EXPECT_LE(worst_trusted_px, 1.0);
+}
+
 }  // namespace
 }  // namespace lt

@@ -342,8 +342,12 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
     e.model_distance = guard_.model_distance(ray.origin_mm, ray.dir);
     e.model = !(e.model_distance > opts_.guard.model_sigmas);
     e.anatomy = r.full_search || !(glm::length(s - anatomy_.predicted_px()) * mm_per_px > opts_.anatomy_tolerance_mm);
-    const double excl2 = std::max(2.0, 0.5 * std::min(f.T.w, f.T.h));  // the second search's own exclusion
-    const PeakEvidence pe = peak_evidence(found.map, found.map_peak, excl2, mm_per_px);
+    // The peak's own disc: the second search's exclusion (half the template's side), or where the
+    // corridor is too narrow to leave a background beyond it (a 10 mm margin), the peak's half
+    // width (a quarter of the side).
+    const double side = std::min(f.T.w, f.T.h);
+    PeakEvidence pe = peak_evidence(found.map, found.map_peak, std::max(2.0, 0.5 * side), mm_per_px);
+    if (pe.valid && !pe.background) pe = peak_evidence(found.map, found.map_peak, std::max(2.0, 0.25 * side), mm_per_px);
     r.peak_significance = pe.significance;
     r.peak_uncertainty_mm = pe.uncertainty_mm;
     e.peak = pe.valid && pe.best && !(pe.background && pe.uncertainty_mm > opts_.guard.max_peak_uncertainty_mm);

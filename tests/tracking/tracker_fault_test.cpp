@@ -112,7 +112,9 @@ TEST(TrackerFaults, ASecondSearchAnswerDriftingAwayIsNeverOkBeyondTwoMillimetres
         const Frame f = breathing_frame(i);
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
         const double e = error_px(r, rig.c0, f);
-        if (i < kFaultStart) EXPECT_EQ(r.status, TrackStatus::Ok) << "clean frame " << i;
+        if (i < kFaultStart) {
+            EXPECT_EQ(r.status, TrackStatus::Ok) << "clean frame " << i;
+        }
         if (inject && r.status == TrackStatus::Ok) {
             ++ok_during;
             if (!(e <= 2.0 * kPxPerMm)) ++ok_beyond_2mm;

@@ -30,20 +30,31 @@ const std::vector<Entry>& entries() {
          "Digitally reconstructed radiographs of the CT at the geometry's angles (line integrals).\n"},
         {"track",
          "lungtrack track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
-         "                 [--backend cpu|gl|auto] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n",
+         "                 [--backend cpu|gl|auto] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n"
+         "                 [--follow [--timeout-s S]]\n",
          "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
          "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
          "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"
          "First the patient's setup error (3 shifts, 3 rotations about the isocentre) is registered on 12\n"
-         "projections and the CT posed by it (--register-pose auto|on|off; summary.json \"setup_pose\").\n"
+         "projections and the CT posed by it (--register-pose auto|on|off; summary.json \"setup_pose\"; not with\n"
+         "--follow).\n"
+         "--follow tracks the frames as the scan writes them (the geometry lists the planned frames; a frame\n"
+         "still being written is waited for), appends each row to DIR/track.live.csv as it is found, records\n"
+         "the latency from a file's completion to its row (summary.json \"latency_ms\"), and ends when every\n"
+         "planned frame is tracked or after S seconds (default 30) without a new one.\n"
          "--backend: cpu (the default, the reference), gl (fails when no GL 4.5 context can be made), or auto\n"
          "(gl where it can run, else cpu with a one-line notice); the same for drr and demo.\n"},
+        {"replay",
+         "lungtrack replay --from SERIES_DIR --to DIR [--fps F] [--quiet]\n",
+         "Writes a recorded series into DIR as a scanner would: geometry.json first, then each frame at its\n"
+         "time_s (or F frames per second), by a temporary name and a rename. For track --follow and view --follow.\n"},
         {"view",
          "lungtrack view   [--results DIR] [same inputs as track] [--backend auto|gl|cpu] [--script F] [--screenshot P]\n",
          "The QA workstation window over DIR: scrub the angles, mark misses (M) with notes. The inputs the\n"
-         "results remember are used unless given again (a changed file is reported as a warning). The tracker\n"
-         "computes in the window's GL context (auto, the default; a CPU thread with a notice where it cannot;\n"
-         "--backend gl: fail instead) or on a CPU thread (--backend cpu).\n"},
+         "results remember are used unless given again (a changed file is reported as a warning). With --ct and\n"
+         "--tumor it tracks as it shows; --follow [--timeout-s S] tracks and shows each frame as the scan writes it.\n"
+         "The tracker computes in the window's GL context (auto, the default; a CPU thread with a notice where\n"
+         "it cannot; --backend gl: fail instead) or on a CPU thread (--backend cpu).\n"},
         {"report",
          "lungtrack report --results DIR --out DIR [--geometry G] [--groundtruth GT.csv] [--quiet]\n",
          "The QA report of tracked results with the physicist's marks: OUT/report.pdf (cover with inputs and\n"

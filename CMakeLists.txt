@@ -58,6 +58,7 @@ add_subdirectory(tracking)
 add_subdirectory(app)
 add_subdirectory(tools/gpucheck)
 add_subdirectory(tools/motion3d-sweep)
+add_subdirectory(tools/long-functions)
 
 enable_testing()
 add_subdirectory(tests)

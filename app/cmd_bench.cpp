@@ -11,10 +11,10 @@
 #include <memory>
 
 #include "app/args.h"
-#include "app/bench/bench_plot.h"
 #include "app/bench/bench_sections.h"
 #include "app/commands.h"
 #include "app/format.h"
+#include "app/plot/scatter.h"
 #include "app/system_info.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -26,6 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace lt::bench;
+using plot::ScatterPoint;
+using plot::ScatterSpec;
 
 std::string machine_description() {
     const std::string model = cpu_model();
@@ -50,17 +52,17 @@ std::string plastimatch_version() {
 
 // Zero error cannot sit on a log axis: drawn at a floor a decade under the smallest error,
 // and labelled as exact.
-void floor_zero_errors(PlotSpec& spec) {
+void floor_zero_errors(ScatterSpec& spec) {
     double smallest = INFINITY;
-    for (const PlotPoint& p : spec.points)
+    for (const ScatterPoint& p : spec.points)
         if (p.y > 0 && std::isfinite(p.y)) smallest = std::min(smallest, p.y);
     if (!std::isfinite(smallest)) return;
-    for (PlotPoint& p : spec.points)
+    for (ScatterPoint& p : spec.points)
         if (p.y == 0.0) p.y = smallest / 10.0, p.label += " (err 0)";
 }
 
 // A plot of the rows picked by `take`, with the Pareto front over (time, error(row)).
-std::string plot_rows(const std::string& dir, const std::string& file, PlotSpec spec, const BenchReport& rep,
+std::string plot_rows(const std::string& dir, const std::string& file, ScatterSpec spec, const BenchReport& rep,
                       const std::function<bool(const BenchRow&)>& take, const std::function<double(const BenchRow&)>& error,
                       const std::function<int(const BenchRow&)>& group, const std::function<std::string(const BenchRow&)>& label) {
     std::vector<const BenchRow*> rows;
@@ -71,7 +73,7 @@ std::string plot_rows(const std::string& dir, const std::string& file, PlotSpec 
     for (const BenchRow* r : rows) t.push_back(r->time.median_s), e.push_back(error(*r));
     const auto front = pareto_front(t, e);
     for (std::size_t i = 0; i < rows.size(); ++i) {
-        PlotPoint p;
+        ScatterPoint p;
         p.x = t[i];
         p.y = e[i];
         p.label = label(*rows[i]);
@@ -80,12 +82,12 @@ std::string plot_rows(const std::string& dir, const std::string& file, PlotSpec 
         spec.points.push_back(p);
     }
     if (spec.log_y) floor_zero_errors(spec);
-    write_scatter_png((fs::path(dir) / file).string(), spec);
+    plot::write_scatter_png((fs::path(dir) / file).string(), spec);
     return file;
 }
 
-PlotSpec make_spec(const std::string& title, const std::string& x_label, const std::string& y_label) {
-    PlotSpec s;
+ScatterSpec make_spec(const std::string& title, const std::string& x_label, const std::string& y_label) {
+    ScatterSpec s;
     s.title = title;
     s.x_label = x_label;
     s.y_label = y_label;
@@ -140,6 +142,68 @@ void recommend(BenchReport& rep) {
     if (acc) rep.recommendations.push_back("tracking, accuracy: " + desc(acc) + ": the best success rate, then the lowest median error");
 }
 
+// The GL context the GL rows run on, or none (--no-gl, or no context: noted, not fatal).
+std::unique_ptr<GlContext> open_gl(bool no_gl, BenchConfig& cfg, BenchReport& rep) {
+    std::unique_ptr<GlContext> gl;
+    if (no_gl) {
+        rep.gl = "not measured (--no-gl)";
+        return gl;
+    }
+    try {
+        gl = GlContext::create_headless();
+        cfg.gl = gl.get();
+        const std::string renderer = gl->info().renderer;
+        cfg.gl_engine = renderer.find("llvmpipe") != std::string::npos ? "gl-llvmpipe" : "gl-" + renderer.substr(0, renderer.find(' '));
+        rep.gl = gl->describe();
+        if (cfg.gl_engine == "gl-llvmpipe")
+            rep.notes.push_back("GL rows ran on llvmpipe, Mesa's CPU rasteriser: they show the GL passes work "
+                                "and what they cost on this CPU, not GPU speed (no GPU in this session)");
+    } catch (const GlError& e) {
+        rep.gl = std::string("none: ") + e.what();
+        rep.notes.push_back("no GL rows: " + std::string(e.what()));
+    }
+    return gl;
+}
+
+// How many projections the series, the sweeps and the GL series run (--max-projections caps all).
+void choose_projection_counts(const Args& a, std::size_t total, BenchConfig& cfg) {
+    const std::size_t cap = a.has("max-projections") ? std::size_t(a.int_or("max-projections", 1, 1, 1 << 20)) : total;
+    cfg.series_projections = std::min(total, cap);
+    cfg.sweep_projections = std::min(
+        cfg.series_projections, std::size_t(a.int_or("sweep-projections", cfg.quick ? 24 : 120, 1, 1 << 20)));
+    cfg.gl_series_projections = std::min(cfg.series_projections, std::size_t(cfg.quick ? 12 : 60));
+}
+
+// bench_drr.png, bench_search.png, bench_track.png (those with rows), listed in rep.plots.
+void write_plots(const std::string& out, const std::string& preset, const BenchConfig& cfg, BenchReport& rep) {
+    const std::string gl_group = cfg.gl ? cfg.gl_engine + " (ours)" : "gl (ours)";
+    ScatterSpec drr_plot = make_spec("DRR: time vs RMS error against the CPU exact DRR (" + preset + " preset)", "median time per DRR [s]",
+                      "RMS error [% of the exact DRR's RMS]");
+    drr_plot.group_names = {"cpu (ours)", gl_group, "plastimatch"};
+    std::string f = plot_rows(
+        out, "bench_drr.png", drr_plot, rep, [](const BenchRow& r) { return r.section == "drr" || r.section == "sweep-drr"; },
+        [](const BenchRow& r) { return r.rel_rms_pct; }, engine_group,
+        [](const BenchRow& r) { return r.variant.substr(0, r.variant.find(" (")); });
+    if (!f.empty()) rep.plots.push_back(f);
+
+    ScatterSpec search_plot = make_spec("Cross search: time vs max |CC error| against our double reference", "median time per search [s]",
+                         "max |delta CC|");
+    search_plot.group_names = {"cpu (ours)", gl_group, "", "opencv matchTemplate"};
+    f = plot_rows(out, "bench_search.png", search_plot, rep, [](const BenchRow& r) { return r.section == "search"; },
+                  [](const BenchRow& r) { return r.err_max; }, engine_group, [](const BenchRow& r) { return r.variant; });
+    if (!f.empty()) rep.plots.push_back(f);
+
+    ScatterSpec track_plot = make_spec("Tracking sweeps: time per projection vs median error (" + std::to_string(cfg.sweep_projections) +
+                            " projections)",
+                        "median time per projection [s]", "median error at isocentre [mm]");
+    track_plot.log_y = false;
+    track_plot.group_names = {"cpu (ours)"};
+    f = plot_rows(out, "bench_track.png", track_plot, rep, [](const BenchRow& r) { return r.section == "sweep-track"; },
+                  [](const BenchRow& r) { return r.median_mm; }, [](const BenchRow&) { return 0; },
+                  [](const BenchRow& r) { return r.variant + " " + format_double("%.0f%%", 100.0 * r.within_2mm); });
+    if (!f.empty()) rep.plots.push_back(f);
+}
+
 }  // namespace
 
 int cmd_bench(const CommandArgs& argv) {
@@ -153,9 +217,7 @@ int cmd_bench(const CommandArgs& argv) {
     const std::string preset = a.str_or("preset", cfg.quick ? "small" : "clinical");
     if (preset != "small" && preset != "clinical") throw UsageError("option --preset: '" + preset + "' is not small or clinical");
 
-    std::error_code ec;
-    fs::create_directories(fs::path(out) / "work", ec);
-    if (ec) throw UsageError("cannot create output folder '" + out + "': " + ec.message());
+    create_output_folder((fs::path(out) / "work").string());
     cfg.work_dir = (fs::path(out) / "work").string();
 
     BenchReport rep;
@@ -167,32 +229,9 @@ int cmd_bench(const CommandArgs& argv) {
     const BenchInputs in = prepare_inputs((fs::path(out) / "cache").string(), preset, variant, cfg.log);
     if (variant != "none") rep.preset += ", variant `" + variant + "`";
     if (!in.from_cache) rep.notes.push_back("inputs simulated in " + format_double("%.1f", in.synth_s) + " s (then cached)");
+    choose_projection_counts(a, in.geometry.projections.size(), cfg);
 
-    const std::size_t total = in.geometry.projections.size();
-    const std::size_t cap = a.has("max-projections") ? std::size_t(a.int_or("max-projections", 1, 1, 1 << 20)) : total;
-    cfg.series_projections = std::min(total, cap);
-    cfg.sweep_projections = std::min(
-        cfg.series_projections, std::size_t(a.int_or("sweep-projections", cfg.quick ? 24 : 120, 1, 1 << 20)));
-    cfg.gl_series_projections = std::min(cfg.series_projections, std::size_t(cfg.quick ? 12 : 60));
-
-    std::unique_ptr<GlContext> gl;
-    if (a.flag("no-gl")) {
-        rep.gl = "not measured (--no-gl)";
-    } else {
-        try {
-            gl = GlContext::create_headless();
-            cfg.gl = gl.get();
-            const std::string renderer = gl->info().renderer;
-            cfg.gl_engine = renderer.find("llvmpipe") != std::string::npos ? "gl-llvmpipe" : "gl-" + renderer.substr(0, renderer.find(' '));
-            rep.gl = gl->describe();
-            if (cfg.gl_engine == "gl-llvmpipe")
-                rep.notes.push_back("GL rows ran on llvmpipe, Mesa's CPU rasteriser: they show the GL passes work "
-                                    "and what they cost on this CPU, not GPU speed (no GPU in this session)");
-        } catch (const GlError& e) {
-            rep.gl = std::string("none: ") + e.what();
-            rep.notes.push_back("no GL rows: " + std::string(e.what()));
-        }
-    }
+    const std::unique_ptr<GlContext> gl = open_gl(a.flag("no-gl"), cfg, rep);
     cfg.plastimatch = !a.flag("no-peers") && on_path("plastimatch");
     rep.plastimatch = a.flag("no-peers") ? "not measured (--no-peers)"
                       : cfg.plastimatch ? plastimatch_version() + " (on PATH)"
@@ -203,32 +242,7 @@ int cmd_bench(const CommandArgs& argv) {
     bench_series(cfg, in, rep);
     link_peers(rep.rows);
     recommend(rep);
-
-    PlotSpec drr_plot = make_spec("DRR: time vs RMS error against the CPU exact DRR (" + preset + " preset)", "median time per DRR [s]",
-                      "RMS error [% of the exact DRR's RMS]");
-    drr_plot.group_names = {"cpu (ours)", cfg.gl ? cfg.gl_engine + " (ours)" : "gl (ours)", "plastimatch"};
-    std::string f = plot_rows(
-        out, "bench_drr.png", drr_plot, rep, [](const BenchRow& r) { return r.section == "drr" || r.section == "sweep-drr"; },
-        [](const BenchRow& r) { return r.rel_rms_pct; }, engine_group,
-        [](const BenchRow& r) { return r.variant.substr(0, r.variant.find(" (")); });
-    if (!f.empty()) rep.plots.push_back(f);
-
-    PlotSpec search_plot = make_spec("Cross search: time vs max |CC error| against our double reference", "median time per search [s]",
-                         "max |delta CC|");
-    search_plot.group_names = {"cpu (ours)", cfg.gl ? cfg.gl_engine + " (ours)" : "gl (ours)", "", "opencv matchTemplate"};
-    f = plot_rows(out, "bench_search.png", search_plot, rep, [](const BenchRow& r) { return r.section == "search"; },
-                  [](const BenchRow& r) { return r.err_max; }, engine_group, [](const BenchRow& r) { return r.variant; });
-    if (!f.empty()) rep.plots.push_back(f);
-
-    PlotSpec track_plot = make_spec("Tracking sweeps: time per projection vs median error (" + std::to_string(cfg.sweep_projections) +
-                            " projections)",
-                        "median time per projection [s]", "median error at isocentre [mm]");
-    track_plot.log_y = false;
-    track_plot.group_names = {"cpu (ours)"};
-    f = plot_rows(out, "bench_track.png", track_plot, rep, [](const BenchRow& r) { return r.section == "sweep-track"; },
-                  [](const BenchRow& r) { return r.median_mm; }, [](const BenchRow&) { return 0; },
-                  [](const BenchRow& r) { return r.variant + " " + format_double("%.0f%%", 100.0 * r.within_2mm); });
-    if (!f.empty()) rep.plots.push_back(f);
+    write_plots(out, preset, cfg, rep);
 
     write_text_atomically((fs::path(out) / "bench.csv").string(), to_csv(rep));
     write_text_atomically((fs::path(out) / "bench.md").string(), to_markdown(rep));

@@ -9,6 +9,7 @@
 #include "app/args.h"
 #include "app/commands.h"
 #include "app/convert.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
 #include "io/metaimage.h"
@@ -55,9 +56,7 @@ int cmd_convert(const CommandArgs& argv) {
     VolumeU8 tumor;
     if (a.has("rtstruct")) tumor = read_tumor_input(a.str("rtstruct"), a.str("structure"), ct, info);
 
-    std::error_code ec;
-    std::filesystem::create_directories(out, ec);
-    if (!std::filesystem::is_directory(out)) throw UsageError("cannot create output folder '" + out + "'");
+    create_output_folder(out);
     const std::string ct_out = out + "/ct.mha", tumor_out = out + "/tumor.mha";
     const MetaElementType stored = hu_storage(ct);
     write_metaimage(ct_out, ct, stored, true);

@@ -1,6 +1,4 @@
 // lungtrack drr: CPU reference DRRs of a CT for every projection of a geometry.json.
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -12,6 +10,9 @@
 #include "app/backend_args.h"
 #include "app/geometry_args.h"
 #include "app/commands.h"
+#include "app/format.h"
+#include "app/progress.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "io/case_inputs.h"
 #include "io/geometry_json.h"
@@ -40,6 +41,67 @@ std::string numbered(const std::string& dir, std::size_t i, const char* ext) {
     return (std::filesystem::path(dir) / name).string();
 }
 
+// The attenuation volume to project: the CT (its tumour-free or tumour-only version) in mu.
+MuVolume read_drr_volume(const Args& a, const std::string& ct_path, DrrMode mode, double mu_water) {
+    CaseInfo case_info;
+    VolumeF hu = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
+    VolumeU8 label;
+    if (a.has("tumor")) label = read_tumor_input(a.str("tumor"), a.str_or("structure", ""), hu, case_info);
+    if (mode == DrrMode::TumorFree) hu = make_tumor_free_hu(hu, label);
+    if (mode == DrrMode::TumorOnly) hu = make_tumor_only_hu(hu, label);
+    return make_mu_volume(hu_volume_to_mu(hu, mu_water));
+}
+
+// CPU, or GL: one headless context, the volume uploaded once, then one pass per projection.
+class DrrRenderer {
+public:
+    DrrRenderer(const MuVolume& vol, const DrrOptions& opts, bool use_gl) : vol_(vol), opts_(opts) {
+        if (!use_gl) return;
+        ctx_ = GlContext::create_headless();
+        gl_vol_ = std::make_unique<GlVolume>(vol);
+        drr_ = std::make_unique<GlDrr>(*ctx_);
+        std::printf("drr: GL %s\n", ctx_->describe().c_str());
+    }
+    ImageF render(const ViewGeometry& view) const {
+        return drr_ ? drr_->render(*gl_vol_, view, opts_) : render_drr_cpu(vol_, view, opts_);
+    }
+
+private:
+    const MuVolume& vol_;
+    DrrOptions opts_;
+    std::unique_ptr<GlContext> ctx_;
+    std::unique_ptr<GlVolume> gl_vol_;
+    std::unique_ptr<GlDrr> drr_;
+};
+
+// One window/level for the whole series (from the first DRR), so previews compare.
+void series_window_level(const ImageF& first, float& level, float& window) {
+    auto_window_level(first, level, window);
+    if (window > 0.0f) return;
+    const float hi = *std::max_element(first.px.begin(), first.px.end());
+    level = 0.5f * hi;
+    window = hi > 0.0f ? hi : 1.0f;
+}
+
+// Renders and writes drr_NNNN.exr and .png per projection; returns the render times (s).
+std::vector<double> render_series(const CbctGeometry& g, const DrrRenderer& drr, const std::string& out_dir) {
+    const std::size_t n = g.projections.size();
+    std::vector<double> render_s;
+    float level = 0.0f, window = 0.0f;
+    Progress bar("drr", n, false);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const ImageF img = drr.render(ViewGeometry::make(g, i));
+        render_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        if (i == 0) series_window_level(img, level, window);
+        write_exr(numbered(out_dir, i, "exr"), img);
+        write_png_preview(numbered(out_dir, i, "png"), img, level, window);
+        bar.update(i + 1, format_double("angle %7.2f deg", g.projections[i].angle_deg) +
+                              format_double("  %.3f s/DRR", render_s.back()));
+    }
+    return render_s;
+}
+
 }  // namespace
 
 int cmd_drr(const CommandArgs& argv) {
@@ -49,7 +111,6 @@ int cmd_drr(const CommandArgs& argv) {
     const std::string ct_path = a.str("ct"), geometry_path = a.str("geometry"), out_dir = a.str("out");
     const DrrMode mode = parse_mode(a.str_or("mode", "full"));
     DrrOptions opts;
-    const bool use_gl = backend == BackendKind::Gl;
     // "slices" (the paper's two-directional rendering) exists as a GL pass only.
     opts.method = *parse_drr_method(a, "method", "exact", backend, false);
     if (a.has("step-vox") && opts.method != DrrMethod::Trilinear)
@@ -66,68 +127,19 @@ int cmd_drr(const CommandArgs& argv) {
     if (!opts.roi.empty() && !detector.contains(opts.roi))
         throw UsageError("--roi " + a.str("roi") + " is not inside the " + std::to_string(g.detector.cols) + "x" +
                          std::to_string(g.detector.rows) + " detector of " + geometry_path);
-    CaseInfo case_info;
-    VolumeF hu = read_ct_input(ct_path, a.str_or("series", ""), &case_info);
-    VolumeU8 label;
-    if (a.has("tumor")) label = read_tumor_input(a.str("tumor"), a.str_or("structure", ""), hu, case_info);
-    if (mode == DrrMode::TumorFree) hu = make_tumor_free_hu(hu, label);
-    if (mode == DrrMode::TumorOnly) hu = make_tumor_only_hu(hu, label);
-    const MuVolume vol = make_mu_volume(hu_volume_to_mu(hu, mu_water));
-    hu = VolumeF();  // the HU copy is not needed any more
-
-    // GL: one headless context, the volume uploaded once, then one pass per projection.
-    std::unique_ptr<GlContext> gl_ctx;
-    std::unique_ptr<GlVolume> gl_vol;
-    std::unique_ptr<GlDrr> gl_drr;
-    if (use_gl) {
-        gl_ctx = GlContext::create_headless();
-        gl_vol = std::make_unique<GlVolume>(vol);
-        gl_drr = std::make_unique<GlDrr>(*gl_ctx);
-        std::printf("drr: GL %s\n", gl_ctx->describe().c_str());
-    }
-    auto render = [&](const ViewGeometry& view) {
-        if (!use_gl) return render_drr_cpu(vol, view, opts);
-        return gl_drr->render(*gl_vol, view, opts);
-    };
-
+    const MuVolume vol = read_drr_volume(a, ct_path, mode, mu_water);
+    const DrrRenderer drr(vol, opts, backend == BackendKind::Gl);
     for (std::size_t i = 0; i < g.projections.size(); ++i) check_source_outside(vol.mu.grid, ViewGeometry::make(g, i));
 
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec || !std::filesystem::is_directory(out_dir)) throw InputError(out_dir, "cannot create the output folder");
+    create_output_folder(out_dir);
 
-    const bool tty = isatty(fileno(stderr));
-    const std::size_t n = g.projections.size();
-    std::vector<double> render_s;
-    float level = 0.0f, window = 0.0f;
     const auto start = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < n; ++i) {
-        const ViewGeometry view = ViewGeometry::make(g, i);
-        const auto t0 = std::chrono::steady_clock::now();
-        const ImageF img = render(view);
-        render_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-        // One window/level for the whole series (from the first DRR), so previews compare.
-        if (i == 0) {
-            auto_window_level(img, level, window);
-            if (!(window > 0.0f)) {
-                const float hi = *std::max_element(img.px.begin(), img.px.end());
-                level = 0.5f * hi;
-                window = hi > 0.0f ? hi : 1.0f;
-            }
-        }
-        write_exr(numbered(out_dir, i, "exr"), img);
-        write_png_preview(numbered(out_dir, i, "png"), img, level, window);
-        if (tty)
-            std::fprintf(stderr, "\rdrr %zu/%zu  angle %7.2f deg  %.3f s/DRR", i + 1, n, g.projections[i].angle_deg,
-                         render_s.back());
-    }
-    if (tty) std::fputc('\n', stderr);
+    std::vector<double> sorted = render_series(g, drr, out_dir);
     const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::vector<double> sorted = render_s;
     std::sort(sorted.begin(), sorted.end());
     const double median_s = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
     const RectI roi = opts.roi.empty() ? detector : opts.roi;
-    std::printf("drr: wrote %zu DRRs (%dx%d, %s %s, %s) to %s; render median %.4f s/DRR, total %.2f s\n", n, roi.w,
+    std::printf("drr: wrote %zu DRRs (%dx%d, %s %s, %s) to %s; render median %.4f s/DRR, total %.2f s\n", sorted.size(), roi.w,
                 roi.h, to_string(backend).c_str(), to_string(opts.method).c_str(),
                 mode == DrrMode::Full ? "full" : mode == DrrMode::TumorFree ? "tumor-free" : "tumor-only", out_dir.c_str(),
                 median_s, total_s);

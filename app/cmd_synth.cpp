@@ -1,13 +1,13 @@
 // lungtrack synth: the digital dynamic thorax phantom and its simulated CBCT acquisition.
-#include <unistd.h>
-
-#include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/progress.h"
 #include "core/errors.h"
 #include "sim/acquisition.h"
 
@@ -22,44 +22,8 @@ glm::dvec3 vec3_option(const Args& a, const std::string& key, double limit) {
     return {v[0], v[1], v[2]};
 }
 
-// A one-line progress bar on a terminal; a few plain lines otherwise (logs, tests).
-class ProgressBar {
-public:
-    ProgressBar() : tty_(isatty(fileno(stderr)) != 0), t0_(std::chrono::steady_clock::now()) {}
-    void operator()(int done, int total) {
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-        if (tty_) {
-            const int width = 40, fill = int(double(width) * done / total);
-            std::fprintf(stderr, "\rprojections [%s%s] %d/%d  %.1f s", std::string(fill, '#').c_str(),
-                         std::string(width - fill, ' ').c_str(), done, total, s);
-            if (done == total) std::fputc('\n', stderr);
-        } else if (done == total || done * 4 / total != (done - 1) * 4 / total) {
-            std::fprintf(stderr, "projections %d/%d  %.1f s\n", done, total, s);
-        }
-        std::fflush(stderr);
-    }
-
-private:
-    bool tty_;
-    std::chrono::steady_clock::time_point t0_;
-};
-
-}  // namespace
-
-int cmd_synth(const CommandArgs& argv) {
-    const Args a(argv,
-                 {"out", "preset", "variant", "seed", "tumor-diameter-mm", "tumor-lobe", "tumor-center-mm",
-                  "amplitude-si-mm", "amplitude-ap-mm", "amplitude-lr-mm", "period-s", "drift-mm-per-min", "trace",
-                  "photons", "spr", "blur-px", "bone-scale", "projections", "arc-deg", "start-deg", "duration-s",
-                  "detector-offset-mm", "isocenter-mm", "setup-shift-mm", "setup-rotation-deg",
-                  "tumor-volume-change", "heartbeat-mm", "diaphragm-gain", "anatomy-lag-s"},
-                 {"no-noise", "no-motion", "preview", "ct-rescan", "setup-error", "anatomy-motion", "tumor-change"});
-    const std::string out = a.str("out");
-    if (out.empty()) throw UsageError("option --out: empty folder name");
-    sim::SynthConfig c = sim::preset_config(a.str_or("preset", "clinical"));
-    sim::apply_variant(c, a.str_or("variant", "none"));
-
-    c.seed = std::uint64_t(a.int_or("seed", 1, 0, 2147483647));
+// The tumour and the breathing (its amplitudes, period and drift, or a recorded trace).
+void apply_tumor_and_breathing(const Args& a, sim::SynthConfig& c) {
     c.phantom.tumor_diameter_mm = a.number_or("tumor-diameter-mm", c.phantom.tumor_diameter_mm, 5.0, 60.0);
     if (a.has("tumor-lobe")) {
         c.phantom.tumor_lobe = a.str("tumor-lobe");
@@ -81,7 +45,10 @@ int cmd_synth(const CommandArgs& argv) {
         throw UsageError("--trace replaces the breathing model: do not combine it with --amplitude-*, --period-s, "
                          "--drift-mm-per-min or --no-motion");
     if (!c.motion && amplitude_given) throw UsageError("--no-motion contradicts the breathing options");
+}
 
+// The acquisition: physics, the arc and its timing, the detector offset, the isocentre.
+void apply_acquisition(const Args& a, sim::SynthConfig& c) {
     c.physics.photons_per_pixel = a.number_or("photons", c.physics.photons_per_pixel, 10.0, 1e8);
     c.physics.spr = a.number_or("spr", c.physics.spr, 0.0, 5.0);
     c.physics.blur_px = a.number_or("blur-px", c.physics.blur_px, 0.0, 5.0);
@@ -101,11 +68,11 @@ int cmd_synth(const CommandArgs& argv) {
         c.detector_offset_mm = {v[0], v[1]};
     }
     if (a.has("isocenter-mm")) c.isocenter_mm = vec3_option(a, "isocenter-mm", 300.0);
-    c.preview = a.flag("preview");
+}
 
-    // Patient changes (issue #12): each on by its flag, by an option that sets it, or by
-    // --variant realistic.
-    sim::PatientChanges& ch = c.changes;
+// Patient changes (issue #12): each on by its flag, by an option that sets it, or by
+// --variant realistic.
+void apply_patient_changes(const Args& a, sim::PatientChanges& ch) {
     ch.ct_rescan = ch.ct_rescan || a.flag("ct-rescan");
     ch.setup_error = ch.setup_error || a.flag("setup-error") || a.has("setup-shift-mm") || a.has("setup-rotation-deg");
     if (a.has("setup-shift-mm")) ch.setup_shift_mm = vec3_option(a, "setup-shift-mm", 20.0);
@@ -123,9 +90,9 @@ int cmd_synth(const CommandArgs& argv) {
     ch.anatomy.heart_amplitude_mm = a.number_or("heartbeat-mm", ch.anatomy.heart_amplitude_mm, 0.0, 10.0);
     ch.anatomy.diaphragm_gain = a.number_or("diaphragm-gain", ch.anatomy.diaphragm_gain, 0.0, 4.0);
     ch.anatomy.lag_s = a.number_or("anatomy-lag-s", ch.anatomy.lag_s, -2.0, 2.0);
+}
 
-    ProgressBar bar;
-    const sim::SynthReport r = sim::run_synth(c, out, [&](int d, int t) { bar(d, t); });
+void print_synth_report(const sim::SynthConfig& c, const sim::SynthReport& r, const std::string& out) {
     std::printf("synth: %s preset%s, %d projections -> %s\n", c.preset.c_str(),
                 c.variant == "none" ? "" : (", variant " + c.variant).c_str(), c.projections, out.c_str());
     std::printf("synth: tumour centroid (%.1f, %.1f, %.1f) mm, %.2f cm3; isocentre (%.1f, %.1f, %.1f) mm\n",
@@ -141,6 +108,36 @@ int cmd_synth(const CommandArgs& argv) {
                     r.setup.rotation_deg.y, r.setup.rotation_deg.z);
     if (c.changes.anatomy_motion) std::printf("synth: breathing anatomy in %d phase volumes\n", r.phase_volumes);
     std::printf("synth: phantom %.1f s, projections %.1f s, total %.1f s\n", r.phantom_s, r.projections_s, r.total_s);
+}
+
+}  // namespace
+
+int cmd_synth(const CommandArgs& argv) {
+    const Args a(argv,
+                 {"out", "preset", "variant", "seed", "tumor-diameter-mm", "tumor-lobe", "tumor-center-mm",
+                  "amplitude-si-mm", "amplitude-ap-mm", "amplitude-lr-mm", "period-s", "drift-mm-per-min", "trace",
+                  "photons", "spr", "blur-px", "bone-scale", "projections", "arc-deg", "start-deg", "duration-s",
+                  "detector-offset-mm", "isocenter-mm", "setup-shift-mm", "setup-rotation-deg",
+                  "tumor-volume-change", "heartbeat-mm", "diaphragm-gain", "anatomy-lag-s"},
+                 {"no-noise", "no-motion", "preview", "ct-rescan", "setup-error", "anatomy-motion", "tumor-change"});
+    const std::string out = a.str("out");
+    if (out.empty()) throw UsageError("option --out: empty folder name");
+    sim::SynthConfig c = sim::preset_config(a.str_or("preset", "clinical"));
+    sim::apply_variant(c, a.str_or("variant", "none"));
+    c.seed = std::uint64_t(a.int_or("seed", 1, 0, 2147483647));
+    apply_tumor_and_breathing(a, c);
+    apply_acquisition(a, c);
+    c.preview = a.flag("preview");
+    apply_patient_changes(a, c.changes);
+
+    // The projections' progress (the phantom is built before the first one).
+    std::optional<Progress> bar;
+    const sim::SynthReport r = sim::run_synth(c, out, [&](int done, int total) {
+        if (!bar) bar.emplace("synth", std::size_t(std::max(total, 0)), false);
+        bar->update(std::size_t(std::max(done, 0)));
+    });
+    bar.reset();
+    print_synth_report(c, r, out);
     return 0;
 }
 

@@ -16,6 +16,7 @@
 #include "app/workstation.h"
 #include "app/workstation_script.h"
 #include "app/workstation_tracking.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/printable.h"
 #include "io/case_inputs.h"
@@ -100,9 +101,7 @@ int cmd_view(const CommandArgs& argv) {
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
     const std::string screenshot_path = args.str_or("screenshot", "");
     if (with_tracker) {
-        std::error_code ec;
-        std::filesystem::create_directories(results, ec);
-        if (!std::filesystem::is_directory(results)) throw UsageError("cannot create results folder '" + results + "'");
+        create_output_folder(results);
     }
 
     ViewSessionOptions so;

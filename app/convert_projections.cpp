@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/args.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/memory_budget.h"
 #include "io/case_inputs.h"
@@ -40,9 +41,7 @@ int convert_projections(const std::string& scan_path, const std::string& out_dir
     out.values = ProjectionValues::LineIntegral;
     out.i0 = 0.0;
     if (isocenter_mm) out.isocenter_mm = *isocenter_mm;
-    std::error_code ec;
-    fs::create_directories(fs::path(out_dir) / "projections", ec);
-    if (ec) throw UsageError("cannot create output folder '" + out_dir + "': " + ec.message());
+    create_output_folder((fs::path(out_dir) / "projections").string());
     for (std::size_t i = 0; i < frames.size(); ++i) {
         char name[64];
         std::snprintf(name, sizeof name, "projections/proj_%04zu.exr", i);

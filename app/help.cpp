@@ -3,6 +3,8 @@
 #include <utility>
 #include <vector>
 
+#include "app/exit_status.h"
+
 namespace lt {
 namespace {
 
@@ -102,7 +104,9 @@ std::string man_page() {
          "(default: half of the machine's memory). Larger volumes, stacks or images are refused before anything is allocated.\n";
     m += ".SH ENVIRONMENT\n.TP\n.B LT_MEMORY_BUDGET_GB\nThe memory budget, as \\-\\-memory\\-budget\\-gb.\n"
          ".TP\n.B LT_GL_DISABLE\nSet to 1: no GL context is created, as on a machine without OpenGL 4.5 (tests).\n";
-    m += ".SH EXIT STATUS\n0 success; 2 bad input or usage (one line naming the file and the problem); 3 GL, memory, or a file that cannot be written.\n";
+    m += ".SH EXIT STATUS\n";
+    for (const ExitStatusRow& r : exit_status_rows())
+        m += ".TP\n.B " + std::to_string(int(r.status)) + "\n" + troff_escape(r.meaning) + "\n";
     return m;
 }
 

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 
 #include "app/commands.h"
+#include "app/exit_status.h"
 #include "app/help.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -19,7 +20,9 @@ namespace {
 std::string usage() {
     return "usage: lungtrack <command> [options]   (lungtrack help COMMAND for one)\n" + lt::command_list() +
            "any command: --memory-budget-gb G   the most one input may make us allocate (default: half of\n"
-           "             the machine's memory; also LT_MEMORY_BUDGET_GB)\n";
+           "             the machine's memory; also LT_MEMORY_BUDGET_GB)\n"
+           "exit status:\n" +
+           lt::exit_status_table();
 }
 
 // Takes --memory-budget-gb G (or =G) out of the arguments, wherever it is, and hands it to the
@@ -95,23 +98,7 @@ int main(int argc, char** argv) {
         if (cmd == "convert") return lt::cmd_convert(args);
         std::fprintf(stderr, "lungtrack: unknown command '%s'\n%s", lt::printable(cmd, 60).c_str(), usage().c_str());
         return 2;
-    } catch (const lt::InputError& e) {
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), e.what());
-        return 2;
-    } catch (const lt::UsageError& e) {  // may quote what the user typed: escaped too
-        std::fprintf(stderr, "lungtrack %s: error: %s\n", lt::printable(cmd).c_str(), lt::printable(e.what()).c_str());
-        return 2;
-    } catch (const lt::OutputError& e) {  // escaped, hence one line, like InputError
-        std::fprintf(stderr, "lungtrack %s: error: cannot write %s\n", lt::printable(cmd).c_str(), e.what());
-        return 3;
-    } catch (const lt::GlError& e) {
-        std::fprintf(stderr, "lungtrack %s: GL error: %s\n", cmd.c_str(), e.what());
-        return 3;
-    } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "lungtrack %s: error: out of memory\n", cmd.c_str());
-        return 3;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "lungtrack %s: internal error: %s\n", cmd.c_str(), e.what());
-        return 1;
+    } catch (...) {
+        return int(lt::report_current_exception(cmd, stderr));
     }
 }

@@ -76,4 +76,11 @@ void write_text_atomically(const std::string& path, const std::string& contents)
     });
 }
 
+void create_output_folder(const std::string& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (fs::is_directory(dir)) return;
+    throw OutputError(dir, "cannot create the folder: " + (ec ? ec.message() : std::string("something else is in the way")));
+}
+
 }  // namespace lt

@@ -19,4 +19,8 @@ void write_atomically(const std::string& path, const std::function<void(const st
 // Convenience: whole file from a string (OutputError naming `path` when it cannot be written).
 void write_text_atomically(const std::string& path, const std::string& contents);
 
+// Creates the output folder `dir` (and its parents) when missing. OutputError(dir, "cannot
+// create the folder: <why>") when that fails or something other than a folder is in the way.
+void create_output_folder(const std::string& dir);
+
 }  // namespace lt

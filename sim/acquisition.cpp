@@ -279,8 +279,7 @@ SynthReport run_synth(const SynthConfig& c, const std::string& out_dir, const Pr
     auto in_patient = [&](const ViewGeometry& v) { return setup ? setup->view_in_patient(v) : v; };
 
     // The folder only once the inputs proved good (a bad trace or tumour leaves nothing).
-    fs::create_directories(fs::path(out_dir) / "projections", ec);
-    if (ec) throw UsageError("--out " + out_dir + ": cannot create the folder (" + ec.message() + ")");
+    create_output_folder((fs::path(out_dir) / "projections").string());
     write_metaimage((fs::path(out_dir) / "ct.mha").string(), ph.ct_hu, MetaElementType::Short, true);
     write_metaimage((fs::path(out_dir) / "tumor.mha").string(), ph.label, true);
 

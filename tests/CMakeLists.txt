@@ -36,6 +36,13 @@ add_test(NAME gpu_bundle_small
   COMMAND bash ${LT_ROOT}/tools/gpucheck/bundle_test.sh ${LT_ROOT} $<TARGET_FILE:lungtrack-gpucheck> ${LT_TEST_TMP}/gpu_bundle)
 set_tests_properties(gpu_bundle_small PROPERTIES TIMEOUT 120)
 
+# No function in tracking/ or app/ longer than about 80 lines (issue #10), by a brace-counting
+# scan (tools/long-functions). app/cmd_track.cpp is exempt until its split (issue #15) lands.
+add_test(NAME function_length
+  COMMAND lungtrack-long-functions --max-lines 80 --min-functions 500 --exempt app/cmd_track.cpp
+    ${LT_ROOT}/tracking ${LT_ROOT}/app)
+set_tests_properties(function_length PROPERTIES TIMEOUT 60 LABELS core)
+
 # The installed program on its own (cmake --install into a scratch prefix; tests/install_test.cmake).
 add_test(NAME install_runs_from_another_folder
   COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DWORK=${LT_TEST_TMP}/install -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)

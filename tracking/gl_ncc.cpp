@@ -119,19 +119,9 @@ NccPeak GlNcc::search(const ImageF& templ, const RectI& candidates, double exclu
     return search_gpu(t, templ.width, templ.height, candidates, exclusion_px, strategy, map_out);
 }
 
-NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const RectI& candidates, double exclusion_px,
-                          GlNccStrategy strategy, NccMap* map_out) {
-    NccPeak peak;
-    peak.second_cc = -1.0;
-    if (map_out) *map_out = NccMap{};
-    if (tw_ <= 0 || templ_w <= 0 || templ_h <= 0 || templ_w > tw_ || templ_h > th_) return peak;
-    const RectI all{0, 0, tw_ - templ_w + 1, th_ - templ_h + 1};
-    const RectI cand = candidates.empty() ? all : candidates.intersect(all);
-    if (cand.empty()) return peak;
-
+GlNcc::TemplateSums GlNcc::upload_zero_mean_template(const GlBuffer& templ, int templ_w, int templ_h) {
     // Zero-mean template in double, stored as float, on the GPU; its sum and norm from the floats.
     const std::size_t templ_px = std::size_t(templ_w) * std::size_t(templ_h);
-    const double n = double(templ_px);
     if (templ_px > templ_capacity_) {
         templ_capacity_ = templ_px;
         templ_ = make_buffer(templ_capacity_ * sizeof(float));
@@ -153,17 +143,17 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     ctx_.check("NCC template");
     double ts[4] = {0, 0, 0, 0};
     read_buffer(result_, 0, sizeof ts, ts);
-    const double fmean = ts[0], a2_exact = ts[1], fsum = ts[2], a2 = ts[3];
-    const bool flat_template = ncc_is_flat(a2_exact, n, fmean);
-    peak.flat_template = flat_template;
+    return TemplateSums{ts[0], ts[1], ts[2], ts[3]};
+}
 
+void GlNcc::dispatch_map(const RectI& cand, int templ_w, int templ_h, GlNccStrategy strategy, const TemplateSums& ts,
+                         bool flat_template) {
     const std::size_t cells = std::size_t(cand.w) * std::size_t(cand.h);
     if (cells > map_capacity_) {
         map_capacity_ = cells;
         map_ = make_buffer(cells * sizeof(float));
         flat_ = make_buffer(cells * sizeof(unsigned));
     }
-
     if (strategy == GlNccStrategy::Blend && !flat_template) blend_numerator(cand, templ_w, templ_h);
     if (strategy == GlNccStrategy::Fft && !flat_template) fft_numerator(templ_w, templ_h);
     const GlProgram& p = strategy == GlNccStrategy::Tiled   ? tiled_prog_
@@ -180,8 +170,8 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     glProgramUniform2i(p.id(), p.uniform("cand_size"), cand.w, cand.h);
     glProgramUniform1d(p.id(), p.uniform("shift"), shift_);
     glProgramUniform1d(p.id(), p.uniform("total_sq"), total_sq_);
-    glProgramUniform1d(p.id(), p.uniform("templ_sum"), fsum);
-    glProgramUniform1d(p.id(), p.uniform("templ_norm"), std::sqrt(a2));
+    glProgramUniform1d(p.id(), p.uniform("templ_sum"), ts.sum);
+    glProgramUniform1d(p.id(), p.uniform("templ_norm"), std::sqrt(ts.a2));
     glProgramUniform1i(p.id(), p.uniform("flat_template"), flat_template ? 1 : 0);
     p.use();
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, target_id_);
@@ -195,28 +185,29 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     glDispatchCompute(groups(cand.w, 16), groups(cand.h, 16), 1);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
     ctx_.check(("NCC map (" + to_string(strategy) + ")").c_str());
+}
 
-    if (map_out) {
-        NccMap& m = *map_out;
-        m.width = cand.w;
-        m.height = cand.h;
-        m.origin_x = cand.x;
-        m.origin_y = cand.y;
-        m.flat_template = flat_template;
-        std::vector<float> ccf(cells);
-        std::vector<unsigned> fl(cells);
-        read_buffer(map_, 0, cells * sizeof(float), ccf.data());
-        read_buffer(flat_, 0, cells * sizeof(unsigned), fl.data());
-        m.cc.assign(ccf.begin(), ccf.end());
-        m.flat.resize(cells);
-        m.flat_windows = 0;
-        for (std::size_t i = 0; i < cells; ++i) {
-            m.flat[i] = fl[i] ? 1 : 0;
-            m.flat_windows += fl[i] ? 1 : 0;
-        }
+void GlNcc::read_map(const RectI& cand, bool flat_template, NccMap& m) {
+    const std::size_t cells = std::size_t(cand.w) * std::size_t(cand.h);
+    m.width = cand.w;
+    m.height = cand.h;
+    m.origin_x = cand.x;
+    m.origin_y = cand.y;
+    m.flat_template = flat_template;
+    std::vector<float> ccf(cells);
+    std::vector<unsigned> fl(cells);
+    read_buffer(map_, 0, cells * sizeof(float), ccf.data());
+    read_buffer(flat_, 0, cells * sizeof(unsigned), fl.data());
+    m.cc.assign(ccf.begin(), ccf.end());
+    m.flat.resize(cells);
+    m.flat_windows = 0;
+    for (std::size_t i = 0; i < cells; ++i) {
+        m.flat[i] = fl[i] ? 1 : 0;
+        m.flat_windows += fl[i] ? 1 : 0;
     }
-    if (flat_template) return peak;
+}
 
+void GlNcc::find_peak_gpu(const RectI& cand, double exclusion_px, NccPeak& peak) {
     const GlProgram& q = peak_prog_;
     glProgramUniform2i(q.id(), q.uniform("msize"), cand.w, cand.h);
     glProgramUniform1d(q.id(), q.uniform("exclusion_px"), exclusion_px);
@@ -231,7 +222,7 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     read_buffer(result_, 0, sizeof r, r);
     peak.valid = r[0] > 0.5;
     peak.second_cc = r[6];
-    if (!peak.valid) return peak;
+    if (!peak.valid) return;
     if (r[7] >= 0.0) {
         peak.second_x = cand.x + int(r[7]) % cand.w;
         peak.second_y = cand.y + int(r[7]) / cand.w;
@@ -240,6 +231,24 @@ NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const
     peak.y = cand.y + int(r[2]);
     peak.cc = r[3];
     peak.subpixel = glm::dvec2(peak.x + r[4], peak.y + r[5]);
+}
+
+NccPeak GlNcc::search_gpu(const GlBuffer& templ, int templ_w, int templ_h, const RectI& candidates, double exclusion_px,
+                          GlNccStrategy strategy, NccMap* map_out) {
+    NccPeak peak;
+    peak.second_cc = -1.0;
+    if (map_out) *map_out = NccMap{};
+    if (tw_ <= 0 || templ_w <= 0 || templ_h <= 0 || templ_w > tw_ || templ_h > th_) return peak;
+    const RectI all{0, 0, tw_ - templ_w + 1, th_ - templ_h + 1};
+    const RectI cand = candidates.empty() ? all : candidates.intersect(all);
+    if (cand.empty()) return peak;
+
+    const TemplateSums ts = upload_zero_mean_template(templ, templ_w, templ_h);
+    const bool flat_template = ncc_is_flat(ts.a2_exact, double(templ_w) * double(templ_h), ts.mean);
+    peak.flat_template = flat_template;
+    dispatch_map(cand, templ_w, templ_h, strategy, ts, flat_template);
+    if (map_out) read_map(cand, flat_template, *map_out);
+    if (!flat_template) find_peak_gpu(cand, exclusion_px, peak);
     return peak;
 }
 

@@ -71,6 +71,17 @@ private:
     // The FFT strategy's numerator into templ_spec_ (unscaled inverse transform).
     void fft_numerator(int templ_w, int templ_h);
     void fft2(const GlBuffer& data, bool inverse);
+    // search_gpu's steps: the zero-mean template into templ_ with its sums (mean, exact a2, sum,
+    // a2 of the stored floats); the CC map of one strategy into map_/flat_; the map read back;
+    // the peak found on the GPU.
+    struct TemplateSums {
+        double mean = 0.0, a2_exact = 0.0, sum = 0.0, a2 = 0.0;
+    };
+    TemplateSums upload_zero_mean_template(const GlBuffer& templ, int templ_w, int templ_h);
+    void dispatch_map(const RectI& cand, int templ_w, int templ_h, GlNccStrategy strategy, const TemplateSums& ts,
+                      bool flat_template);
+    void read_map(const RectI& cand, bool flat_template, NccMap& m);
+    void find_peak_gpu(const RectI& cand, double exclusion_px, NccPeak& peak);
     GlContext& ctx_;
     GlProgram sat_prog_, sat_naive_prog_, std_prog_, std_naive_prog_, direct_prog_, tiled_prog_, peak_prog_, templ_sum_prog_, templ_prog_;
     GlProgram scan_prog_, blend_prog_, finish_tex_prog_, fft_prog_, fft_pack_prog_, fft_mul_prog_, finish_buf_prog_;

@@ -357,16 +357,18 @@ bool ray_intersection(const std::vector<Ray>& rays, glm::dvec3& point) {
     return std::isfinite(point.x) && std::isfinite(point.y) && std::isfinite(point.z);
 }
 
-Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion3dObservation>& obs_in,
-                                 const glm::dvec3& planned, const Motion3dOptions& opt) {
-    Motion3dResult res;
-    res.method = opt.method;
-    // Times: a scan without them (all zero) is ordered by acquisition, i.e. by angle.
-    res.time_ordered = false;
-    for (const ProjectionEntry& p : g.projections)
-        if (p.time_s != 0.0 && std::isfinite(p.time_s)) res.time_ordered = true;
+namespace {
 
-    std::vector<Motion3dObservation> obs = obs_in;
+// Times: a scan without them (all zero) is ordered by acquisition, i.e. by angle.
+bool has_times(const CbctGeometry& g) {
+    for (const ProjectionEntry& p : g.projections)
+        if (p.time_s != 0.0 && std::isfinite(p.time_s)) return true;
+    return false;
+}
+
+// The observations checked (in the geometry, finite, each projection once) and in time order.
+std::vector<Motion3dObservation> checked_in_order(const CbctGeometry& g, std::vector<Motion3dObservation> obs,
+                                                  bool time_ordered) {
     std::vector<bool> seen(g.projections.size(), false);
     for (const auto& o : obs) {
         if (o.projection >= g.projections.size())
@@ -378,91 +380,244 @@ Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion
         seen[o.projection] = true;
     }
     std::stable_sort(obs.begin(), obs.end(), [&](const Motion3dObservation& a, const Motion3dObservation& b) {
-        if (res.time_ordered && g.projections[a.projection].time_s != g.projections[b.projection].time_s)
+        if (time_ordered && g.projections[a.projection].time_s != g.projections[b.projection].time_s)
             return g.projections[a.projection].time_s < g.projections[b.projection].time_s;
         return a.projection < b.projection;
     });
-    res.frames_used = obs.size();
+    return obs;
+}
 
+// The frames of the observations and which continue their predecessor.
+struct Frames {
     std::vector<Frame> frames;
     std::vector<bool> continues;
-    // Frames and neighbours of `obs` (again after outliers leave it).
-    auto build = [&]() {
-        frames.clear();
-        frames.reserve(obs.size());
-        for (const auto& o : obs) {
-            Frame f;
-            f.view = ViewGeometry::make(g, o.projection);
-            f.cr = glm::dvec2(o.u_px, o.v_px);
-            f.ray = f.view.ray_through(o.u_px, o.v_px);
-            frames.push_back(f);
-        }
-        // Neighbours in time: consecutive projections, and (with times) no pause longer than
-        // 1.5 median frame intervals. Smoothing and plots never reach across a gap.
-        continues.assign(obs.size(), false);
-        double median_dt = 0.0;
-        if (res.time_ordered && obs.size() > 1) {
-            std::vector<double> dts;
-            for (std::size_t i = 1; i < obs.size(); ++i)
-                dts.push_back(g.projections[obs[i].projection].time_s - g.projections[obs[i - 1].projection].time_s);
-            median_dt = percentile(dts, 0.5);
-        }
-        for (std::size_t i = 1; i < obs.size(); ++i) {
-            const auto &a = g.projections[obs[i - 1].projection], &b = g.projections[obs[i].projection];
-            bool next = obs[i].projection == obs[i - 1].projection + 1;
-            if (res.time_ordered) next = next && (b.time_s - a.time_s) <= 1.5 * median_dt;
-            continues[i] = next;
-        }
-        res.frames_used = obs.size();
-    };
-    build();
-
-    auto make_points = [&](auto position_of) {
-        res.trajectory.clear();
-        for (std::size_t i = 0; i < obs.size(); ++i) {
-            Motion3dPoint pt;
-            pt.projection = obs[i].projection;
-            pt.time_s = g.projections[pt.projection].time_s;
-            pt.angle_deg = g.projections[pt.projection].angle_deg;
-            pt.position_mm = position_of(i);
-            pt.continues = continues[i];
-            res.trajectory.push_back(pt);
-        }
-    };
-    auto baseline = [&](Motion3dStatus status, const std::string& why) {
-        res.status = status;
-        res.message = why;
-        res.method = Motion3dMethod::IsoPlane;
-        make_points([&](std::size_t i) { return on_plane_through(frames[i], planned); });
-        res.mean_mm = planned;
-        sample_moments(res, true);
-        return res;
-    };
-
-    if (opt.method == Motion3dMethod::IsoPlane) {
-        if (obs.empty()) return baseline(Motion3dStatus::TooFewFrames, "no trusted frames");
-        baseline(Motion3dStatus::Ok, "");
-        return res;
+};
+Frames build_frames(const CbctGeometry& g, const std::vector<Motion3dObservation>& obs, bool time_ordered) {
+    Frames fr;
+    fr.frames.reserve(obs.size());
+    for (const auto& o : obs) {
+        Frame f;
+        f.view = ViewGeometry::make(g, o.projection);
+        f.cr = glm::dvec2(o.u_px, o.v_px);
+        f.ray = f.view.ray_through(o.u_px, o.v_px);
+        fr.frames.push_back(f);
     }
+    // Neighbours in time: consecutive projections, and (with times) no pause longer than
+    // 1.5 median frame intervals. Smoothing and plots never reach across a gap.
+    fr.continues.assign(obs.size(), false);
+    double median_dt = 0.0;
+    if (time_ordered && obs.size() > 1) {
+        std::vector<double> dts;
+        for (std::size_t i = 1; i < obs.size(); ++i)
+            dts.push_back(g.projections[obs[i].projection].time_s - g.projections[obs[i - 1].projection].time_s);
+        median_dt = percentile(dts, 0.5);
+    }
+    for (std::size_t i = 1; i < obs.size(); ++i) {
+        const auto &a = g.projections[obs[i - 1].projection], &b = g.projections[obs[i].projection];
+        bool next = obs[i].projection == obs[i - 1].projection + 1;
+        if (time_ordered) next = next && (b.time_s - a.time_s) <= 1.5 * median_dt;
+        fr.continues[i] = next;
+    }
+    return fr;
+}
+
+// One trajectory point per observation at position_of(i).
+template <class PositionOf>
+std::vector<Motion3dPoint> trajectory_points(const CbctGeometry& g, const std::vector<Motion3dObservation>& obs,
+                                             const Frames& fr, PositionOf position_of) {
+    std::vector<Motion3dPoint> t;
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+        Motion3dPoint pt;
+        pt.projection = obs[i].projection;
+        pt.time_s = g.projections[pt.projection].time_s;
+        pt.angle_deg = g.projections[pt.projection].angle_deg;
+        pt.position_mm = position_of(i);
+        pt.continues = fr.continues[i];
+        t.push_back(pt);
+    }
+    return t;
+}
+
+// The naive baseline (every ray cut by the plane through the planned position), with why.
+Motion3dResult& iso_plane(Motion3dResult& res, Motion3dStatus status, const std::string& why, const CbctGeometry& g,
+                          const std::vector<Motion3dObservation>& obs, const Frames& fr, const glm::dvec3& planned) {
+    res.status = status;
+    res.message = why;
+    res.method = Motion3dMethod::IsoPlane;
+    res.trajectory = trajectory_points(g, obs, fr, [&](std::size_t i) { return on_plane_through(fr.frames[i], planned); });
+    res.mean_mm = planned;
+    sample_moments(res, true);
+    return res;
+}
+
+// Depth is observable only when the rays' directions spread: smallest eigenvalue of
+// mean(I − d dᵀ) is ~arc²/12 for an arc of directions (radians).
+bool directions_span(const std::vector<Frame>& frames, double min_arc_deg) {
+    glm::dmat3 m(0.0);
+    for (const Frame& f : frames) m += glm::dmat3(1.0) - glm::outerProduct(f.ray.dir, f.ray.dir);
+    double a[9];
+    const double arc = min_arc_deg * M_PI / 180.0, thr = arc * arc / 12.0;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) a[r * 3 + c] = m[c][r] / double(frames.size()) - (r == c ? thr : 0.0);
+    return cholesky(a, 3);
+}
+
+// Start: Σ by moments, E[r rᵀ] = J Σ Jᵀ + noise, linear least squares in Σ's 6 entries,
+// then its diagonal (floored) so the start is positive definite.
+glm::dmat3 start_covariance(const std::vector<Frame>& frames, const glm::dvec3& mean0, glm::dvec2 nv) {
+    glm::dmat3 cov0(0.0);
+    std::array<double, 36> ata{};
+    std::array<double, 6> atb{};
+    for (const Frame& f : frames) {
+        glm::dvec2 cr;
+        glm::dmat3x2 j;
+        if (!project_with_jacobian(f.view, mean0, cr, j)) continue;
+        const glm::dvec2 r = f.cr - cr;
+        const double obs3[3] = {r.x * r.x - nv.x, r.x * r.y, r.y * r.y - nv.y};
+        const int pa[6] = {0, 1, 2, 0, 0, 1}, pb[6] = {0, 1, 2, 1, 2, 2};
+        for (int e = 0; e < 3; ++e) {
+            const int ea = e == 2 ? 1 : 0, eb = e == 0 ? 0 : 1;  // (u,u) (u,v) (v,v)
+            double row[6];
+            for (int k = 0; k < 6; ++k) {
+                const int a = pa[k], b = pb[k];
+                row[k] = j[a][ea] * j[b][eb] + (a != b ? j[b][ea] * j[a][eb] : 0.0);
+            }
+            for (int x = 0; x < 6; ++x) {
+                atb[x] += row[x] * obs3[e];
+                for (int y = 0; y < 6; ++y) ata[x * 6 + y] += row[x] * row[y];
+            }
+        }
+    }
+    double tr = 0.0;
+    for (int x = 0; x < 6; ++x) tr += ata[x * 6 + x];
+    for (int x = 0; x < 6; ++x) ata[x * 6 + x] += 1e-9 * tr + 1e-30;
+    if (cholesky(ata.data(), 6)) cholesky_solve(ata.data(), 6, atb.data());
+    else atb.fill(1.0);
+    for (int a = 0; a < 3; ++a) cov0[a][a] = std::max(atb[a], 0.25);
+    return cov0;
+}
+
+// Frames whose squared Mahalanobis residual under the fit exceeds q_max are appended to
+// `rejected`; the others are returned.
+std::vector<Motion3dObservation> inliers(const FitOutcome& fo, const Frames& fr, const std::vector<Motion3dObservation>& obs,
+                                         glm::dvec2 nv, double q_max, std::vector<std::size_t>& rejected) {
+    std::vector<Motion3dObservation> kept;
+    const glm::dvec3 m(fo.p[0], fo.p[1], fo.p[2]);
+    const glm::dmat3 c = covariance_from(fo.p);
+    for (std::size_t i = 0; i < fr.frames.size(); ++i) {
+        glm::dvec2 cr;
+        glm::dmat3x2 j;
+        bool out = false;
+        if (project_with_jacobian(fr.frames[i].view, m, cr, j)) {
+            glm::dmat2 sm = j * c * glm::transpose(j);
+            sm[0][0] += nv.x;
+            sm[1][1] += nv.y;
+            const glm::dvec2 r = fr.frames[i].cr - cr;
+            out = glm::dot(r, glm::inverse(sm) * r) > q_max;
+        }
+        if (out) rejected.push_back(obs[i].projection);
+        else kept.push_back(obs[i]);
+    }
+    return kept;
+}
+
+// Each frame's SD from the Gaussian conditioned on its detector position (linearised, noise
+// included): Σ − Σ Jᵀ S⁻¹ J Σ.
+void ray_sds(const std::vector<Frame>& frames, const glm::dvec3& mean, const glm::dmat3& cov, glm::dvec2 nv,
+             std::vector<Motion3dPoint>& trajectory) {
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        glm::dvec2 cr;
+        glm::dmat3x2 j;
+        if (!project_with_jacobian(frames[i].view, mean, cr, j)) continue;
+        glm::dmat2 s = j * cov * glm::transpose(j);
+        s[0][0] += nv.x;
+        s[1][1] += nv.y;
+        const glm::dmat3 c = cov - cov * glm::transpose(j) * glm::inverse(s) * j * cov;
+        for (int a = 0; a < 3; ++a) trajectory[i].sd_mm[a] = std::sqrt(std::max(0.0, c[a][a]));
+    }
+}
+
+// H⁻¹ by Cholesky, with a ridge far below the mean's curvature where H is singular (a
+// collapsed axis: Σ flat along a line, its log-diagonal without curvature); false if none helps.
+bool inverse_hessian(const Mat& hessian, Mat& inv) {
+    Mat l = hessian;
+    bool factored = false;
+    double hmax = 0.0;
+    for (int a = 0; a < kParams; ++a) hmax = std::max(hmax, std::abs(hessian[a * kParams + a]));
+    for (double ridge = 0.0; !factored && ridge <= 1e-3 * hmax; ridge = ridge == 0.0 ? 1e-12 * hmax : ridge * 10.0) {
+        l = hessian;
+        for (int a = 0; a < kParams; ++a) l[a * kParams + a] += ridge;
+        factored = cholesky(l.data(), kParams);
+    }
+    if (!factored) return false;
+    inv = Mat{};
+    for (int c = 0; c < kParams; ++c) {
+        Vec e{};
+        e[c] = 1.0;
+        cholesky_solve(l.data(), kParams, e.data());
+        for (int r = 0; r < kParams; ++r) inv[r * kParams + c] = e[r];
+    }
+    return true;
+}
+
+// Uncertainty of the mean: H⁻¹ (model) and H⁻¹ B H⁻¹ with B the outer products of the
+// per-frame scores summed over blocks of ~√N consecutive frames (breathing correlates
+// neighbouring frames; independent frames would understate it).
+void mean_uncertainty(const std::vector<Frame>& frames, const FitOutcome& fo, glm::dvec2 nv, Motion3dResult& res) {
+    Mat inv{};
+    if (!inverse_hessian(fo.hessian, inv)) return;
+    std::vector<std::array<double, kParams>> score(frames.size());
+    std::vector<double> tp, tm;
+    for (int a = 0; a < kParams; ++a) {
+        Vec q = fo.p;
+        q[a] += kStep;
+        frame_terms(frames, q, nv, tp);
+        q[a] -= 2 * kStep;
+        frame_terms(frames, q, nv, tm);
+        for (std::size_t i = 0; i < frames.size(); ++i) score[i][a] = (tp[i] - tm[i]) / (2 * kStep);
+    }
+    const std::size_t block = std::max<std::size_t>(1, std::size_t(std::ceil(std::sqrt(double(frames.size())))));
+    Mat b{};
+    for (std::size_t s0 = 0; s0 < frames.size(); s0 += block) {
+        Vec gsum{};
+        for (std::size_t i = s0; i < std::min(frames.size(), s0 + block); ++i)
+            for (int a = 0; a < kParams; ++a) gsum[a] += score[i][a];
+        for (int x = 0; x < kParams; ++x)
+            for (int y = 0; y < kParams; ++y) b[x * kParams + y] += gsum[x] * gsum[y];
+    }
+    for (int a = 0; a < 3; ++a) {
+        double v = 0.0;
+        for (int x = 0; x < kParams; ++x)
+            for (int y = 0; y < kParams; ++y) v += inv[a * kParams + x] * b[x * kParams + y] * inv[y * kParams + a];
+        res.mean_uncertainty_mm[a] = std::sqrt(std::max(0.0, v));
+        res.mean_uncertainty_model_mm[a] = std::sqrt(std::max(0.0, inv[a * kParams + a]));
+    }
+}
+
+}  // namespace
+
+Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion3dObservation>& obs_in,
+                                 const glm::dvec3& planned, const Motion3dOptions& opt) {
+    Motion3dResult res;
+    res.method = opt.method;
+    res.time_ordered = has_times(g);
+    std::vector<Motion3dObservation> obs = checked_in_order(g, obs_in, res.time_ordered);
+    Frames fr = build_frames(g, obs, res.time_ordered);
+    res.frames_used = obs.size();
+    auto baseline = [&](Motion3dStatus status, const std::string& why) -> Motion3dResult& {
+        return iso_plane(res, status, why, g, obs, fr, planned);
+    };
+
+    if (opt.method == Motion3dMethod::IsoPlane)
+        return obs.empty() ? baseline(Motion3dStatus::TooFewFrames, "no trusted frames") : baseline(Motion3dStatus::Ok, "");
     if (obs.size() < opt.min_frames)
         return baseline(Motion3dStatus::TooFewFrames, std::to_string(obs.size()) + " trusted frames, " +
                                                           std::to_string(opt.min_frames) + " needed for the 3D fit");
-    // Depth is observable only when the rays' directions spread: smallest eigenvalue of
-    // mean(I − d dᵀ) is ~arc²/12 for an arc of directions (radians).
-    {
-        glm::dmat3 m(0.0);
-        for (const Frame& f : frames) m += glm::dmat3(1.0) - glm::outerProduct(f.ray.dir, f.ray.dir);
-        double a[9];
-        const double arc = opt.min_arc_deg * M_PI / 180.0, thr = arc * arc / 12.0;
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) a[r * 3 + c] = m[c][r] / double(frames.size()) - (r == c ? thr : 0.0);
-        if (!cholesky(a, 3))
-            return baseline(Motion3dStatus::NarrowArc, "the projections span less than " +
-                                                           std::to_string(int(opt.min_arc_deg)) +
-                                                           " degrees of gantry angle: depth is not observable");
-    }
+    if (!directions_span(fr.frames, opt.min_arc_deg))
+        return baseline(Motion3dStatus::NarrowArc, "the projections span less than " + std::to_string(int(opt.min_arc_deg)) +
+                                                       " degrees of gantry angle: depth is not observable");
     std::vector<Ray> rays;
-    for (const Frame& f : frames) rays.push_back(f.ray);
+    for (const Frame& f : fr.frames) rays.push_back(f.ray);
     glm::dvec3 mean0;
     if (!ray_intersection(rays, mean0)) return baseline(Motion3dStatus::NarrowArc, "the rays do not intersect");
 
@@ -470,69 +625,20 @@ Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion
     const double mag = g.sid_mm / g.sad_mm;
     const glm::dvec2 nv(std::pow(opt.measurement_sd_mm * mag / g.detector.pixel_u_mm, 2),
                         std::pow(opt.measurement_sd_mm * mag / g.detector.pixel_v_mm, 2));
-    // Start: Σ by moments, E[r rᵀ] = J Σ Jᵀ + noise, linear least squares in Σ's 6 entries,
-    // then its diagonal (floored) so the start is positive definite.
-    glm::dmat3 cov0(0.0);
-    {
-        std::array<double, 36> ata{};
-        std::array<double, 6> atb{};
-        for (const Frame& f : frames) {
-            glm::dvec2 cr;
-            glm::dmat3x2 j;
-            if (!project_with_jacobian(f.view, mean0, cr, j)) continue;
-            const glm::dvec2 r = f.cr - cr;
-            const double obs3[3] = {r.x * r.x - nv.x, r.x * r.y, r.y * r.y - nv.y};
-            const int pa[6] = {0, 1, 2, 0, 0, 1}, pb[6] = {0, 1, 2, 1, 2, 2};
-            for (int e = 0; e < 3; ++e) {
-                const int ea = e == 2 ? 1 : 0, eb = e == 0 ? 0 : 1;  // (u,u) (u,v) (v,v)
-                double row[6];
-                for (int k = 0; k < 6; ++k) {
-                    const int a = pa[k], b = pb[k];
-                    row[k] = j[a][ea] * j[b][eb] + (a != b ? j[b][ea] * j[a][eb] : 0.0);
-                }
-                for (int x = 0; x < 6; ++x) {
-                    atb[x] += row[x] * obs3[e];
-                    for (int y = 0; y < 6; ++y) ata[x * 6 + y] += row[x] * row[y];
-                }
-            }
-        }
-        double tr = 0.0;
-        for (int x = 0; x < 6; ++x) tr += ata[x * 6 + x];
-        for (int x = 0; x < 6; ++x) ata[x * 6 + x] += 1e-9 * tr + 1e-30;
-        if (cholesky(ata.data(), 6)) cholesky_solve(ata.data(), 6, atb.data());
-        else atb.fill(1.0);
-        for (int a = 0; a < 3; ++a) cov0[a][a] = std::max(atb[a], 0.25);
-    }
     Vec p0;
-    params_from(mean0, cov0, p0);
-    FitOutcome fo = fit(frames, p0, nv);
+    params_from(mean0, start_covariance(fr.frames, mean0, nv), p0);
+    FitOutcome fo = fit(fr.frames, p0, nv);
     // Gross tracking failures reported as trusted (a 20 mm jump) are improbable under the
     // fitted Gaussian: frames whose squared Mahalanobis residual exceeds the chi-square(2)
     // quantile of outlier_p leave, and the fit is redone from where it was (a few rounds).
     const double q_max = opt.outlier_p > 0.0 ? -2.0 * std::log(opt.outlier_p) : std::numeric_limits<double>::infinity();
     for (int round = 0; round < 5 && fo.converged; ++round) {
-        std::vector<double> terms;
-        std::vector<Motion3dObservation> kept;
-        const glm::dvec3 m(fo.p[0], fo.p[1], fo.p[2]);
-        const glm::dmat3 c = covariance_from(fo.p);
-        for (std::size_t i = 0; i < frames.size(); ++i) {
-            glm::dvec2 cr;
-            glm::dmat3x2 j;
-            bool out = false;
-            if (project_with_jacobian(frames[i].view, m, cr, j)) {
-                glm::dmat2 sm = j * c * glm::transpose(j);
-                sm[0][0] += nv.x;
-                sm[1][1] += nv.y;
-                const glm::dvec2 r = frames[i].cr - cr;
-                out = glm::dot(r, glm::inverse(sm) * r) > q_max;
-            }
-            if (out) res.rejected.push_back(obs[i].projection);
-            else kept.push_back(obs[i]);
-        }
+        std::vector<Motion3dObservation> kept = inliers(fo, fr, obs, nv, q_max, res.rejected);
         if (kept.size() == obs.size() || kept.size() < opt.min_frames) break;
         obs = std::move(kept);
-        build();
-        fo = fit(frames, fo.p, nv);
+        fr = build_frames(g, obs, res.time_ordered);
+        res.frames_used = obs.size();
+        fo = fit(fr.frames, fo.p, nv);
     }
     std::sort(res.rejected.begin(), res.rejected.end());
     const glm::dvec3 mean(fo.p[0], fo.p[1], fo.p[2]);
@@ -548,75 +654,15 @@ Motion3dResult estimate_motion3d(const CbctGeometry& g, const std::vector<Motion
     res.mean_mm = mean;
     res.covariance_mm2 = cov;
 
-    // Each frame: the most probable point on its ray; its SD from the Gaussian conditioned on
-    // the detector position (linearised, noise included): Σ − Σ Jᵀ S⁻¹ J Σ.
-    // Σ plus the measurement noise (mm²): breathing often moves two axes as one, and the
-    // fitted Σ is then flat across that line; the rays' slight divergence would otherwise let
-    // that overconfident direction pick the depth.
+    // Each frame: the most probable point on its ray, on Σ plus the measurement noise (mm²):
+    // breathing often moves two axes as one, and the fitted Σ is then flat across that line;
+    // the rays' slight divergence would otherwise let that overconfident direction pick the depth.
     const glm::dmat3 cov_reg = cov + glm::dmat3(std::max(opt.measurement_sd_mm * opt.measurement_sd_mm, 1e-9));
-    make_points([&](std::size_t i) { return most_probable_on_ray(frames[i].ray, mean, cov_reg); });
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        glm::dvec2 cr;
-        glm::dmat3x2 j;
-        if (!project_with_jacobian(frames[i].view, mean, cr, j)) continue;
-        glm::dmat2 s = j * cov * glm::transpose(j);
-        s[0][0] += nv.x;
-        s[1][1] += nv.y;
-        const glm::dmat3 c = cov - cov * glm::transpose(j) * glm::inverse(s) * j * cov;
-        for (int a = 0; a < 3; ++a) res.trajectory[i].sd_mm[a] = std::sqrt(std::max(0.0, c[a][a]));
-    }
+    res.trajectory = trajectory_points(g, obs, fr, [&](std::size_t i) { return most_probable_on_ray(fr.frames[i].ray, mean, cov_reg); });
+    ray_sds(fr.frames, mean, cov, nv, res.trajectory);
     if (opt.method == Motion3dMethod::PoulsenSmoothed) smooth_trajectory(res.trajectory, res.time_ordered, res.time_ordered ? opt.smooth_sd_s : opt.smooth_sd_frames);
     sample_moments(res, false);
-
-    // Uncertainty of the mean: H⁻¹ (model) and H⁻¹ B H⁻¹ with B the outer products of the
-    // per-frame scores summed over blocks of ~√N consecutive frames (breathing correlates
-    // neighbouring frames; independent frames would understate it).
-    // A collapsed axis (Σ flat along a line: its log-diagonal has no curvature) leaves H
-    // singular in that parameter only; a ridge far below the mean's curvature sets it aside.
-    Mat l = fo.hessian;
-    bool factored = false;
-    double hmax = 0.0;
-    for (int a = 0; a < kParams; ++a) hmax = std::max(hmax, std::abs(fo.hessian[a * kParams + a]));
-    for (double ridge = 0.0; !factored && ridge <= 1e-3 * hmax; ridge = ridge == 0.0 ? 1e-12 * hmax : ridge * 10.0) {
-        l = fo.hessian;
-        for (int a = 0; a < kParams; ++a) l[a * kParams + a] += ridge;
-        factored = cholesky(l.data(), kParams);
-    }
-    if (factored) {
-        Mat inv{};
-        for (int c = 0; c < kParams; ++c) {
-            Vec e{};
-            e[c] = 1.0;
-            cholesky_solve(l.data(), kParams, e.data());
-            for (int r = 0; r < kParams; ++r) inv[r * kParams + c] = e[r];
-        }
-        std::vector<std::array<double, kParams>> score(frames.size());
-        std::vector<double> tp, tm;
-        for (int a = 0; a < kParams; ++a) {
-            Vec q = fo.p;
-            q[a] += kStep;
-            frame_terms(frames, q, nv, tp);
-            q[a] -= 2 * kStep;
-            frame_terms(frames, q, nv, tm);
-            for (std::size_t i = 0; i < frames.size(); ++i) score[i][a] = (tp[i] - tm[i]) / (2 * kStep);
-        }
-        const std::size_t block = std::max<std::size_t>(1, std::size_t(std::ceil(std::sqrt(double(frames.size())))));
-        Mat b{};
-        for (std::size_t s0 = 0; s0 < frames.size(); s0 += block) {
-            Vec gsum{};
-            for (std::size_t i = s0; i < std::min(frames.size(), s0 + block); ++i)
-                for (int a = 0; a < kParams; ++a) gsum[a] += score[i][a];
-            for (int x = 0; x < kParams; ++x)
-                for (int y = 0; y < kParams; ++y) b[x * kParams + y] += gsum[x] * gsum[y];
-        }
-        for (int a = 0; a < 3; ++a) {
-            double v = 0.0;
-            for (int x = 0; x < kParams; ++x)
-                for (int y = 0; y < kParams; ++y) v += inv[a * kParams + x] * b[x * kParams + y] * inv[y * kParams + a];
-            res.mean_uncertainty_mm[a] = std::sqrt(std::max(0.0, v));
-            res.mean_uncertainty_model_mm[a] = std::sqrt(std::max(0.0, inv[a * kParams + a]));
-        }
-    }
+    mean_uncertainty(fr.frames, fo, nv, res);
     return res;
 }
 

@@ -50,6 +50,82 @@ void numerator_fourier(const std::vector<double>& ws, int cw, int ch, const std:
         for (int x = 0; x < pw; ++x) num[std::size_t(y) * std::size_t(pw) + std::size_t(x)] = c.at<double>(y, x);
 }
 
+// The target's crop under every candidate position, shifted by its own mean (in double) so sums
+// stay small and exact.
+struct ShiftedCrop {
+    std::vector<double> ws;
+    int cw = 0, ch = 0;
+    double mean = 0.0;
+};
+ShiftedCrop mean_shifted_crop(const ImageF& target, const RectI& cand, int cw, int ch) {
+    ShiftedCrop c{std::vector<double>(std::size_t(cw) * std::size_t(ch)), cw, ch, 0.0};
+    for (int y = 0; y < ch; ++y)
+        for (int x = 0; x < cw; ++x) {
+            const double v = target.at(cand.x + x, cand.y + y);
+            c.ws[std::size_t(y) * std::size_t(cw) + std::size_t(x)] = v;
+            c.mean += v;
+        }
+    c.mean /= double(c.ws.size());
+    for (double& v : c.ws) v -= c.mean;
+    return c;
+}
+
+// The template minus its mean; a2 gets the sum of its squares.
+std::vector<double> zero_mean_template(const ImageF& templ, double& fmean, double& a2) {
+    std::vector<double> fz(templ.px.begin(), templ.px.end());
+    fmean = 0.0;
+    for (double v : fz) fmean += v;
+    fmean /= double(fz.size());
+    a2 = 0.0;
+    for (double& v : fz) {
+        v -= fmean;
+        a2 += v * v;
+    }
+    return fz;
+}
+
+// The numerator at every position (OpenCV: its whole normalised CC, kept as its own value);
+// Auto takes direct sums where they cost less than the Fourier transforms.
+void numerators(NccMethod method, const ShiftedCrop& c, const std::vector<double>& fz, int tw, int th, int pw, int ph,
+                std::vector<double>& num) {
+    if (method == NccMethod::OpenCv) {
+        cv::Mat wf, ff, r;
+        cv::Mat(c.ch, c.cw, CV_64F, const_cast<double*>(c.ws.data())).convertTo(wf, CV_32F);
+        cv::Mat(th, tw, CV_64F, const_cast<double*>(fz.data())).convertTo(ff, CV_32F);
+        cv::matchTemplate(wf, ff, r, cv::TM_CCOEFF_NORMED);
+        for (int y = 0; y < ph; ++y)
+            for (int x = 0; x < pw; ++x) num[std::size_t(y) * std::size_t(pw) + std::size_t(x)] = r.at<float>(y, x);
+        return;
+    }
+    const double direct_cost = double(tw) * double(th) * double(pw) * double(ph);
+    const double mn = double(cv::getOptimalDFTSize(c.ch)) * double(cv::getOptimalDFTSize(c.cw));
+    const double fourier_cost = 12.0 * mn * std::log2(std::max(2.0, mn));
+    const bool direct = method == NccMethod::Direct || (method == NccMethod::Auto && direct_cost <= fourier_cost);
+    if (direct)
+        numerator_direct(c.ws, c.cw, fz, tw, th, pw, ph, num);
+    else
+        numerator_fourier(c.ws, c.cw, c.ch, fz, tw, th, pw, ph, num);
+}
+
+// Two-pass direct sums of the window at (x, y): exact where the SAT difference is not.
+struct WindowSums {
+    double mean = 0.0, var_n = 0.0, numer = 0.0;
+};
+WindowSums exact_window_sums(const ShiftedCrop& c, const std::vector<double>& fz, int tw, int th, int x, int y) {
+    const double n = double(tw) * double(th);
+    WindowSums w;
+    for (int t = 0; t < th; ++t)
+        for (int u = 0; u < tw; ++u) w.mean += c.ws[std::size_t(y + t) * std::size_t(c.cw) + std::size_t(x + u)];
+    w.mean /= n;
+    for (int t = 0; t < th; ++t)
+        for (int u = 0; u < tw; ++u) {
+            const double d = c.ws[std::size_t(y + t) * std::size_t(c.cw) + std::size_t(x + u)] - w.mean;
+            w.var_n += d * d;
+            w.numer += d * fz[std::size_t(t) * std::size_t(tw) + std::size_t(u)];
+        }
+    return w;
+}
+
 }  // namespace
 
 NccMap ncc_map(const ImageF& target, const ImageF& templ, const RectI& candidates, NccMethod method) {
@@ -59,32 +135,13 @@ NccMap ncc_map(const ImageF& target, const ImageF& templ, const RectI& candidate
     const RectI all{0, 0, target.width - tw + 1, target.height - th + 1};
     const RectI cand = candidates.empty() ? all : candidates.intersect(all);
     if (cand.empty()) return m;
-    const int pw = cand.w, ph = cand.h, cw = pw + tw - 1, ch = ph + th - 1;
+    const int pw = cand.w, ph = cand.h;
     const double n = double(tw) * double(th);
-
-    // Crop, shifted by its own mean (in double) so sums stay small and exact.
-    std::vector<double> ws(std::size_t(cw) * std::size_t(ch));
-    double mean = 0.0;
-    for (int y = 0; y < ch; ++y)
-        for (int x = 0; x < cw; ++x) {
-            const double v = target.at(cand.x + x, cand.y + y);
-            ws[std::size_t(y) * std::size_t(cw) + std::size_t(x)] = v;
-            mean += v;
-        }
-    mean /= double(ws.size());
-    for (double& v : ws) v -= mean;
-    const SummedAreaTable sat(ws.data(), cw, ch, 0.0);
+    const ShiftedCrop crop = mean_shifted_crop(target, cand, pw + tw - 1, ph + th - 1);
+    const SummedAreaTable sat(crop.ws.data(), crop.cw, crop.ch, 0.0);
     const double total_sq = sat.total_sq();
-
-    std::vector<double> fz(templ.px.begin(), templ.px.end());
-    double fmean = 0.0;
-    for (double v : fz) fmean += v;
-    fmean /= n;
-    double a2 = 0.0;
-    for (double& v : fz) {
-        v -= fmean;
-        a2 += v * v;
-    }
+    double fmean = 0.0, a2 = 0.0;
+    const std::vector<double> fz = zero_mean_template(templ, fmean, a2);
 
     m.width = pw;
     m.height = ph;
@@ -93,27 +150,8 @@ NccMap ncc_map(const ImageF& target, const ImageF& templ, const RectI& candidate
     m.flat_template = ncc_is_flat(a2, n, fmean);
     m.cc.assign(std::size_t(pw) * std::size_t(ph), 0.0);
     m.flat.assign(m.cc.size(), 0);
-
     std::vector<double> num(m.cc.size(), 0.0);
-    if (!m.flat_template) {
-        if (method == NccMethod::OpenCv) {
-            cv::Mat wf, ff, r;
-            cv::Mat(ch, cw, CV_64F, ws.data()).convertTo(wf, CV_32F);
-            cv::Mat(th, tw, CV_64F, fz.data()).convertTo(ff, CV_32F);
-            cv::matchTemplate(wf, ff, r, cv::TM_CCOEFF_NORMED);
-            for (int y = 0; y < ph; ++y)
-                for (int x = 0; x < pw; ++x) num[std::size_t(y) * std::size_t(pw) + std::size_t(x)] = r.at<float>(y, x);
-        } else {
-            const double direct_cost = n * double(pw) * double(ph);
-            const double mn = double(cv::getOptimalDFTSize(ch)) * double(cv::getOptimalDFTSize(cw));
-            const double fourier_cost = 12.0 * mn * std::log2(std::max(2.0, mn));
-            const bool direct = method == NccMethod::Direct || (method == NccMethod::Auto && direct_cost <= fourier_cost);
-            if (direct)
-                numerator_direct(ws, cw, fz, tw, th, pw, ph, num);
-            else
-                numerator_fourier(ws, cw, ch, fz, tw, th, pw, ph, num);
-        }
-    }
+    if (!m.flat_template) numerators(method, crop, fz, tw, th, pw, ph, num);
 
     // Denominators from the SAT; exactness guard; flat windows; the CC itself.
     std::vector<int> flat_rows(std::size_t(ph), 0);
@@ -127,23 +165,12 @@ NccMap ncc_map(const ImageF& target, const ImageF& templ, const RectI& candidate
                 double local_mean = s1 / n;
                 double numer = num[i];
                 if (!(var_n > kSatCancellationRatio * total_sq)) {
-                    // Two-pass direct sums: exact where the SAT difference is not.
-                    double lm = 0.0;
-                    for (int t = 0; t < th; ++t)
-                        for (int u = 0; u < tw; ++u) lm += ws[std::size_t(y + t) * std::size_t(cw) + std::size_t(x + u)];
-                    lm /= n;
-                    double v2 = 0.0, nm = 0.0;
-                    for (int t = 0; t < th; ++t)
-                        for (int u = 0; u < tw; ++u) {
-                            const double d = ws[std::size_t(y + t) * std::size_t(cw) + std::size_t(x + u)] - lm;
-                            v2 += d * d;
-                            nm += d * fz[std::size_t(t) * std::size_t(tw) + std::size_t(u)];
-                        }
-                    var_n = v2;
-                    local_mean = lm;
-                    if (method != NccMethod::OpenCv) numer = nm;  // OpenCV's own value stays its own
+                    const WindowSums w = exact_window_sums(crop, fz, tw, th, x, y);
+                    var_n = w.var_n;
+                    local_mean = w.mean;
+                    if (method != NccMethod::OpenCv) numer = w.numer;  // OpenCV's own value stays its own
                 }
-                if (ncc_is_flat(var_n, n, mean + local_mean)) {
+                if (ncc_is_flat(var_n, n, crop.mean + local_mean)) {
                     m.flat[i] = 1;
                     ++flat_rows[std::size_t(y)];
                     continue;
@@ -156,6 +183,5 @@ NccMap ncc_map(const ImageF& target, const ImageF& templ, const RectI& candidate
     for (int c : flat_rows) m.flat_windows += c;
     return m;
 }
-
 
 }  // namespace lt

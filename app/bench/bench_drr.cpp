@@ -150,6 +150,40 @@ void bench_plastimatch(const BenchConfig& cfg, const BenchInputs& in, const View
     }
 }
 
+// The GL passes against the same reference: exact DDA, ray march per step, two-directional slices.
+void gl_drr_rows(const BenchConfig& cfg, const MuVolume& vol, const ViewGeometry& view, const ImageF& ref, BenchReport& rep) {
+    std::fprintf(cfg.log, "bench: GL DRR rows (%s)\n", cfg.gl_engine.c_str());
+    std::fflush(cfg.log);
+    cfg.gl->make_current();
+    const auto t0 = std::chrono::steady_clock::now();
+    GlVolume glv(vol);
+    GlDrr drr(*cfg.gl);
+    const double upload_s = seconds_since(t0);
+    const int gl_repeats = std::max(1, std::min(cfg.repeats, 3));  // llvmpipe is slow; medians of 3 suffice
+    auto gtime = [&](const std::function<void()>& fn) { return time_runs(1, gl_repeats, fn); };
+    ImageF img;
+    const Timing te = gtime([&] { img = drr.exact(glv, view); });
+    BenchRow re = drr_row("drr", "exact (DDA per pixel)", cfg.gl_engine, te, img, ref);
+    re.peer = "cpu: exact (Siddon/Jacobs)";
+    re.note = "volume upload + shader build " + format_double("%.2f", upload_s) + " s, once";
+    rep.rows.push_back(re);
+    for (double s : cfg.quick ? std::vector<double>{1.0} : std::vector<double>{0.5, 1.0, 2.0}) {
+        GlRaymarchOptions o;
+        o.step_vox = s;
+        const Timing t = gtime([&] { img = drr.raymarch(glv, view, o); });
+        BenchRow r = drr_row(s == 1.0 ? "drr" : "sweep-drr", "ray march step " + format_double("%g", s), cfg.gl_engine, t, img, ref);
+        r.knob_name = "step_vox";
+        r.knob = s;
+        if (s == 1.0) r.peer = "cpu: trilinear step 1";
+        rep.rows.push_back(r);
+    }
+    const Timing ts = gtime([&] { img = drr.slices(glv, view); });
+    BenchRow rs = drr_row("drr", "two-directional slices", cfg.gl_engine, ts, img, ref);
+    rs.peer = "cpu: exact (Siddon/Jacobs)";
+    rep.rows.push_back(rs);
+    cfg.gl->check("bench GL DRR");
+}
+
 }  // namespace
 
 void bench_drr(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep) {
@@ -197,38 +231,7 @@ void bench_drr(const BenchConfig& cfg, const BenchInputs& in, BenchReport& rep) 
         }
     }
 
-    if (cfg.gl) {
-        std::fprintf(cfg.log, "bench: GL DRR rows (%s)\n", cfg.gl_engine.c_str());
-        std::fflush(cfg.log);
-        cfg.gl->make_current();
-        const auto t0 = std::chrono::steady_clock::now();
-        GlVolume glv(vol);
-        GlDrr drr(*cfg.gl);
-        const double upload_s = seconds_since(t0);
-        const int gl_repeats = std::max(1, std::min(cfg.repeats, 3));  // llvmpipe is slow; medians of 3 suffice
-        auto gtime = [&](const std::function<void()>& fn) { return time_runs(1, gl_repeats, fn); };
-        ImageF img;
-        const Timing te = gtime([&] { img = drr.exact(glv, view); });
-        BenchRow re = drr_row("drr", "exact (DDA per pixel)", cfg.gl_engine, te, img, ref);
-        re.peer = "cpu: exact (Siddon/Jacobs)";
-        re.note = "volume upload + shader build " + format_double("%.2f", upload_s) + " s, once";
-        rep.rows.push_back(re);
-        for (double s : cfg.quick ? std::vector<double>{1.0} : std::vector<double>{0.5, 1.0, 2.0}) {
-            GlRaymarchOptions o;
-            o.step_vox = s;
-            const Timing t = gtime([&] { img = drr.raymarch(glv, view, o); });
-            BenchRow r = drr_row(s == 1.0 ? "drr" : "sweep-drr", "ray march step " + format_double("%g", s), cfg.gl_engine, t, img, ref);
-            r.knob_name = "step_vox";
-            r.knob = s;
-            if (s == 1.0) r.peer = "cpu: trilinear step 1";
-            rep.rows.push_back(r);
-        }
-        const Timing ts = gtime([&] { img = drr.slices(glv, view); });
-        BenchRow rs = drr_row("drr", "two-directional slices", cfg.gl_engine, ts, img, ref);
-        rs.peer = "cpu: exact (Siddon/Jacobs)";
-        rep.rows.push_back(rs);
-        cfg.gl->check("bench GL DRR");
-    }
+    if (cfg.gl) gl_drr_rows(cfg, vol, view, ref, rep);
 
     if (cfg.plastimatch) {
         std::fprintf(cfg.log, "bench: plastimatch drr rows\n");

@@ -45,8 +45,7 @@ BenchInputs prepare_inputs(const std::string& cache_root, const std::string& pre
     if (!in.from_cache) {
         std::error_code ec;
         fs::remove(marker, ec);
-        fs::create_directories(dir, ec);
-        if (ec) throw UsageError("cannot create cache folder '" + dir.string() + "': " + ec.message());
+        create_output_folder(dir.string());
         std::fprintf(log, "bench: simulating the %s preset into %s (cached for later runs)\n", preset.c_str(),
                      dir.string().c_str());
         std::fflush(log);

@@ -107,15 +107,15 @@ Frame chart_frame(const Chart& c, Box o) {
     return f;
 }
 
-void draw_chart(cairo_t* cr, const Chart& c, Box outer) {
-    const Frame f = chart_frame(c, outer);
+namespace {
+
+// Title, grid, ticks with their labels, axis labels.
+void draw_axes(cairo_t* cr, const Chart& c, const Frame& f, Box outer) {
     const Box& a = f.area;
-    cairo_save(cr);
     if (!c.title.empty()) {
         set_font(cr, Font::SansBold, kTitle);
         draw_text(cr, a.x, outer.y + 10, c.title);
     }
-    // Grid and ticks.
     set_font(cr, Font::Sans, kTick);
     double xstep = 1, ystep = 1;
     const auto xt = nice_ticks(f.x.from, f.x.to, std::max(2, int(a.w / 55)), &xstep);
@@ -144,70 +144,64 @@ void draw_chart(cairo_t* cr, const Chart& c, Box outer) {
     cairo_rotate(cr, -M_PI / 2);
     draw_text(cr, 0, 0, c.y.label, 0.5);
     cairo_restore(cr);
+}
 
-    // Data, clipped to the plot area.
-    cairo_save(cr);
-    cairo_rectangle(cr, a.x, a.y, a.w, a.h);
-    cairo_clip(cr);
-    for (const RefLine& l : c.lines) {
-        rgb(cr, l.color);
-        cairo_set_line_width(cr, 0.9);
-        const double dash[2] = {4, 2.5};
-        cairo_set_dash(cr, dash, 2, 0);
-        if (l.vertical) cairo_move_to(cr, f.px(l.value), a.y), cairo_line_to(cr, f.px(l.value), a.y + a.h);
-        else cairo_move_to(cr, a.x, f.py(l.value)), cairo_line_to(cr, a.x + a.w, f.py(l.value));
-        cairo_stroke(cr);
-        cairo_set_dash(cr, nullptr, 0, 0);
+void draw_ref_line(cairo_t* cr, const RefLine& l, const Frame& f) {
+    const Box& a = f.area;
+    rgb(cr, l.color);
+    cairo_set_line_width(cr, 0.9);
+    const double dash[2] = {4, 2.5};
+    cairo_set_dash(cr, dash, 2, 0);
+    if (l.vertical) cairo_move_to(cr, f.px(l.value), a.y), cairo_line_to(cr, f.px(l.value), a.y + a.h);
+    else cairo_move_to(cr, a.x, f.py(l.value)), cairo_line_to(cr, a.x + a.w, f.py(l.value));
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+}
+
+// Bars from zero (or the axis' bottom when zero is off it), white-edged.
+void draw_bars(cairo_t* cr, const Series& s, const Frame& f) {
+    for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || s.y[i] == 0) continue;
+        const double x0 = f.px(s.x[i] - s.bar_width / 2), x1 = f.px(s.x[i] + s.bar_width / 2);
+        const double y0 = f.py(std::max(std::min(f.y.from, f.y.to), 0.0)), y1 = f.py(s.y[i]);
+        cairo_rectangle(cr, std::min(x0, x1), std::min(y0, y1), std::abs(x1 - x0), std::abs(y1 - y0));
     }
-    for (const Series& s : c.series) {
-        rgb(cr, s.color);
-        const std::size_t n = std::min(s.x.size(), s.y.size());
-        if (s.mark == Mark::Bars) {
-            for (std::size_t i = 0; i < n; ++i) {
-                if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || s.y[i] == 0) continue;
-                const double x0 = f.px(s.x[i] - s.bar_width / 2), x1 = f.px(s.x[i] + s.bar_width / 2);
-                const double y0 = f.py(std::max(std::min(f.y.from, f.y.to), 0.0)), y1 = f.py(s.y[i]);
-                cairo_rectangle(cr, std::min(x0, x1), std::min(y0, y1), std::abs(x1 - x0), std::abs(y1 - y0));
-            }
-            cairo_fill_preserve(cr);
-            cairo_set_source_rgb(cr, 1, 1, 1);
-            cairo_set_line_width(cr, 0.3);
-            cairo_stroke(cr);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_set_line_width(cr, 0.3);
+    cairo_stroke(cr);
+}
+
+// Polylines over the runs axis.h allows (an isolated frame: a dot, not an invisible line).
+void draw_lines(cairo_t* cr, const Chart& c, const Series& s, const Frame& f) {
+    cairo_set_line_width(cr, s.line_width);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    for (const Run& r : segment_runs(s.x, s.y, s.frame, c.max_join_dx)) {
+        if (r.end - r.begin == 1) {
+            cairo_arc(cr, f.px(s.x[r.begin]), f.py(s.y[r.begin]), s.line_width, 0, 2 * M_PI);
+            cairo_fill(cr);
             continue;
         }
-        if (s.mark == Mark::Line || s.mark == Mark::LineAndDots) {
-            cairo_set_line_width(cr, s.line_width);
-            cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-            for (const Run& r : segment_runs(s.x, s.y, s.frame, c.max_join_dx)) {
-                if (r.end - r.begin == 1) {  // an isolated frame: a dot, not an invisible line
-                    cairo_arc(cr, f.px(s.x[r.begin]), f.py(s.y[r.begin]), s.line_width, 0, 2 * M_PI);
-                    cairo_fill(cr);
-                    continue;
-                }
-                cairo_move_to(cr, f.px(s.x[r.begin]), f.py(s.y[r.begin]));
-                for (std::size_t i = r.begin + 1; i < r.end; ++i) cairo_line_to(cr, f.px(s.x[i]), f.py(s.y[i]));
-                cairo_stroke(cr);
-            }
-        }
-        if (s.mark == Mark::Dots || s.mark == Mark::LineAndDots) {
-            for (std::size_t i = 0; i < n; ++i)
-                if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
-                    cairo_rectangle(cr, f.px(s.x[i]) - s.dot_size / 2, f.py(s.y[i]) - s.dot_size / 2, s.dot_size, s.dot_size);
-            cairo_fill(cr);
-        }
+        cairo_move_to(cr, f.px(s.x[r.begin]), f.py(s.y[r.begin]));
+        for (std::size_t i = r.begin + 1; i < r.end; ++i) cairo_line_to(cr, f.px(s.x[i]), f.py(s.y[i]));
+        cairo_stroke(cr);
     }
-    cairo_restore(cr);
-    cairo_set_source_rgb(cr, 0.25, 0.25, 0.28);
-    cairo_set_line_width(cr, 0.6);
-    cairo_rectangle(cr, a.x, a.y, a.w, a.h);
-    cairo_stroke(cr);
+}
 
-    // Legend: one row under the x-axis label, never over the data.
-    const std::vector<Entry> entries = legend_entries(c);
+void draw_dots(cairo_t* cr, const Series& s, const Frame& f) {
+    for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i)
+        if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+            cairo_rectangle(cr, f.px(s.x[i]) - s.dot_size / 2, f.py(s.y[i]) - s.dot_size / 2, s.dot_size, s.dot_size);
+    cairo_fill(cr);
+}
+
+// Legend: one row under the x-axis label, never over the data.
+void draw_legend(cairo_t* cr, const Chart& c, const Frame& f) {
+    const Box& a = f.area;
     set_font(cr, Font::Sans, kTick);
     double lx = a.x;
     const double ly = a.y + a.h + 23 + kLegendRow - 1;
-    for (const Entry& e : entries) {
+    for (const Entry& e : legend_entries(c)) {
         rgb(cr, e.color);
         if (e.kind == 2) {
             cairo_rectangle(cr, lx, ly - 5.5, 12, 6);
@@ -225,6 +219,35 @@ void draw_chart(cairo_t* cr, const Chart& c, Box outer) {
         }
         lx += 16 + draw_text(cr, lx + 16, ly, e.name) + 14;
     }
+}
+
+}  // namespace
+
+void draw_chart(cairo_t* cr, const Chart& c, Box outer) {
+    const Frame f = chart_frame(c, outer);
+    const Box& a = f.area;
+    cairo_save(cr);
+    draw_axes(cr, c, f, outer);
+    // Data, clipped to the plot area.
+    cairo_save(cr);
+    cairo_rectangle(cr, a.x, a.y, a.w, a.h);
+    cairo_clip(cr);
+    for (const RefLine& l : c.lines) draw_ref_line(cr, l, f);
+    for (const Series& s : c.series) {
+        rgb(cr, s.color);
+        if (s.mark == Mark::Bars) {
+            draw_bars(cr, s, f);
+            continue;
+        }
+        if (s.mark == Mark::Line || s.mark == Mark::LineAndDots) draw_lines(cr, c, s, f);
+        if (s.mark == Mark::Dots || s.mark == Mark::LineAndDots) draw_dots(cr, s, f);
+    }
+    cairo_restore(cr);
+    cairo_set_source_rgb(cr, 0.25, 0.25, 0.28);
+    cairo_set_line_width(cr, 0.6);
+    cairo_rectangle(cr, a.x, a.y, a.w, a.h);
+    cairo_stroke(cr);
+    draw_legend(cr, c, f);
     cairo_restore(cr);
 }
 

@@ -1,4 +1,4 @@
-// The bench's time-vs-error plots: points land where the axes say, the Pareto front is
+// The scatter plots (the bench's time-vs-error plots): points land where the axes say, the Pareto front is
 // ringed, crowded labels do not vanish, undrawable points are named rather than dropped.
 #include <gtest/gtest.h>
 
@@ -6,12 +6,14 @@
 
 #include <cmath>
 
-#include "app/bench/bench_plot.h"
 #include "app/bench/stats.h"
+#include "app/plot/scatter.h"
 #include "core/errors.h"
 #include "support/test_support.h"
 
-namespace lt::bench {
+namespace lt::plot {
+
+using bench::pareto_front;
 namespace {
 
 struct Png {
@@ -42,7 +44,7 @@ long count_colour(const Png& p, int r, int g, int b) {
 
 TEST(BenchPlot, PointsFrontAndCrowdedLabels) {
     const std::string dir = test::scratch_dir("bench_plot");
-    PlotSpec s;
+    ScatterSpec s;
     s.title = "test";
     s.x_label = "time";
     s.y_label = "error";
@@ -52,14 +54,14 @@ TEST(BenchPlot, PointsFrontAndCrowdedLabels) {
     for (int i = 0; i < 12; ++i) t.push_back(0.2 + 0.001 * i), e.push_back(1.0 + 0.01 * i);
     const auto front = pareto_front(t, e);
     for (std::size_t i = 0; i < t.size(); ++i) {
-        PlotPoint p;
+        ScatterPoint p;
         p.x = t[i], p.y = e[i];
         p.label = "a rather long label number " + std::to_string(i);
         p.group = i < 4 ? 0 : 1;
         p.on_front = std::find(front.begin(), front.end(), i) != front.end();
         s.points.push_back(p);
     }
-    s.points.push_back(PlotPoint{NAN, 1.0, "nan point", 0, false});
+    s.points.push_back(ScatterPoint{NAN, 1.0, "nan point", 0, false});
     write_scatter_png(dir + "/p.png", s);
     const Png img = read_png(dir + "/p.png");
     ASSERT_GT(img.w, 0);
@@ -73,10 +75,10 @@ TEST(BenchPlot, PointsFrontAndCrowdedLabels) {
 
 TEST(BenchPlot, NothingDrawableIsAUsageError) {
     const std::string dir = test::scratch_dir("bench_plot_empty");
-    PlotSpec s;
-    s.points.push_back(PlotPoint{-1.0, 1.0, "negative time on a log axis", 0, false});
+    ScatterSpec s;
+    s.points.push_back(ScatterPoint{-1.0, 1.0, "negative time on a log axis", 0, false});
     EXPECT_THROW(write_scatter_png(dir + "/p.png", s), UsageError);
 }
 
 }  // namespace
-}  // namespace lt::bench
+}  // namespace lt::plot

@@ -339,8 +339,11 @@ TEST(UiTooltip, DrawnLastOnlyWhenHovered) {
     Context ui;
     Rect r;
     frame(ui, [&] { ui.button("B"); ui.tooltip("explains B"); r = ui.last_rect(); });
-    for (const Command& c : ui.commands().commands)
-        if (c.type == CommandType::Text) EXPECT_NE(ui.commands().text_of(c), "explains B");
+    for (const Command& c : ui.commands().commands) {
+        if (c.type == CommandType::Text) {
+            EXPECT_NE(ui.commands().text_of(c), "explains B");
+        }
+    }
     ui.input_mouse_move(r.x + 1, r.y + 1);
     frame(ui, [&] { ui.button("B"); ui.tooltip("explains B"); });
     const Command& last = ui.commands().commands.back();

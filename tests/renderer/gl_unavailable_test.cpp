@@ -1,6 +1,7 @@
 // Faults (#17 item 4): a GL context that cannot be created. LT_GL_DISABLE makes
 // GlContext::create_headless fail as on a machine without GL; `--backend gl` then fails with
-// one line and status 3, writing nothing, while the default CPU path is unaffected.
+// one line and status 4 (GL unavailable: app/exit_status.h), writing nothing, while the default
+// CPU path is unaffected.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,7 +32,7 @@ TEST(GlUnavailable, BackendGlFailsInOneLineAndCpuStillWorks) {
 
     ::setenv("LT_GL_DISABLE", "1", 1);  // the child lungtrack inherits it
     const auto gl = test::run_lungtrack("drr" + inputs + " --out " + dir + "/gl --backend gl");
-    EXPECT_EQ(gl.exit_status, 3) << gl.output;
+    EXPECT_EQ(gl.exit_status, 4) << gl.output;
     EXPECT_EQ(std::count(gl.output.begin(), gl.output.end(), '\n'), 1) << gl.output;
     EXPECT_NE(gl.output.find("GL"), std::string::npos) << gl.output;
     EXPECT_NE(gl.output.find("LT_GL_DISABLE"), std::string::npos) << gl.output;

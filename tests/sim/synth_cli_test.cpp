@@ -298,7 +298,6 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
         {"--preset small --ct-rescan=yes --out " + out, "ct-rescan"},
         {"--preset small --colour red --out " + out, "colour"},
         {"--preset small --no-noise=1 --out " + out, "no-noise"},
-        {"--preset small --out /dev/null/x", "cannot create"},
         {"--preset small --out " + std::string(LT_SOURCE_DIR) + "/CMakeLists.txt", "not a folder"},
     };
     for (const auto& [args, expect] : cases) {
@@ -308,6 +307,10 @@ TEST(SynthCli, BadOptionsAreClearErrors) {
         EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
     }
     EXPECT_FALSE(fs::exists(out));  // nothing written for bad input
+    // An output folder that cannot be made is a write failure (status 3), not bad input.
+    const auto r = lt::test::run_lungtrack("synth --preset small --projections 2 --out /dev/null/x");
+    EXPECT_EQ(r.exit_status, 3) << r.output;
+    EXPECT_NE(r.output.find("cannot write /dev/null/x/projections: cannot create the folder"), std::string::npos) << r.output;
 }
 
 TEST(SynthCli, AnExplicitSetupShiftIsAPureShift) {

@@ -18,7 +18,6 @@ std::string scratch_dir(const std::string& name) {
     return p.string();
 }
 
-static RunResult run_shell(const std::string& cmd);
 
 ImageF textured(int w, int h, double offset, double amplitude, unsigned seed) {
     std::mt19937 rng(seed);
@@ -57,7 +56,7 @@ RunResult run_lungtrack_windowed(const std::string& args) {
     return run_shell("xvfb-run -a -s '-screen 0 1280x1024x24' " + std::string(LT_BINARY) + " " + args + " 2>&1");
 }
 
-static RunResult run_shell(const std::string& cmd) {
+RunResult run_shell(const std::string& cmd) {
     RunResult r;
     FILE* pipe = popen(cmd.c_str(), "r");
     if (!pipe) return r;

@@ -19,6 +19,8 @@ RunResult run_lungtrack(const std::string& args);
 // The same for commands that open a window: under the suite's X server (DISPLAY, set by
 // scripts/run-tests' xvfb-run), or under a private Xvfb when started by hand without one.
 RunResult run_lungtrack_windowed(const std::string& args);
+// Any /bin/sh command line (a limit set with ulimit before the program, say); add 2>&1 for stderr.
+RunResult run_shell(const std::string& cmd);
 
 // A w x h test image: smooth structure plus seeded Gaussian noise, offset + amplitude · s.
 ImageF textured(int w, int h, double offset, double amplitude, unsigned seed);

@@ -151,7 +151,9 @@ TEST(Tracker, TumourDriftBeyondTheMotionMarginIsRejectedNotFollowed) {
         if (v <= room - 2.0 && !(e < 0.15)) ADD_FAILURE() << "frame " << i << " error " << e;
         if (v > room + 1.0) {
             EXPECT_FALSE(trusted) << "frame " << i << " (" << v << " px) is outside the allowed region";
-            if (r.rejected) EXPECT_TRUE(std::isnan(r.u_px)) << i;
+            if (r.rejected) {
+                EXPECT_TRUE(std::isnan(r.u_px)) << i;
+            }
         }
         if (i >= 15 && trusted && e < 0.15) ++back_trusted;
     }

@@ -22,6 +22,7 @@
 #include "core/errors.h"
 #include "core/sha256.h"
 #include "io/case_inputs.h"
+#include "io/csv.h"
 #include "io/groundtruth.h"
 #include "io/projection_io.h"
 
@@ -43,9 +44,7 @@ std::vector<Motion3dRow> read_trajectory3d_csv(const std::string& path) {
         if (line.empty()) continue;
         if (rows.size() > 1000000) throw InputError(path, "more than a million rows");
         std::vector<double> v;
-        std::stringstream ss(line);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) {
+        for (const std::string& cell : split_csv_line(line)) {
             char* end = nullptr;
             const double d = std::strtod(cell.c_str(), &end);
             v.push_back(cell.empty() || end != cell.c_str() + cell.size() ? NAN : d);

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "io/csv.h"
 #include "tracking/metrics.h"
 
 namespace lt {
@@ -151,21 +152,6 @@ namespace {
 
 constexpr std::uintmax_t kMaxCsvBytes = 256u << 20;
 constexpr std::size_t kMaxRows = 1000000;
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-    std::vector<std::string> out;
-    std::string cur;
-    for (char c : line) {
-        if (c == ',') {
-            out.push_back(cur);
-            cur.clear();
-        } else if (c != '\r') {
-            cur.push_back(c);
-        }
-    }
-    out.push_back(cur);
-    return out;
-}
 
 double parse_double(const std::string& s, bool allow_nan, const std::string& path, std::size_t line,
                     const std::string& column) {

@@ -12,33 +12,13 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "io/csv.h"
 
 namespace lt {
 
 namespace {
 
 constexpr std::size_t kMaxRows = 1 << 22;
-
-std::vector<std::string> split_csv(const std::string& line) {
-    std::vector<std::string> out;
-    std::string cur;
-    for (char ch : line) {
-        if (ch == ',') {
-            out.push_back(cur);
-            cur.clear();
-        } else {
-            cur += ch;
-        }
-    }
-    out.push_back(cur);
-    for (auto& s : out) {
-        std::size_t b = 0, e = s.size();
-        while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
-        while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
-        s = s.substr(b, e - b);
-    }
-    return out;
-}
 
 }  // namespace
 
@@ -51,7 +31,7 @@ std::vector<GroundTruthRow> read_groundtruth_csv(const std::string& path) {
     if (!std::getline(in, line)) throw InputError(path, "empty file (no header line)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // UTF-8 BOM
-    const auto header = split_csv(line);
+    const auto header = split_csv_line(line);
     std::map<std::string, std::size_t> col;
     for (std::size_t c = 0; c < header.size(); ++c) {
         if (header[c].empty()) throw InputError(path, "line 1: empty column name");
@@ -67,7 +47,7 @@ std::vector<GroundTruthRow> read_groundtruth_csv(const std::string& path) {
         if (!line.empty() && line.back() == '\r') line.pop_back();
         if (line.find_first_not_of(" \t") == std::string::npos) continue;  // blank lines (e.g. at the end)
         if (rows.size() >= kMaxRows) throw InputError(path, "absurd number of rows");
-        const auto f = split_csv(line);
+        const auto f = split_csv_line(line);
         const std::string where = "line " + std::to_string(line_no) + ": ";
         if (f.size() != header.size())
             throw InputError(path, where + std::to_string(f.size()) + " fields, header has " + std::to_string(header.size()));

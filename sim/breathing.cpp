@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "io/csv.h"
 #include "sim/rng.h"
 
 namespace lt::sim {
@@ -72,11 +73,7 @@ BreathingTrace BreathingTrace::from_csv(const std::string& path) {
                 throw InputError(path, "line 1: header must be 'time_s,si_mm,ap_mm,lr_mm'");
             continue;
         }
-        std::vector<std::string> f;
-        std::stringstream ss(line);
-        std::string part;
-        while (std::getline(ss, part, ',')) f.push_back(part);
-        if (!line.empty() && line.back() == ',') f.push_back("");
+        const std::vector<std::string> f = split_csv_line(line);
         const std::string where = "line " + std::to_string(line_no) + ": ";
         if (f.size() != 4) throw InputError(path, where + "expected 4 comma-separated values, got " + std::to_string(f.size()));
         double v[4];

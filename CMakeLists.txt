@@ -59,6 +59,7 @@ add_subdirectory(app)
 add_subdirectory(tools/gpucheck)
 add_subdirectory(tools/motion3d-sweep)
 add_subdirectory(tools/long-functions)
+add_subdirectory(tools/track-debug)
 
 enable_testing()
 add_subdirectory(tests)

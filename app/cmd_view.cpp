@@ -51,13 +51,41 @@ WindowOptions window_options(const Args& args, const std::string& results, bool 
     return wo;
 }
 
+// --follow: the frames are tracked as the scan writes them (app/frame_feed.h).
+FollowOptions follow_options(const Args& args, bool with_tracker) {
+    FollowOptions follow;
+    follow.follow = args.flag("follow");
+    if (follow.follow && !with_tracker) throw UsageError("view --follow: give --ct and --tumor (the view tracks the scan)");
+    if (args.has("timeout-s") && !follow.follow) throw UsageError("option --timeout-s: only with --follow");
+    follow.timeout_s = args.number_or("timeout-s", follow.timeout_s, 0.01, 86400.0);
+    return follow;
+}
+
+// The background tracker's scene: CT and tumour read, posed as track poses them, the window
+// titled with the case.
+std::unique_ptr<Scene> tracking_scene(const Args& args, const CbctGeometry& geometry, const std::string& ct_path,
+                                      const std::string& tumor_path, bool following, const std::string& results,
+                                      WindowOptions& window) {
+    CaseInfo case_info;
+    VolumeF ct = read_ct_input(ct_path, args.str_or("series", ""), &case_info);
+    VolumeU8 label = read_tumor_input(tumor_path, args.str_or("structure", ""), ct, case_info);
+    if (!following)  // following, the frames are not there yet to register on
+        register_and_apply_setup_pose(args, geometry, geometry.projections.size(), ct, label);  // as track does
+    else if (args.has("register-pose") && parse_register_pose(args.str("register-pose")) == RegisterPose::On)
+        throw UsageError("option --register-pose on: not with --follow (the registration reads projections before tracking)");
+    auto scene = std::make_unique<Scene>(make_scene(ct, label));
+    if (!case_title(case_info).empty()) window.title = "lungtrack view - " + case_title(case_info) + " - " + results;
+    return scene;
+}
+
 }  // namespace
 
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
-                     "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px", "register-pose"},
-                    {"hidden"});
+                     "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px",
+                     "register-pose", "timeout-s"},
+                    {"hidden", "follow"});
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
     const std::string results = args.has("results") ? args.str("results") : args.str("out");
@@ -81,24 +109,20 @@ int cmd_view(const CommandArgs& argv) {
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
 
+    const FollowOptions follow = follow_options(args, with_tracker);
+    if (follow.follow) wait_for_path(geometry_path, follow);
+
     // All inputs are read and checked before a window opens.
     const CbctGeometry geometry = read_geometry_arg(args, geometry_path);
     const std::string csv_path = results + "/track.csv";
-    const bool have_csv = std::filesystem::exists(csv_path);
+    const bool have_csv = !follow.follow && std::filesystem::exists(csv_path);  // following: a new track
     if (!have_csv && !with_tracker)
         throw InputError(csv_path, "missing (run 'lungtrack track' first, or give --ct and --tumor to track here)");
     std::vector<TrackRow> rows = have_csv ? read_track_csv(csv_path) : pending_rows(geometry);
     std::vector<GroundTruthRow> truth;
     if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
-    CaseInfo case_info;
-    if (with_tracker) {
-        VolumeF ct = read_ct_input(*ct_path, args.str_or("series", ""), &case_info);
-        VolumeU8 label = read_tumor_input(*tumor_path, args.str_or("structure", ""), ct, case_info);
-        register_and_apply_setup_pose(args, geometry, geometry.projections.size(), ct, label);  // as track does
-        scene = std::make_unique<Scene>(make_scene(ct, label));
-        if (!case_title(case_info).empty()) window.title = "lungtrack view - " + case_title(case_info) + " - " + results;
-    }
+    if (with_tracker) scene = tracking_scene(args, geometry, *ct_path, *tumor_path, follow.follow, results, window);
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
     const std::string screenshot_path = args.str_or("screenshot", "");
@@ -113,6 +137,7 @@ int cmd_view(const CommandArgs& argv) {
     so.scene = scene.get();
     so.tracker_on_gl = backend_kind == BackendKind::Gl;
     so.track_at_start = with_tracker && !have_csv;
+    so.follow = follow;
     so.tracker = topt;
     so.screenshot_path = screenshot_path;
     so.forced_ui_scale = forced_scale;

@@ -75,8 +75,7 @@ int cmd_replay(const CommandArgs& argv) {
     const std::vector<double> at_s = frame_times(g, fps, geometry_path);
     std::error_code ec;
     if (fs::equivalent(fs::path(g.base_dir), to, ec)) throw UsageError("--to is the series folder itself");
-    fs::create_directories(to, ec);
-    if (ec || !fs::is_directory(to)) throw UsageError("cannot create folder '" + to.string() + "': " + ec.message());
+    create_output_folder(to.string());
 
     write_geometry_json((to / "geometry.json").string(), g);  // every planned frame, before any frame
     Progress bar("replay", g.projections.size(), a.flag("quiet"));

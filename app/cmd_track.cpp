@@ -358,9 +358,7 @@ int cmd_track(const CommandArgs& argv) {
     const TrackCase c = read_track_case(a, q);
     const double setup_s = seconds_since(t_start) - c.waited_s;
 
-    std::error_code ec;
-    fs::create_directories(q.out, ec);
-    if (ec || !fs::is_directory(q.out)) throw UsageError("cannot create output folder '" + q.out + "': " + ec.message());
+    create_output_folder(q.out);
 
     // One tracker, two compute backends: the CPU one is the reference the GL one is tested against.
     const std::unique_ptr<ComputeBackend> backend = make_backend(c.scene, q.choice);

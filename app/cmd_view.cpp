@@ -17,6 +17,7 @@
 #include "app/workstation.h"
 #include "app/workstation_script.h"
 #include "app/workstation_tracking.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/printable.h"
 #include "io/case_inputs.h"
@@ -48,6 +49,33 @@ WindowOptions window_options(const Args& args, const std::string& results, bool 
     wo.visible = !args.flag("hidden");
     wo.vsync = !unattended;
     return wo;
+}
+
+// --follow: the frames are tracked as the scan writes them (app/frame_feed.h).
+FollowOptions follow_options(const Args& args, bool with_tracker) {
+    FollowOptions follow;
+    follow.follow = args.flag("follow");
+    if (follow.follow && !with_tracker) throw UsageError("view --follow: give --ct and --tumor (the view tracks the scan)");
+    if (args.has("timeout-s") && !follow.follow) throw UsageError("option --timeout-s: only with --follow");
+    follow.timeout_s = args.number_or("timeout-s", follow.timeout_s, 0.01, 86400.0);
+    return follow;
+}
+
+// The background tracker's scene: CT and tumour read, posed as track poses them, the window
+// titled with the case.
+std::unique_ptr<Scene> tracking_scene(const Args& args, const CbctGeometry& geometry, const std::string& ct_path,
+                                      const std::string& tumor_path, bool following, const std::string& results,
+                                      WindowOptions& window) {
+    CaseInfo case_info;
+    VolumeF ct = read_ct_input(ct_path, args.str_or("series", ""), &case_info);
+    VolumeU8 label = read_tumor_input(tumor_path, args.str_or("structure", ""), ct, case_info);
+    if (!following)  // following, the frames are not there yet to register on
+        register_and_apply_setup_pose(args, geometry, geometry.projections.size(), ct, label);  // as track does
+    else if (args.has("register-pose") && parse_register_pose(args.str("register-pose")) == RegisterPose::On)
+        throw UsageError("option --register-pose on: not with --follow (the registration reads projections before tracking)");
+    auto scene = std::make_unique<Scene>(make_scene(ct, label));
+    if (!case_title(case_info).empty()) window.title = "lungtrack view - " + case_title(case_info) + " - " + results;
+    return scene;
 }
 
 }  // namespace
@@ -82,12 +110,7 @@ int cmd_view(const CommandArgs& argv) {
     topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
     topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
 
-    // --follow: the frames are tracked as the scan writes them (app/frame_feed.h).
-    FollowOptions follow;
-    follow.follow = args.flag("follow");
-    if (follow.follow && !with_tracker) throw UsageError("view --follow: give --ct and --tumor (the view tracks the scan)");
-    if (args.has("timeout-s") && !follow.follow) throw UsageError("option --timeout-s: only with --follow");
-    follow.timeout_s = args.number_or("timeout-s", follow.timeout_s, 0.01, 86400.0);
+    const FollowOptions follow = follow_options(args, with_tracker);
     if (follow.follow) wait_for_path(geometry_path, follow);
 
     // All inputs are read and checked before a window opens.
@@ -100,24 +123,12 @@ int cmd_view(const CommandArgs& argv) {
     std::vector<GroundTruthRow> truth;
     if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
-    CaseInfo case_info;
-    if (with_tracker) {
-        VolumeF ct = read_ct_input(*ct_path, args.str_or("series", ""), &case_info);
-        VolumeU8 label = read_tumor_input(*tumor_path, args.str_or("structure", ""), ct, case_info);
-        if (!follow.follow)  // following, the frames are not there yet to register on
-            register_and_apply_setup_pose(args, geometry, geometry.projections.size(), ct, label);  // as track does
-        else if (args.has("register-pose") && parse_register_pose(args.str("register-pose")) == RegisterPose::On)
-            throw UsageError("option --register-pose on: not with --follow (the registration reads projections before tracking)");
-        scene = std::make_unique<Scene>(make_scene(ct, label));
-        if (!case_title(case_info).empty()) window.title = "lungtrack view - " + case_title(case_info) + " - " + results;
-    }
+    if (with_tracker) scene = tracking_scene(args, geometry, *ct_path, *tumor_path, follow.follow, results, window);
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
     const std::string screenshot_path = args.str_or("screenshot", "");
     if (with_tracker) {
-        std::error_code ec;
-        std::filesystem::create_directories(results, ec);
-        if (!std::filesystem::is_directory(results)) throw UsageError("cannot create results folder '" + results + "'");
+        create_output_folder(results);
     }
 
     ViewSessionOptions so;

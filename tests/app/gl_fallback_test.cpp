@@ -1,6 +1,6 @@
 // Faults (#17 item 5): a GL context that cannot be created. `--backend auto` (track, drr, demo)
 // and the view's default fall back to the CPU with a one-line notice; `--backend gl` fails in
-// one line (status 3). LT_GL_DISABLE=1 refuses GL compute as a machine without OpenGL 4.5 would
+// one line (status 4). LT_GL_DISABLE=1 refuses GL compute as a machine without OpenGL 4.5 would
 // (renderer/gl_context.h); without it, auto takes GL (llvmpipe here).
 #include <gtest/gtest.h>
 
@@ -77,7 +77,7 @@ TEST(GlFallback, TrackAutoFallsBackToTheCpuWithOneNoticeAndGlFailsInOneLine) {
         EXPECT_EQ(backend_recorded(dir + "/auto"), "cpu");
 
         const auto g = test::run_lungtrack("track" + inputs() + " --out " + dir + "/gl --backend gl --quiet");
-        EXPECT_EQ(g.exit_status, 3) << g.output;
+        EXPECT_EQ(g.exit_status, 4) << g.output;
         // One line says it (the setup-pose step may have printed its own line before).
         EXPECT_EQ(count(g.output, "GL error"), 1u) << g.output;
         const auto ge = g.output.find("lungtrack track: GL error: ");

@@ -37,11 +37,9 @@ add_test(NAME gpu_bundle_small
 set_tests_properties(gpu_bundle_small PROPERTIES TIMEOUT 120)
 
 # No function in tracking/ or app/ longer than about 80 lines (issue #10), by a brace-counting
-# scan (tools/long-functions). Exempt until its owner splits it: tracking/pose_registration.cpp
-# (optimise, 96 lines, issue #12's setup registration).
+# scan (tools/long-functions).
 add_test(NAME function_length
-  COMMAND lungtrack-long-functions --max-lines 80 --min-functions 500
-    --exempt tracking/pose_registration.cpp ${LT_ROOT}/tracking ${LT_ROOT}/app)
+  COMMAND lungtrack-long-functions --max-lines 80 --min-functions 500 ${LT_ROOT}/tracking ${LT_ROOT}/app)
 set_tests_properties(function_length PROPERTIES TIMEOUT 60 LABELS core)
 
 # The installed program on its own (cmake --install into a scratch prefix; tests/install_test.cmake).

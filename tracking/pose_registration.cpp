@@ -154,47 +154,15 @@ public:
         double lambda = 1e-3;
         const std::vector<float>& target = target_of(l);
         for (int it = 0; it < opts_.iterations_per_level; ++it) {
-            // Robust (Cauchy) weights from this iteration's residuals: edges that breathe or
-            // were not in the plan disagree by far more than the noise and count less.
-            std::vector<float> w(model.size(), 1.0f);
-            double cscale = 0.0;
-            if (opts_.robust_scale > 0.0) {
-                std::vector<float> ar(model.size());
-                for (std::size_t i = 0; i < model.size(); ++i) ar[i] = std::abs(model[i] - target[i]);
-                std::nth_element(ar.begin(), ar.begin() + ar.size() / 2, ar.end());
-                cscale = opts_.robust_scale * 1.4826 * ar[ar.size() / 2];
-                if (cscale > 0.0) {
-                    for (std::size_t i = 0; i < model.size(); ++i) {
-                        const double u = (model[i] - target[i]) / cscale;
-                        w[i] = float(1.0 / (1.0 + u * u));
-                    }
-                    c = robust_cost(model, target, cscale);
-                }
-            }
+            std::vector<float> w;
+            const double cscale = robust_weights(model, target, w);
+            if (cscale > 0.0) c = robust_cost(model, target, cscale);
             const auto objective = [&](const std::vector<float>& m) {
                 return cscale > 0.0 ? robust_cost(m, target, cscale) : cost_of(l, m);
             };
-            std::array<std::vector<float>, kParams> jac;
-            for (int k = 0; k < kParams; ++k) {
-                Params a = p, b = p;
-                a[k] += h[k];
-                b[k] -= h[k];
-                const std::vector<float> ma = render(l, a), mb = render(l, b);
-                jac[k].resize(ma.size());
-                for (std::size_t i = 0; i < ma.size(); ++i) jac[k][i] = float((ma[i] - mb[i]) / (2.0 * h[k]));
-            }
             std::array<std::array<double, kParams>, kParams> H{};
             std::array<double, kParams> grad{};
-            for (int a = 0; a < kParams; ++a) {
-                for (int b = a; b < kParams; ++b) {
-                    double s = 0.0;
-                    for (std::size_t i = 0; i < model.size(); ++i) s += double(w[i]) * jac[a][i] * jac[b][i];
-                    H[a][b] = H[b][a] = s;
-                }
-                double s = 0.0;
-                for (std::size_t i = 0; i < model.size(); ++i) s += double(w[i]) * jac[a][i] * (model[i] - target[i]);
-                grad[a] = s;
-            }
+            normal_equations(jacobian(l, p, h), w, model, target, H, grad);
             bool accepted = false;
             Params step{};
             for (int tries = 0; tries < 5 && !accepted; ++tries) {
@@ -242,6 +210,56 @@ public:
     }
 
 private:
+    // Robust (Cauchy) weights from this iteration's residuals into w, and their scale (0: off,
+    // all weights 1): edges that breathe or were not in the plan disagree by far more than the
+    // noise and count less.
+    double robust_weights(const std::vector<float>& model, const std::vector<float>& target,
+                          std::vector<float>& w) const {
+        w.assign(model.size(), 1.0f);
+        if (!(opts_.robust_scale > 0.0)) return 0.0;
+        std::vector<float> ar(model.size());
+        for (std::size_t i = 0; i < model.size(); ++i) ar[i] = std::abs(model[i] - target[i]);
+        std::nth_element(ar.begin(), ar.begin() + ar.size() / 2, ar.end());
+        const double cscale = opts_.robust_scale * 1.4826 * ar[ar.size() / 2];
+        if (cscale > 0.0) {
+            for (std::size_t i = 0; i < model.size(); ++i) {
+                const double u = (model[i] - target[i]) / cscale;
+                w[i] = float(1.0 / (1.0 + u * u));
+            }
+        }
+        return cscale;
+    }
+
+    // Central differences of the rendered model along each parameter, steps h.
+    std::array<std::vector<float>, kParams> jacobian(int l, const Params& p, const Params& h) {
+        std::array<std::vector<float>, kParams> jac;
+        for (int k = 0; k < kParams; ++k) {
+            Params a = p, b = p;
+            a[k] += h[k];
+            b[k] -= h[k];
+            const std::vector<float> ma = render(l, a), mb = render(l, b);
+            jac[k].resize(ma.size());
+            for (std::size_t i = 0; i < ma.size(); ++i) jac[k][i] = float((ma[i] - mb[i]) / (2.0 * h[k]));
+        }
+        return jac;
+    }
+
+    // The weighted Gauss-Newton system J^T W J, J^T W r.
+    static void normal_equations(const std::array<std::vector<float>, kParams>& jac, const std::vector<float>& w,
+                                 const std::vector<float>& model, const std::vector<float>& target,
+                                 std::array<std::array<double, kParams>, kParams>& H, std::array<double, kParams>& grad) {
+        for (int a = 0; a < kParams; ++a) {
+            for (int b = a; b < kParams; ++b) {
+                double s = 0.0;
+                for (std::size_t i = 0; i < model.size(); ++i) s += double(w[i]) * jac[a][i] * jac[b][i];
+                H[a][b] = H[b][a] = s;
+            }
+            double s = 0.0;
+            for (std::size_t i = 0; i < model.size(); ++i) s += double(w[i]) * jac[a][i] * (model[i] - target[i]);
+            grad[a] = s;
+        }
+    }
+
     // Frames spread over the series by index (angles may run either way and wrap); a missing
     // or unreadable one is replaced by the next readable index of its stretch.
     std::vector<std::pair<std::size_t, ImageF>> load_frames(const CbctGeometry& g, std::size_t n,

@@ -36,7 +36,8 @@ PeakEvidence peak_evidence(const ImageF& map, glm::ivec2 peak, double exclusion_
     double rival = -1.0;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            const double r = std::hypot(double(x - peak.x), double(y - peak.y));
+            const double dx = double(x - peak.x), dy = double(y - peak.y);
+            const double r = std::sqrt(dx * dx + dy * dy);  // not std::hypot: GLIBC_2.35 (the GPU bundle)
             if (r > 1.5) rival = std::max(rival, double(map.at(x, y)));
             if (r > exclusion_px) bg.push_back(map.at(x, y));
         }
@@ -64,7 +65,7 @@ PeakEvidence peak_evidence(const ImageF& map, glm::ivec2 peak, double exclusion_
     const double sd_eff = std::max(sd, kFloor);
     e.significance = (c0 - mean) / sd_eff;
     const double su = sd_eff / std::sqrt(c0 * std::max(ku, kFloor)), sv = sd_eff / std::sqrt(c0 * std::max(kv, kFloor));
-    e.uncertainty_mm = std::hypot(su, sv) * mm_per_px;
+    e.uncertainty_mm = std::sqrt(su * su + sv * sv) * mm_per_px;  // not std::hypot: GLIBC_2.35
     return e;
 }
 

@@ -32,6 +32,23 @@ void to_float(const std::vector<unsigned char>& raw, std::size_t n, std::vector<
     for (std::size_t i = 0; i < n; ++i) out[i] = float(p[i]);
 }
 
+// OIIO 2.4 converts pixels through buffers sized by the file's layout, not by its pixel count:
+// ImageInput::read_scanlines takes whole strips of 64 MB of rows rounded up to a multiple of
+// tiff:RowsPerStrip (64 when absent), however few rows the image has, and read_tile one whole
+// tile. Fuzz finding: a 2-row EXR a few million pixels wide made it allocate 1 GB.
+void check_oiio_buffers(const std::string& path, const OIIO::ImageSpec& spec, std::size_t memory_cap_bytes) {
+    const std::size_t row_bytes = std::max<std::size_t>(1, std::size_t(spec.scanline_bytes(true)));
+    const std::size_t strip_rows = std::size_t(std::max(1, spec.get_int_attribute("tiff:RowsPerStrip", 64)));
+    std::size_t chunk_rows = std::max<std::size_t>(1, (std::size_t(1) << 26) / row_bytes);
+    chunk_rows = (chunk_rows / strip_rows + 1) * strip_rows;  // rounded up, and one strip spare
+    if (chunk_rows > memory_cap_bytes / 2 / row_bytes)
+        throw InputError(path, "rows of " + std::to_string(row_bytes) + " bytes in strips of " + std::to_string(strip_rows) +
+                                   ": the reader's buffer would be over the memory cap");
+    if (spec.tile_width > 0 && std::size_t(spec.tile_bytes(true)) > memory_cap_bytes / 2)
+        throw InputError(path, "tiles of " + std::to_string(spec.tile_width) + "x" + std::to_string(spec.tile_height) +
+                                   " are over the memory cap");
+}
+
 ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     using OIIO::TypeDesc;
     std::error_code ec;
@@ -65,6 +82,7 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     const std::size_t n = w * h * std::size_t(nch);  // each side < 2^31, so n < 2^64
     if (n / std::size_t(nch) / w != h || n > memory_cap_bytes / 8)
         throw InputError(path, "image of " + std::to_string(w) + "x" + std::to_string(h) + " is over the memory cap");
+    check_oiio_buffers(path, spec, memory_cap_bytes);
 
     // Read integers as their native type: OIIO would normalise them to [0, 1] as FLOAT.
     TypeDesc::BASETYPE bt = TypeDesc::BASETYPE(spec.format.basetype);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/memory_budget.h"
 #include "io/projection_io.h"
 #include "support/test_support.h"
 
@@ -21,9 +22,10 @@ std::string save(const std::string& dir, const std::string& name, const std::vec
     return path;
 }
 
-void expect_input_error(const std::string& path, const std::string& what) {
+void expect_input_error(const std::string& path, const std::string& what,
+                        std::size_t memory_cap_bytes = memory_budget_bytes()) {
     try {
-        read_image_file(path);
+        read_image_file(path, -1, memory_cap_bytes);
         ADD_FAILURE() << path << ": read without an error";
     } catch (const InputError& e) {
         EXPECT_EQ(e.file(), path);
@@ -80,6 +82,31 @@ TEST(FuzzRegressions, AnExrHeaderUnderAnotherExtensionIsRefusedByThatExtensionsR
     ASSERT_FALSE(in_png.empty());
     expect_input_error(save(dir, "exr-inside.tif", in_tif), "Not a TIFF");
     expect_input_error(save(dir, "exr-inside.png", in_png), "Not a PNG");
+}
+
+// CI, 2026-12-16: EXRs of one or two rows a few million pixels wide, within the pixel cap. OIIO's
+// read_scanlines converts through strips of at least 64 rows whatever the height, and allocated
+// 1 GB. Refused before reading, under the fuzzers' cap of 256 MB.
+TEST(FuzzRegressions, AFewVeryWideRowsAreRefusedBeforeOiioAllocatesItsStrips) {
+    const std::string dir = test::scratch_dir("fuzz_regressions_exr_wide");
+    const std::size_t fuzz_cap_bytes = std::size_t(256) << 20;
+    for (const char* seed : {"wide-rows.exr.0", "wide-row.exr.0"}) {
+        const std::vector<std::uint8_t> exr = corpus_file(seed);
+        ASSERT_FALSE(exr.empty()) << seed;
+        expect_input_error(save(dir, std::string(seed) + ".exr", exr), "reader's buffer", fuzz_cap_bytes);
+    }
+}
+
+// The check above must not refuse a detector's frame: 2048 x 1536 floats read under the same cap.
+TEST(FuzzRegressions, AFullDetectorFrameStillReadsUnderTheFuzzersCap) {
+    ImageF frame{2048, 1536};
+    for (std::size_t i = 0; i < frame.px.size(); ++i) frame.px[i] = float(i % 977);
+    const std::string path = test::scratch_dir("fuzz_regressions_exr_frame") + "/frame.exr";
+    write_exr(path, frame);
+    const ImageF got = read_image_file(path, -1, std::size_t(256) << 20);
+    ASSERT_EQ(got.width, frame.width);
+    ASSERT_EQ(got.height, frame.height);
+    EXPECT_EQ(got.px, frame.px);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cfloat>
 #include <climits>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -215,7 +216,53 @@ Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_m
     s.full = make_mu_volume(hu_volume_to_mu(hu, mu_water_per_mm));
     s.tumor_free = make_mu_volume(hu_volume_to_mu(make_tumor_free_hu(hu, label), mu_water_per_mm));
     s.tumor_only = make_mu_volume(hu_volume_to_mu(make_tumor_only_hu(hu, label), mu_water_per_mm));
+    s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
     return s;
+}
+
+MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, double min_hu) {
+    if (!tumor_free.built() || tumor_free.kept_size[0] != 0) throw std::logic_error("bone volume of a partial tumour-free volume");
+    const VolumeF& tf = tumor_free.mu;
+    const std::array<int, 3> n = tf.grid.size;
+    const float lo = float(mu_water_per_mm * (1.0 + min_hu / 1000.0));
+    // What the breathing part (tumor_free - bone) holds where the bone is: its surroundings,
+    // grown inward from the bone's surface a few voxels (a rib in lung becomes lung), water
+    // deeper in. A part with holes (or ribs' ghosts) at the bone would move the bone's outline.
+    std::vector<float> fill(tf.voxels.size());
+    std::vector<char> known(tf.voxels.size());
+    for (std::size_t i = 0; i < fill.size(); ++i) {
+        known[i] = !(tf.voxels[i] >= lo);
+        fill[i] = known[i] ? tf.voxels[i] : 0.0f;
+    }
+    const std::ptrdiff_t step[3] = {1, n[0], std::ptrdiff_t(n[0]) * n[1]};
+    std::vector<std::size_t> front;
+    for (int sweep = 0; sweep < 4; ++sweep) {
+        front.clear();
+        std::vector<float> value;
+        for (int k = 0; k < n[2]; ++k)
+            for (int j = 0; j < n[1]; ++j)
+                for (int i = 0; i < n[0]; ++i) {
+                    const std::size_t v = (std::size_t(k) * n[1] + j) * n[0] + i;
+                    if (known[v]) continue;
+                    const int at[3] = {i, j, k};
+                    double sum = 0.0;
+                    int cnt = 0;
+                    for (int a = 0; a < 3; ++a)
+                        for (int d = -1; d <= 1; d += 2) {
+                            if (at[a] + d < 0 || at[a] + d >= n[a]) continue;
+                            const std::size_t w = std::size_t(std::ptrdiff_t(v) + d * step[a]);
+                            if (known[w]) sum += fill[w], ++cnt;
+                        }
+                    if (cnt) front.push_back(v), value.push_back(float(sum / cnt));
+                }
+        for (std::size_t q = 0; q < front.size(); ++q) fill[front[q]] = value[q], known[front[q]] = 1;
+    }
+    VolumeF mu = tf;
+    for (std::size_t i = 0; i < mu.voxels.size(); ++i) {
+        const float soft = known[i] ? fill[i] : float(mu_water_per_mm);
+        mu.voxels[i] = tf.voxels[i] >= lo ? std::max(0.0f, tf.voxels[i] - soft) : 0.0f;
+    }
+    return make_mu_volume(std::move(mu));
 }
 
 Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm) {
@@ -236,6 +283,7 @@ Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_wa
         renderer_read_box(hu.grid.size, only.nz_min, only.nz_max, lo, kept);
     }
     s.tumor_only = convert_box(hu, label, true, 0.0f, lo, kept, mu_water_per_mm);
+    s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
     return s;
 }
 

@@ -7,7 +7,9 @@
 
 namespace lt {
 
-enum class DrrMode { Full, TumorFree, TumorOnly };
+// Bone: the tumour-free volume's static part (voxels of at least kStaticAnatomyHu: spine, ribs,
+// sternum; tracking/breathing_reference.h moves the rest with the breathing).
+enum class DrrMode { Full, TumorFree, TumorOnly, Bone };
 
 // Tumour voxels replaced by the mean HU of the surrounding lung, not by air: the mean of
 // the voxels within 5 mm of the label (outside it) whose HU is lung, -950..-400; -800 HU
@@ -20,13 +22,20 @@ VolumeF make_tumor_only_hu(const VolumeF& hu, const VolumeU8& label);
 
 struct Scene {
     MuVolume full, tumor_free, tumor_only;
+    MuVolume bone;  // the static part of tumor_free (DrrMode::Bone); not built: none was made
     std::array<int, 3> tumor_min{0, 0, 0}, tumor_max{-1, -1, -1};  // label bounding box (voxels)
     glm::dvec3 tumor_centroid_mm{0.0};
 
     const MuVolume& volume(DrrMode m) const {
-        return m == DrrMode::Full ? full : m == DrrMode::TumorFree ? tumor_free : tumor_only;
+        return m == DrrMode::Full ? full : m == DrrMode::TumorFree ? tumor_free : m == DrrMode::TumorOnly ? tumor_only : bone;
     }
 };
+
+// What counts as static anatomy (HU): bone, not the soft tissue, lung and blood that breathe.
+constexpr double kStaticAnatomyHu = 150.0;
+// The bone of tumor_free: at voxels of at least `min_hu`, their excess over their surroundings
+// (the non-bone mu grown into the bone from its surface, water deeper in); zero elsewhere.
+MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm = 0.0193, double min_hu = kStaticAnatomyHu);
 
 // The label's bounding box (voxels), its centroid (mean voxel centre, mm) and the three
 // mu volumes. UsageError when the label is empty or not on the CT's grid.

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/errors.h"
+#include "tracking/image_ops.h"
 
 namespace lt {
 namespace {
@@ -145,6 +146,7 @@ struct Tracker::Frame {
     RectI W;                  // matching window on the DRR
     BackendImage window;      // tumour-free DRR over W
     BackendImage proj;        // the projection
+    ImageF bone_host, soft_host;  // the window's static and breathing parts (breathing_reference)
     RectI corridor;           // where the tumour is expected: T's top-left positions (window pixels)
     RectI allowed;            // T's top-left positions the allowed region holds (window pixels)
     double time_s = 0.0;
@@ -292,13 +294,36 @@ glm::dvec2 Tracker::align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exc
     return s;
 }
 
-// The projection's `region` (window pixels) at anatomy shift s, intensified against the DRR
-// window, the fit leaving out `exclude` (window pixels).
-BackendImage Tracker::intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude) {
+// The tumour-free reference over `region` (window pixels): the DRR window's crop, or with
+// breathing_reference its bone still and the rest moved by the displacement the projection at
+// anatomy shift s shows around the tumour (outside `exclude`; Gauss-Newton from zero and from
+// `start`, the tumour's own displacement). Computed on the host from the backend's images.
+BackendImage Tracker::breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, const RectI& region,
+                                       const RectI& exclude, glm::dvec2 start) {
+    r.breathing_shift_px = glm::dvec2(0.0);
+    if (!opts_.breathing_reference) return backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
+    if (f.bone_host.px.empty()) {
+        f.bone_host = backend_.download(backend_.render_drr(DrrMode::Bone, f.view, f.W));
+        f.soft_host = backend_.download(f.window);
+        for (std::size_t i = 0; i < f.soft_host.px.size(); ++i) f.soft_host.px[i] -= f.bone_host.px[i];
+    }
+    const ImageF proj = backend_.download(backend_.crop_bilinear(f.proj, f.W.x + s.x, f.W.y + s.y, f.ww, f.wh));
+    BreathingShiftOptions o;
+    o.max_shift_px = std::max(f.room_u, f.room_v);
+    const BreathingShift b = measure_breathing_shift(proj, f.bone_host, f.soft_host, region, exclude, {start}, o);
+    if (b.ok) r.breathing_shift_px = b.shift_px;
+    const ImageF ref = breathing_reference(f.bone_host, f.soft_host, r.breathing_shift_px);
+    return backend_.upload(crop_bilinear(ref, region.x, region.y, region.w, region.h));
+}
+
+// The projection's `region` (window pixels) at anatomy shift s, intensified against the
+// reference over the region, the fit leaving out `exclude` (window pixels).
+BackendImage Tracker::intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude,
+                                       const BackendImage& reference) {
     const BackendImage sub =
         backend_.crop_bilinear(f.proj, f.W.x + s.x + region.x, f.W.y + s.y + region.y, region.w, region.h);
-    return intensify(backend_, sub, backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h),
-                     opts_.intensification, RectI{exclude.x - region.x, exclude.y - region.y, exclude.w, exclude.h});
+    return intensify(backend_, sub, reference, opts_.intensification,
+                     RectI{exclude.x - region.x, exclude.y - region.y, exclude.w, exclude.h});
 }
 
 // Second search: the tumour template inside the motion corridor of the intensified region,
@@ -417,14 +442,28 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
                                                .intersect(RectI{0, 0, f.ww, f.wh})
                                          : RectI{0, 0, f.ww, f.wh};
     TumorPeak found;
+    glm::dvec2 tumor_rel = predicted_tumor_px;  // where the tumour is, relative to the anatomy
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
         auto t0 = Clock::now();
         s = align_anatomy(f, s, excluded, pass);
-        const BackendImage intens = intensify_region(f, s, region, excluded);
+        const BackendImage ref = breathing_window(f, r, s, region, excluded, tumor_rel);
+        BackendImage intens = intensify_region(f, s, region, excluded, ref);
         r.times.intensify_s += seconds_since(t0);
-        if (opts_.keep_images) r.intensified = backend_.download(intens);
         t0 = Clock::now();
-        found = second_search(f, intens, region, pass + 1 == std::max(1, opts_.passes));
+        const bool last = pass + 1 == std::max(1, opts_.passes);
+        found = second_search(f, intens, region, last);
+        if (opts_.breathing_choose && r.breathing_shift_px != glm::dvec2(0.0)) {
+            // Two references, one answer: the one whose tumour stands out better.
+            const BackendImage still = intensify_region(
+                f, s, region, excluded, backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h));
+            TumorPeak alt = second_search(f, still, region, last);
+            if (alt.peak.valid && (!found.peak.valid || alt.peak.cc > found.peak.cc)) {
+                found = std::move(alt);
+                intens = still;
+                r.breathing_shift_px = glm::dvec2(0.0);
+            }
+        }
+        if (opts_.keep_images) r.intensified = backend_.download(intens);
         r.times.second_search_s += seconds_since(t0);
         if (!found.peak.valid) break;
         found.map_peak = glm::ivec2(found.peak.x, found.peak.y) - found.map_origin;
@@ -432,6 +471,7 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
         found.peak.y += region.y;
         found.peak.subpixel += glm::dvec2(region.x, region.y);
         excluded = expand(RectI{found.peak.x, found.peak.y, T.w, T.h}, opts_.box_margin_px);
+        tumor_rel = glm::dvec2(f.W.x - T.x, f.W.y - T.y) + found.peak.subpixel;
     }
     return found;
 }

@@ -17,6 +17,7 @@
 #include "renderer/scene.h"
 #include "tracking/anatomy_predictor.h"
 #include "tracking/backend.h"
+#include "tracking/breathing_reference.h"
 #include "tracking/intensify.h"
 #include "tracking/track_guard.h"
 
@@ -52,6 +53,10 @@ struct TrackerOptions {
     bool refine_alignment = true;    // Gauss-Newton anatomy alignment outside the tumour box
     int passes = 2;                  // intensify + second search, re-excluding the found tumour
     bool local_fit = true;           // intensify only the second search's region (corridor + template)
+    bool breathing_reference = true; // subtract a reference whose soft anatomy follows the breathing seen in
+                                     // the projection, the bone kept still (tracking/breathing_reference.h);
+                                     // needs the scene's bone volume
+    bool breathing_choose = true;    // ... and keep the static reference where its second-search peak is higher
     bool follow_tumor = true;        // centre window and corridor on the last trusted tumour position,
                                      // within the allowed region (planned position + motion margin)
     int reacquire_after = 3;         // this many untrusted frames in a row: search again from the planned
@@ -90,6 +95,7 @@ struct TrackResult {
     glm::dvec2 anatomy_shift_px{0.0};// found W position - W on the DRR
     glm::dvec2 tumor_shift_px{0.0};  // found T position - T on the DRR
     glm::dvec2 centroid_drr_px{0.0}; // tumour-only DRR centroid (planning position)
+    glm::dvec2 breathing_shift_px{0.0};  // the reference's soft-anatomy displacement (last pass; 0: static)
     StageTimes times;
     // With TrackerOptions::keep_images: the matching-window DRR, the tumour template and the
     // intensified subregion the second search ran on (window-sized).
@@ -130,7 +136,10 @@ private:
     NccPeak first_search(Frame& f, TrackResult& r);
     RectI full_search_candidates(const Frame& f, const RectI& all) const;
     glm::dvec2 align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass);
-    BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude);
+    BackendImage breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, const RectI& region, const RectI& exclude,
+                                  glm::dvec2 start);
+    BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude,
+                                  const BackendImage& reference);
     TumorPeak second_search(Frame& f, const BackendImage& intensified, const RectI& region, bool want_map);
     TumorPeak find_tumor(Frame& f, TrackResult& r, glm::dvec2& s);  // intensify + second search, all passes
     struct Evidence;    // what a found position is checked against

@@ -66,8 +66,9 @@ protected:
                 glm::dvec2 cr;
                 fine.project(view.pixel_to_world(roi.x + x, roi.y + y), cr);
                 double v = 0.0;
+                // The analytic anatomy is all bone (nothing breathes); Bone has no tumour.
                 if (mode != DrrMode::TumorOnly) v += free_(cr.x, cr.y);
-                if (mode != DrrMode::TumorFree) v += only_(cr.x, cr.y);
+                if (mode != DrrMode::TumorFree && mode != DrrMode::Bone) v += only_(cr.x, cr.y);
                 out.at(x, y) = float(v);
             }
         ++renders;

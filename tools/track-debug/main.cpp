@@ -19,6 +19,7 @@
 #include "renderer/scene.h"
 #include "tracking/backend_factory.h"
 #include "tracking/metrics.h"
+#include "tracking/pose_registration.h"
 #include "tracking/tracker.h"
 
 namespace lt {
@@ -68,6 +69,8 @@ bool apply_env_options(TrackerOptions& opt) {
         else if (k == "search_radius_px") opt.search_radius_px = int(v);
         else if (k == "motion_margin_mm") opt.motion_margin_mm = v;
         else if (k == "window_scale") opt.window_scale = v;
+        else if (k == "breathing_reference") opt.breathing_reference = v != 0.0;
+        else if (k == "breathing_choose") opt.breathing_choose = v != 0.0;
         else {
             std::fprintf(stderr, "lungtrack-track-debug: unknown option %s in LT_OPT\n", k.c_str());
             return false;
@@ -86,9 +89,19 @@ int run(int argc, char** argv) {
     std::set<std::size_t> frames;
     for (int i = 3; i < argc; ++i) frames.insert(std::size_t(std::atol(argv[i])));
     const CbctGeometry g = read_geometry_json(d + "/geometry.json");
-    const VolumeF ct = read_ct_hu(d + "/ct.mha");
-    const VolumeU8 label = read_label(d + "/tumor.mha", ct.grid);
+    VolumeF ct = read_ct_hu(d + "/ct.mha");
+    VolumeU8 label = read_label(d + "/tumor.mha", ct.grid);
     const std::vector<GroundTruthRow> truth = read_groundtruth_csv(d + "/groundtruth.csv");
+    // The setup pose as `lungtrack track` registers it (LT_POSE=off: the plan as it is).
+    const char* pose_env = std::getenv("LT_POSE");
+    if (!pose_env || std::string(pose_env) != "off") {
+        const PoseRegistration pr = register_setup_pose(ct, label, g, g.projections.size(),
+                                                        [&](std::size_t i) { return load_projection(g, i); });
+        if (pr.applied) apply_setup_pose(pr.pose, ct, label);
+        std::fprintf(stderr, "pose applied %d shift %.2f %.2f %.2f rot %.2f %.2f %.2f\n", int(pr.applied),
+                     pr.pose.shift_mm.x, pr.pose.shift_mm.y, pr.pose.shift_mm.z, pr.pose.rotation_deg.x,
+                     pr.pose.rotation_deg.y, pr.pose.rotation_deg.z);
+    }
     const Scene scene = make_scene(ct, label);
     BackendChoice choice;
     choice.drr_method = default_tracking_drr_method(ct.grid);
@@ -104,16 +117,21 @@ int run(int argc, char** argv) {
         const TrackResult r = tracker.track(i, proj);
         const GroundTruthRow& t = truth[i];
         const double e = error_at_iso_mm(g, r.u_px, r.v_px, t.u_px, t.v_px);
-        std::printf("%zu ang %.1f st %d cc1 %.3f cc2 %.3f full %d anat %.2f %.2f rel %.2f %.2f truth_rel %.2f %.2f err %.2f sp1 %.3f rej %d md %.2f amb2 %d\n", i,
+        std::printf("%zu ang %.1f st %d cc1 %.3f cc2 %.3f full %d anat %.2f %.2f rel %.2f %.2f truth_rel %.2f %.2f err %.2f sp1 %.3f rej %d md %.2f amb2 %d br %.2f %.2f\n", i,
                     r.angle_deg, int(r.status), r.cc_first, r.cc_second, int(r.full_search), r.anatomy_shift_px.x,
                     r.anatomy_shift_px.y, r.tumor_shift_px.x - r.anatomy_shift_px.x, r.tumor_shift_px.y - r.anatomy_shift_px.y,
-                    t.u_px - r.centroid_drr_px.x - r.anatomy_shift_px.x, t.v_px - r.centroid_drr_px.y - r.anatomy_shift_px.y, e, r.second_peak_first, int(r.rejected), r.model_distance, int(r.second_ambiguous));
+                    t.u_px - r.centroid_drr_px.x - r.anatomy_shift_px.x, t.v_px - r.centroid_drr_px.y - r.anatomy_shift_px.y, e, r.second_peak_first, int(r.rejected), r.model_distance, int(r.second_ambiguous), r.breathing_shift_px.x, r.breathing_shift_px.y);
         if (!frames.count(i)) continue;
         char pre[64];
         std::snprintf(pre, sizeof pre, "/f%04zu_", i);
         const int k = proj.width > 256 ? 2 : 4;
+        // The second search's NCC map of the template over the whole intensified region.
+        ImageF ncc_map;
+        if (!r.intensified.px.empty() && !r.tumor_template.px.empty())
+            be->search_images(r.tumor_template, r.intensified, RectI{}, 2.0, &ncc_map);
         write_png_preview(out + pre + "montage.png",
-                          montage({r.window_image, crop(proj, r.first), r.intensified, r.tumor_template}, k), 0.5f, 1.0f);
+                          montage({r.window_image, crop(proj, r.first), r.intensified, r.tumor_template, ncc_map}, k),
+                          0.5f, 1.0f);
     }
     return 0;
 }

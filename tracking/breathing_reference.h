@@ -1,0 +1,50 @@
+// A tumour-free reference that follows the breathing (issue #12): the planning CT's static
+// anatomy (bone: spine, ribs, and everything else dense; it does not breathe) stays where the
+// bony first search put it, the rest (lung, vessels, heart, diaphragm, soft tissue) is shifted
+// by one 2D breathing displacement measured on the projection itself, around the tumour (never
+// on it). The subtraction then cancels the moved heart border, diaphragm and vessels that a
+// static reference leaves as arcs beside the tumour, without doubling the bone's edges (which
+// moving the whole reference with the tumour did). Nothing here knows how the patient breathes:
+// the displacement is what the projection shows, fitted by least squares.
+#pragma once
+#include <vector>
+
+#include "core/geometry.h"
+#include "core/image.h"
+
+namespace lt {
+
+struct BreathingShiftOptions {
+    double max_shift_px = 24.0;  // the displacement is bounded to this (the search's motion room)
+    int iterations = 8;          // Gauss-Newton iterations per start
+    bool from_static = true;     // also start from zero displacement
+};
+
+struct BreathingShift {
+    glm::dvec2 shift_px{0.0};    // the soft anatomy's displacement (window pixels; +v = down the detector)
+    double cost = 0.0;           // mean squared residual of the fit at shift_px
+    double cost_static = 0.0;    // ... at zero displacement (the static reference)
+    bool ok = false;             // fitted (enough pixels, a non-flat reference)
+};
+
+// bone + soft shifted by `shift` (bilinear; the soft part read at x - shift, clamped to its
+// border): the reference for one displacement. bone and soft have the same size.
+ImageF breathing_reference(const ImageF& bone, const ImageF& soft, glm::dvec2 shift);
+
+// The displacement of `soft` that makes bone + soft(x - d) explain `proj` best over `region`
+// less `exclude` (all images the same size, rects in their pixels), up to a per-frame intensity
+// model (tracking/intensify.h's quadratic + plane). Gauss-Newton from each of `starts` (and
+// from zero), the lowest cost kept; pixels whose shifted source falls outside the image are left
+// out. The static reference wins ties: a displacement is kept only if it lowers the cost.
+BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
+                                        const RectI& region, const RectI& exclude,
+                                        const std::vector<glm::dvec2>& starts,
+                                        const BreathingShiftOptions& opts = {});
+
+// estimate_breathing_shift at half resolution (2x2 means), then a few iterations at full
+// resolution from there: what the tracker runs per pass (a clinical region is ~150² pixels).
+BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
+                                       const RectI& region, const RectI& exclude,
+                                       const std::vector<glm::dvec2>& starts, const BreathingShiftOptions& opts = {});
+
+}  // namespace lt

@@ -235,27 +235,33 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, do
         fill[i] = known[i] ? tf.voxels[i] : 0.0f;
     }
     const std::ptrdiff_t step[3] = {1, n[0], std::ptrdiff_t(n[0]) * n[1]};
-    std::vector<std::size_t> front;
-    for (int sweep = 0; sweep < 4; ++sweep) {
+    std::vector<std::size_t> todo, next, front;
+    for (std::size_t v = 0; v < known.size(); ++v)
+        if (!known[v]) todo.push_back(v);
+    std::vector<float> value;
+    for (int sweep = 0; sweep < 4 && !todo.empty(); ++sweep) {
         front.clear();
-        std::vector<float> value;
-        for (int k = 0; k < n[2]; ++k)
-            for (int j = 0; j < n[1]; ++j)
-                for (int i = 0; i < n[0]; ++i) {
-                    const std::size_t v = (std::size_t(k) * n[1] + j) * n[0] + i;
-                    if (known[v]) continue;
-                    const int at[3] = {i, j, k};
-                    double sum = 0.0;
-                    int cnt = 0;
-                    for (int a = 0; a < 3; ++a)
-                        for (int d = -1; d <= 1; d += 2) {
-                            if (at[a] + d < 0 || at[a] + d >= n[a]) continue;
-                            const std::size_t w = std::size_t(std::ptrdiff_t(v) + d * step[a]);
-                            if (known[w]) sum += fill[w], ++cnt;
-                        }
-                    if (cnt) front.push_back(v), value.push_back(float(sum / cnt));
+        value.clear();
+        next.clear();
+        for (const std::size_t v : todo) {
+            const int at[3] = {int(v % n[0]), int((v / n[0]) % n[1]), int(v / (std::size_t(n[0]) * n[1]))};
+            double sum = 0.0;
+            int cnt = 0;
+            for (int a = 0; a < 3; ++a)
+                for (int d = -1; d <= 1; d += 2) {
+                    if (at[a] + d < 0 || at[a] + d >= n[a]) continue;
+                    const std::size_t w = std::size_t(std::ptrdiff_t(v) + d * step[a]);
+                    if (known[w]) sum += fill[w], ++cnt;
                 }
+            if (cnt) {
+                front.push_back(v);
+                value.push_back(float(sum / cnt));
+            } else {
+                next.push_back(v);
+            }
+        }
         for (std::size_t q = 0; q < front.size(); ++q) fill[front[q]] = value[q], known[front[q]] = 1;
+        todo.swap(next);
     }
     VolumeF mu = tf;
     for (std::size_t i = 0; i < mu.voxels.size(); ++i) {

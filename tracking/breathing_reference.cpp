@@ -166,6 +166,19 @@ BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, 
     return out;
 }
 
+ImageF upsample2(const ImageF& coarse, double x0, double y0, int w, int h) {
+    ImageF out(w, h);
+    if (coarse.px.empty()) return out;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            double v;
+            glm::dvec2 g;
+            sample(coarse, std::clamp(x0 + 0.5 * x, 0.0, coarse.width - 1.0), std::clamp(y0 + 0.5 * y, 0.0, coarse.height - 1.0), v, g);
+            out.at(x, y) = float(v);
+        }
+    return out;
+}
+
 BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
                                        const RectI& region, const RectI& exclude,
                                        const std::vector<glm::dvec2>& starts, const BreathingShiftOptions& opts) {
@@ -178,12 +191,13 @@ BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& bone, c
     for (const glm::dvec2& s0 : starts) cstarts.push_back(0.5 * s0);
     BreathingShiftOptions co = opts;
     co.max_shift_px = 0.5 * opts.max_shift_px;
+    co.iterations = 6;
     const BreathingShift coarse =
         estimate_breathing_shift(downsample2(proj), downsample2(bone), downsample2(soft), creg, cex, cstarts, co);
     if (!coarse.ok) return coarse;
     BreathingShiftOptions fo = opts;
-    fo.iterations = 3;
-    fo.from_static = true;  // the static reference's cost, so a displacement must earn its place
+    fo.iterations = 2;
+    fo.from_static = false;  // the static reference's cost is still measured: a displacement must earn its place
     BreathingShift fine = estimate_breathing_shift(proj, bone, soft, region, exclude, {2.0 * coarse.shift_px}, fo);
     return fine;
 }

@@ -41,6 +41,10 @@ BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, 
                                         const std::vector<glm::dvec2>& starts,
                                         const BreathingShiftOptions& opts = {});
 
+// w x h samples of `coarse` at (x0 + i / 2, y0 + j / 2), bilinear, the edge repeated: a
+// half-resolution image (its pixel c centred on fine pixel 2c + 1/2) brought to full resolution.
+ImageF upsample2(const ImageF& coarse, double x0, double y0, int w, int h);
+
 // estimate_breathing_shift at half resolution (2x2 means), then a few iterations at full
 // resolution from there: what the tracker runs per pass (a clinical region is ~150² pixels).
 BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,

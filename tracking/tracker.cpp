@@ -300,18 +300,24 @@ glm::dvec2 Tracker::align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exc
 // `start`, the tumour's own displacement). Computed on the host from the backend's images.
 BackendImage Tracker::breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, const RectI& region,
                                        const RectI& exclude, glm::dvec2 start) {
-    r.breathing_shift_px = glm::dvec2(0.0);
     if (!opts_.breathing_reference) return backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
     if (f.bone_host.px.empty()) {
-        f.bone_host = backend_.download(backend_.render_drr(DrrMode::Bone, f.view, f.W));
+        // The bone at half resolution (a quarter of a DRR): what it lacks of the bone's detail
+        // stays in the soft part, which is exact where the displacement is zero.
+        const ViewGeometry cv = binned_view(f.view, 2);
+        const RectI cw = coarse_rect(f.W, 2).intersect(RectI{0, 0, cv.cols, cv.rows});
+        const ImageF coarse = backend_.download(backend_.render_drr(DrrMode::Bone, cv, cw));
+        f.bone_host = upsample2(coarse, 0.5 * (f.W.x - 0.5) - cw.x, 0.5 * (f.W.y - 0.5) - cw.y, f.ww, f.wh);
         f.soft_host = backend_.download(f.window);
         for (std::size_t i = 0; i < f.soft_host.px.size(); ++i) f.soft_host.px[i] -= f.bone_host.px[i];
     }
     const ImageF proj = backend_.download(backend_.crop_bilinear(f.proj, f.W.x + s.x, f.W.y + s.y, f.ww, f.wh));
     BreathingShiftOptions o;
     o.max_shift_px = std::max(f.room_u, f.room_v);
-    const BreathingShift b = measure_breathing_shift(proj, f.bone_host, f.soft_host, region, exclude, {start}, o);
-    if (b.ok) r.breathing_shift_px = b.shift_px;
+    std::vector<glm::dvec2> starts{start};
+    if (r.breathing_shift_px != glm::dvec2(0.0)) starts.push_back(r.breathing_shift_px);  // the last pass's
+    const BreathingShift b = measure_breathing_shift(proj, f.bone_host, f.soft_host, region, exclude, starts, o);
+    r.breathing_shift_px = b.ok ? b.shift_px : glm::dvec2(0.0);
     const ImageF ref = breathing_reference(f.bone_host, f.soft_host, r.breathing_shift_px);
     return backend_.upload(crop_bilinear(ref, region.x, region.y, region.w, region.h));
 }

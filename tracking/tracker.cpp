@@ -452,11 +452,14 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
         auto t0 = Clock::now();
         s = align_anatomy(f, s, excluded, pass);
-        const BackendImage ref = breathing_window(f, r, s, region, excluded, tumor_rel);
+        const bool last = pass + 1 == std::max(1, opts_.passes);
+        // The breathing reference on the last pass (or every one), where the tumour's place is known best.
+        const BackendImage ref = last || opts_.breathing_every_pass
+                                     ? breathing_window(f, r, s, region, excluded, tumor_rel)
+                                     : backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
         BackendImage intens = intensify_region(f, s, region, excluded, ref);
         r.times.intensify_s += seconds_since(t0);
         t0 = Clock::now();
-        const bool last = pass + 1 == std::max(1, opts_.passes);
         found = second_search(f, intens, region, last);
         if (opts_.breathing_choose && r.breathing_shift_px != glm::dvec2(0.0)) {
             // Two references, one answer: the one whose tumour stands out better.

@@ -57,6 +57,7 @@ struct TrackerOptions {
                                      // the projection, the bone kept still (tracking/breathing_reference.h);
                                      // needs the scene's bone volume
     bool breathing_choose = true;    // ... and keep the static reference where its second-search peak is higher
+    bool breathing_every_pass = false;  // ... on every pass, not only the last
     bool follow_tumor = true;        // centre window and corridor on the last trusted tumour position,
                                      // within the allowed region (planned position + motion margin)
     int reacquire_after = 3;         // this many untrusted frames in a row: search again from the planned

@@ -71,6 +71,7 @@ bool apply_env_options(TrackerOptions& opt) {
         else if (k == "window_scale") opt.window_scale = v;
         else if (k == "breathing_reference") opt.breathing_reference = v != 0.0;
         else if (k == "breathing_choose") opt.breathing_choose = v != 0.0;
+        else if (k == "breathing_every_pass") opt.breathing_every_pass = v != 0.0;
         else {
             std::fprintf(stderr, "lungtrack-track-debug: unknown option %s in LT_OPT\n", k.c_str());
             return false;

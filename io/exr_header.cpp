@@ -38,7 +38,8 @@ public:
     ExrHeaderWalk(const std::string& path, std::uintmax_t file_bytes, std::vector<std::uint8_t> bytes)
         : path_(path), file_bytes_(file_bytes), b_(std::move(bytes)) {}
 
-    void run() {
+    void run(std::size_t memory_cap_bytes) {
+        cap_ = memory_cap_bytes;
         if (b_.size() < 8 || b_[0] != 0x76 || b_[1] != 0x2f || b_[2] != 0x31 || b_[3] != 0x01)
             throw InputError(path_, "cannot read image: not an OpenEXR file (no magic number)");
         const bool multipart = (b_[5] & 0x10) != 0;  // version field bit 12
@@ -53,10 +54,12 @@ private:
     // One header's attributes; false when the walk reaches the end of what is held (a header
     // over 1 MiB: the rest is OpenEXR's to check).
     bool header() {
+        layout_ = Layout{};
         for (;;) {
             if (pos_ >= b_.size()) return false;
             if (b_[pos_] == 0) {  // an empty name ends the header
                 ++pos_;
+                check_layout();
                 return true;
             }
             std::string name, type;
@@ -85,7 +88,42 @@ private:
                                        std::to_string(h) + " preview");
         }
         if (type == "chlist") return channel_list(name, size);
+        if (pos_ + size > b_.size()) return true;  // past what is held: OpenEXR's to check
+        if (name == "dataWindow" && type == "box2i") {
+            layout_.width = std::int64_t(std::int32_t(le32(b_, pos_ + 8))) - std::int32_t(le32(b_, pos_)) + 1;
+            layout_.height = std::int64_t(std::int32_t(le32(b_, pos_ + 12))) - std::int32_t(le32(b_, pos_ + 4)) + 1;
+        }
+        if (name == "compression" && type == "compression") layout_.compression = b_[pos_];
+        if (name == "tiles" && type == "tiledesc") {
+            layout_.tile_width = le32(b_, pos_);
+            layout_.tile_height = le32(b_, pos_ + 4);
+        }
         return true;
+    }
+
+    // OpenEXR sizes its decoding buffers from the header before it reads a pixel: a line offset
+    // per chunk, and per chunk of rows (1 to 256 by compression, DWAB's 256 for one it does not
+    // know) a few buffers of the rows' bytes, or a tile's. A header within the file's size can
+    // still declare a window of 2^31 pixels a row (3rd fuzz finding: 1.4 GB at open); those
+    // sizes must fit in the memory cap, with room for OpenEXR's several buffers (x8).
+    void check_layout() const {
+        if (layout_.width <= 0 || layout_.height <= 0) return;  // no data window: OpenEXR refuses it
+        const std::uint64_t w = std::uint64_t(layout_.width), h = std::uint64_t(layout_.height);
+        const std::uint64_t pixel_bytes = std::max<std::uint64_t>(layout_.pixel_bytes, 1);
+        const std::uint64_t cap = cap_;
+        if (w > cap / h || w * h > cap / pixel_bytes)
+            refuse_layout("a data window of " + std::to_string(w) + "x" + std::to_string(h) + " pixels");
+        static const int kRowsPerChunk[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+        const std::uint64_t rows = layout_.compression < 10 ? std::uint64_t(kRowsPerChunk[layout_.compression]) : 256;
+        if (w * pixel_bytes > cap / 8 / rows)
+            refuse_layout("rows of " + std::to_string(w * pixel_bytes) + " bytes decoded " + std::to_string(rows) + " at a time");
+        const std::uint64_t tw = layout_.tile_width, th = layout_.tile_height;
+        if (tw > 0 && th > 0 && (tw > cap / th || tw * th > cap / 8 / pixel_bytes))
+            refuse_layout("tiles of " + std::to_string(tw) + "x" + std::to_string(th) + " pixels");
+    }
+
+    [[noreturn]] void refuse_layout(const std::string& what) const {
+        throw InputError(path_, "cannot read image: the EXR header declares " + what + ": over the memory cap");
     }
 
     // OpenEXR reads a channel list entry by entry up to an empty name, not by the declared size:
@@ -98,6 +136,7 @@ private:
             if (at >= end) refuse(name, "chlist", "runs past its declared " + std::to_string(size) + " bytes");
             if (b_[at] == 0) break;
             while (at < b_.size() && b_[at] != 0) ++at;
+            if (at + 5 <= b_.size()) layout_.pixel_bytes += b_[at + 1] == 1 ? 2 : 4;  // HALF, else UINT/FLOAT
             at += 1 + 16;  // the name's NUL, then pixel type, linear flag, reserved, x and y sampling
         }
         if (at + 1 != end) refuse(name, "chlist", "ends " + std::to_string(end - at - 1) + " bytes before its declared end");
@@ -122,7 +161,17 @@ private:
         throw InputError(path_, "cannot read image: EXR attribute '" + excerpt(name) + "' (" + excerpt(type) + ") " + what);
     }
 
+    // What one header says of its pixels' layout (OpenEXR's defaults where it says nothing).
+    struct Layout {
+        std::int64_t width = 0, height = 0;
+        std::uint64_t pixel_bytes = 0;
+        unsigned compression = 0;
+        std::uint32_t tile_width = 0, tile_height = 0;
+    };
+
     const std::string& path_;
+    std::size_t cap_ = 0;
+    Layout layout_;
     std::uintmax_t file_bytes_;
     std::vector<std::uint8_t> b_;
     std::size_t pos_ = 0;
@@ -130,13 +179,13 @@ private:
 
 }  // namespace
 
-void check_exr_header(const std::string& path) {
+void check_exr_header(const std::string& path, std::size_t memory_cap_bytes) {
     std::error_code ec;
     const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
     if (ec) throw InputError(path, "cannot read its size: " + ec.message());
     ExrHeaderWalk(path, file_bytes,
                   read_file_range(path, 0, std::size_t(std::min<std::uintmax_t>(file_bytes, 1 << 20))))
-        .run();
+        .run(memory_cap_bytes);
 }
 
 }  // namespace lt

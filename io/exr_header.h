@@ -11,8 +11,9 @@ namespace lt {
 
 // InputError naming the file when the magic number is wrong, an attribute name or type runs past
 // the header, or an attribute declares a negative size, more bytes than the file has left, or a
-// size its type does not have.
+// size its type does not have; and when the data window, or the buffers OpenEXR decodes a chunk
+// of rows or a tile into, would be over memory_cap_bytes.
 // Headers longer than 1 MiB are checked up to there (real ones are a few hundred bytes).
-void check_exr_header(const std::string& path);
+void check_exr_header(const std::string& path, std::size_t memory_cap_bytes);
 
 }  // namespace lt

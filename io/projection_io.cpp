@@ -53,7 +53,7 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     using OIIO::TypeDesc;
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw InputError(path, "cannot open file (missing or not a regular file)");
-    if (lower_ext(path) == ".exr") check_exr_header(path);  // before OpenEXR trusts its sizes
+    if (lower_ext(path) == ".exr") check_exr_header(path, memory_cap_bytes);  // before OpenEXR trusts its sizes
     // Keep stored values: OIIO would otherwise premultiply colour by alpha (PNG, TIFF).
     (void)OIIO::geterror();  // drop stale global errors so they are not blamed on this file
     OIIO::ImageSpec config;

@@ -84,20 +84,21 @@ TEST(FuzzRegressions, AnExrHeaderUnderAnotherExtensionIsRefusedByThatExtensionsR
     expect_input_error(save(dir, "exr-inside.png", in_png), "Not a PNG");
 }
 
-// CI, 2026-12-16: EXRs of one or two rows a few million pixels wide, within the pixel cap. OIIO's
-// read_scanlines converts through strips of at least 64 rows whatever the height, and allocated
-// 1 GB. Refused before reading, under the fuzzers' cap of 256 MB.
-TEST(FuzzRegressions, AFewVeryWideRowsAreRefusedBeforeOiioAllocatesItsStrips) {
+// CI, 2026-12-16, and replays of CI's run with the seeds in other orders: EXRs of one or two rows
+// a few million pixels wide. OIIO's read_scanlines converts through strips of at least 64 rows
+// whatever the height (1 GB), and OpenEXR sizes its decoders' buffers from the data window at
+// open (1.4 GB). Refused before either allocates, under the fuzzers' cap of 256 MB.
+TEST(FuzzRegressions, AFewVeryWideRowsAreRefusedBeforeOiioOrOpenExrAllocateTheirBuffers) {
     const std::string dir = test::scratch_dir("fuzz_regressions_exr_wide");
     const std::size_t fuzz_cap_bytes = std::size_t(256) << 20;
-    for (const char* seed : {"wide-rows.exr.0", "wide-row.exr.0"}) {
+    for (const char* seed : {"wide-rows.exr.0", "wide-row.exr.0", "wide-window.exr.0"}) {
         const std::vector<std::uint8_t> exr = corpus_file(seed);
         ASSERT_FALSE(exr.empty()) << seed;
-        expect_input_error(save(dir, std::string(seed) + ".exr", exr), "reader's buffer", fuzz_cap_bytes);
+        expect_input_error(save(dir, std::string(seed) + ".exr", exr), "over the memory cap", fuzz_cap_bytes);
     }
 }
 
-// The check above must not refuse a detector's frame: 2048 x 1536 floats read under the same cap.
+// The checks above must not refuse a detector's frame: 2048 x 1536 floats read under the same cap.
 TEST(FuzzRegressions, AFullDetectorFrameStillReadsUnderTheFuzzersCap) {
     ImageF frame{2048, 1536};
     for (std::size_t i = 0; i < frame.px.size(); ++i) frame.px[i] = float(i % 977);

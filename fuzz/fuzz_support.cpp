@@ -20,11 +20,27 @@ void write_file(const std::string& path, const uint8_t* data, size_t size) {
     std::fclose(f);
 }
 
+// One folder per fuzzer process (several may run at once). The pid is padded to a fixed width: the
+// paths reach the readers' messages, and a path one digit longer is other coverage (loops over its
+// characters), so CI's seeded run would take another course on a machine whose pids are longer.
+// Emptied on first use: an earlier process with the same pid may have left files there, which
+// the scan-folder readers would list.
+std::filesystem::path process_dir() {
+    static const std::filesystem::path dir = [] {
+        std::string pid = std::to_string(::getpid());
+        pid.insert(0, pid.size() < 10 ? 10 - pid.size() : 0, '0');
+        const auto d = std::filesystem::temp_directory_path() / ("lt-fuzz-" + pid);
+        std::filesystem::remove_all(d);
+        std::filesystem::create_directories(d);
+        return d;
+    }();
+    return dir;
+}
+
 }  // namespace
 
 std::string write_input(const uint8_t* data, size_t size, const std::string& suffix) {
-    const auto dir = std::filesystem::temp_directory_path() / ("lt-fuzz-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
+    const auto dir = process_dir();
     const std::string path = (dir / ("input" + suffix)).string();
     write_file(path, data, size);
     return path;
@@ -34,7 +50,7 @@ std::string companion_dir(const std::string& name) {
     namespace fs = std::filesystem;
     static std::string made;  // one per process: the fuzzer calls in one thread
     if (!made.empty()) return made;
-    const fs::path dir = fs::temp_directory_path() / ("lt-fuzz-" + std::to_string(::getpid())) / name;
+    const fs::path dir = process_dir() / name;
     fs::create_directories(dir);
     for (const auto& e : fs::directory_iterator(fs::path(LT_FUZZ_DIR) / "companions" / name))
         fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -23,10 +24,10 @@
 #include "app/commands.h"
 #include "app/frame_feed.h"
 #include "app/geometry_args.h"
-#include "app/progress.h"
 #include "app/qa_report.h"
 #include "app/results_inputs.h"
 #include "app/setup_pose_step.h"
+#include "app/track_pipeline.h"
 #include "app/track_csv.h"
 #include "app/track_motion3d.h"
 #include "core/atomic_file.h"
@@ -34,8 +35,6 @@
 #include "io/case_inputs.h"
 #include "io/groundtruth.h"
 #include "io/metaimage.h"
-#include "renderer/scene.h"
-#include "tracking/backend_factory.h"
 #include "tracking/metrics.h"
 #include "tracking/tracker.h"
 
@@ -114,16 +113,12 @@ struct TrackCase {
     CaseInfo case_info;
     std::vector<TruthPoint> truth;
     std::size_t n = 0;  // projections to track
-    Scene scene;
+    VolumeF ct;          // the plan (app/track_pipeline.h poses it when the registration's pose is kept)
+    VolumeU8 label;
+    RegisterPose register_pose = RegisterPose::Off;  // batch: the registration runs alongside the first frames
     nlohmann::json setup_pose;  // summary.json "setup_pose"
     double waited_s = 0.0;  // follow: waiting for the scan's geometry (not setup)
 };
-
-// The scene the tracker projects, from the planning CT and its tumour label: on the CPU only the
-// volumes the tracker reads (the GL backend uploads all three).
-Scene build_scene(const VolumeF& ct, const VolumeU8& label, BackendKind kind) {
-    return kind == BackendKind::Cpu ? make_tracking_scene(ct, label) : make_scene(ct, label);
-}
 
 // Following, no setup registration: it reads projections the scan has not written yet.
 nlohmann::json follow_setup_pose(const Args& a) {
@@ -144,17 +139,20 @@ void count_projections(const Args& a, TrackCase& c) {
     if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
 }
 
-TrackCase read_track_case(const Args& a, TrackRequest& q) {
-    TrackCase c;
+// The case read and checked before anything is written, and the tracker made (so `--backend gl`
+// without GL fails before the registration's work). Batch: the scene is the plan's; the setup
+// registration starts beside the tracking (app/track_pipeline.h).
+// `c` is filled in place: the tracker keeps the address of its geometry.
+void read_track_case(const Args& a, TrackRequest& q, TrackCase& c, std::unique_ptr<TrackerStack>& stack) {
     // Following, the scene is built first and then the scan awaited, so the frames find the
     // tracker ready; in batch the geometry, the quickest to check, is read first.
     if (!q.follow.follow) c.geometry = read_geometry_arg(a, q.geometry_path);
-    VolumeF ct = read_ct_input(q.ct_path, a.str_or("series", ""), &c.case_info);
-    VolumeU8 label = read_tumor_input(q.tumor_path, a.str_or("structure", ""), ct, c.case_info);
-    q.choice.drr_method = q.method ? *q.method : default_tracking_drr_method(ct.grid);
+    c.ct = read_ct_input(q.ct_path, a.str_or("series", ""), &c.case_info);
+    c.label = read_tumor_input(q.tumor_path, a.str_or("structure", ""), c.ct, c.case_info);
+    q.choice.drr_method = q.method ? *q.method : default_tracking_drr_method(c.ct.grid);
     if (q.follow.follow) {
         c.setup_pose = follow_setup_pose(a);
-        c.scene = build_scene(ct, label, q.choice.kind);
+        stack = make_tracker_stack(c.ct, c.label, c.geometry, q.choice, q.topt);  // c.geometry is read into below
         std::printf("track: ready, following %s\n", q.geometry_path.c_str());
         std::fflush(stdout);
         const auto t0 = Clock::now();
@@ -166,66 +164,12 @@ TrackCase read_track_case(const Args& a, TrackRequest& q) {
     } else {
         read_truth(q, c);  // every input checked before the registration's work
         count_projections(a, c);
-        c.setup_pose = register_and_apply_setup_pose(a, c.geometry, c.n, ct, label);  // before the scene
-        c.scene = build_scene(ct, label, q.choice.kind);
+        c.register_pose = register_pose_mode(a);
+        if (c.register_pose == RegisterPose::On && c.n < 4)
+            throw UsageError("--register-pose on: fewer than 4 projections to register on (" + std::to_string(c.n) + ")");
+        if (c.register_pose == RegisterPose::Off) c.setup_pose = setup_pose_json(PoseRegistration{}, RegisterPose::Off);
+        stack = make_tracker_stack(c.ct, c.label, c.geometry, q.choice, q.topt);
     }
-    return c;
-}
-
-// What the tracking loop measured besides the results.
-struct TrackRun {
-    std::vector<TrackResult> results;
-    StageTimes sum;
-    double load_s = 0.0;         // reading and decoding projections (the loader's thread)
-    double wait_s = 0.0;         // the tracker waiting for the next frame
-    double track_s = 0.0;        // the whole loop
-    double first_result_s = NAN; // command start to the first tracked projection
-    std::vector<double> latency_ms;  // follow: a file's completion to its row in track.live.csv
-    std::map<std::string, int> status_counts;
-    std::size_t full_searches = 0;
-    std::string ended_early;     // follow: why the scan ended before its planned frames
-};
-
-// Tracks the frames the feed delivers, in order. Follow: each row goes to DIR/track.live.csv as found.
-TrackRun run_tracking(Tracker& tracker, const TrackCase& c, const TrackRequest& q, Clock::time_point t_start) {
-    TrackRun run;
-    run.results.reserve(c.n);
-    Progress bar(q.follow.follow ? "follow" : "track", c.n, q.quiet);
-    std::FILE* live = nullptr;
-    const std::string live_path = (fs::path(q.out) / "track.live.csv").string();
-    if (q.follow.follow && !(live = std::fopen(live_path.c_str(), "w"))) throw OutputError(live_path, "cannot open for writing");
-    std::size_t weak = 0;
-    FrameFeed feed(c.geometry, c.n, q.follow);
-    const auto t_track = Clock::now();
-    for (;;) {
-        const auto t_wait = Clock::now();
-        std::optional<FedFrame> f = feed.next();
-        run.wait_s += seconds_since(t_wait);
-        if (!f) break;
-        run.load_s += f->load_s;
-        TrackResult r = tracker.track(f->index, f->image);
-        if (live) {
-            const std::string text = track_csv({r}, {}, c.geometry);
-            const std::size_t row = run.results.empty() ? 0 : text.find('\n') + 1;  // the header once
-            if (std::fputs(text.c_str() + row, live) < 0 || std::fflush(live) != 0) throw OutputError(live_path, "write failed");
-            const auto written = std::chrono::system_clock::now();
-            run.latency_ms.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(written - f->complete).count()));
-        }
-        if (run.results.empty()) run.first_result_s = seconds_since(t_start) - c.waited_s;
-        run.sum.drr_s += r.times.drr_s;
-        run.sum.first_search_s += r.times.first_search_s;
-        run.sum.intensify_s += r.times.intensify_s;
-        run.sum.second_search_s += r.times.second_search_s;
-        ++run.status_counts[track_status_name(r.status)];
-        weak += r.status == TrackStatus::Weak || r.status == TrackStatus::Lost || r.status == TrackStatus::NoTumor;
-        run.full_searches += r.full_search;
-        run.results.push_back(std::move(r));
-        bar.update(run.results.size(), "weak " + std::to_string(weak));
-    }
-    run.track_s = seconds_since(t_track);
-    run.ended_early = feed.end_reason();
-    if (live) std::fclose(live);
-    return run;
 }
 
 // The summary's scores against the ground truth.
@@ -253,6 +197,13 @@ void add_timings(nlohmann::json& s, const TrackRun& run, double setup_s, const T
                       {"drr", t.drr_s},             {"first_search", t.first_search_s}, {"intensify", t.intensify_s},
                       {"second_search", t.second_search_s}, {"tracking", run.track_s}, {"total", setup_s + run.track_s},
                       {"first_result", num(run.first_result_s)}};
+    if (run.pose) {
+        // The registration ran beside the first frames: its wall time (not on the total's path
+        // unless the tracker waited for it) and the frames tracked on the plan meanwhile.
+        s["timings_s"]["setup_pose"] = run.pose->time_s;
+        s["timings_s"]["wait_for_setup_pose"] = run.pose_wait_s;
+        s["timings_s"]["first_provisional_result"] = num(run.first_provisional_s);
+    }
     if (!q.follow.follow) return;
     const std::vector<double>& l = run.latency_ms;
     s["latency_ms"] = {{"p50", num(percentile(l, 50.0))}, {"p95", num(percentile(l, 95.0))},
@@ -310,6 +261,10 @@ void print_track_console(const nlohmann::json& s, const TrackRun& run, const Tra
                     k * run.track_s, k * t.drr_s, k * t.first_search_s, k * t.intensify_s, k * t.second_search_s,
                     k * run.load_s, k * run.wait_s, run.first_result_s);
     }
+    if (run.pose)
+        std::printf("  setup registration alongside the tracker: %zu frames tracked on the plan meanwhile, %zu tracked again "
+                    "on the posed plan, %.2f s waited for it\n",
+                    run.provisional, run.retracked, run.pose_wait_s);
     if (s.contains("latency_ms")) {
         const auto& l = s["latency_ms"];
         auto ms = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; };
@@ -355,19 +310,43 @@ int cmd_track(const CommandArgs& argv) {
                   "max-projections", "recover-below-cc", "motion-margin-mm", "timeout-s", "register-pose"},
                  {"report", "quiet", "follow"});
     TrackRequest q = parse_track_request(a);
-    const TrackCase c = read_track_case(a, q);
+    TrackCase c;
+    std::unique_ptr<TrackerStack> stack;  // one tracker, two compute backends: the CPU one is the GL one's reference
+    read_track_case(a, q, c, stack);
+    TrackPlan plan{&c.geometry, c.n, std::move(c.ct), std::move(c.label), q.choice, q.topt};
+    // The setup registration beside the first frames (app/track_pipeline.h); it reads the plan
+    // until it is done, and the plan is posed only after that.
+    std::future<PoseRegistration> registration;
+    PosePoll pose;
+    if (c.register_pose != RegisterPose::Off) {
+        registration = start_setup_registration(c.geometry, c.n, plan.ct, plan.label);
+        pose = [&registration, mode = c.register_pose](bool wait) -> std::optional<PoseRegistration> {
+            if (!wait && registration.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
+            PoseRegistration r = registration.get();
+            check_setup_pose(r, mode);
+            return r;
+        };
+    }
     const double setup_s = seconds_since(t_start) - c.waited_s;
 
     create_output_folder(q.out);
+    PipelineOptions po;
+    po.follow = q.follow;
+    if (q.follow.follow) po.live_path = (fs::path(q.out) / "track.live.csv").string();
+    po.quiet = q.quiet;
+    po.start = t_start;
+    po.not_counted_s = c.waited_s;
+    const TrackRun run = run_tracking(plan, stack, pose, po);
+    if (run.pose) {
+        c.setup_pose = report_setup_pose(*run.pose, c.register_pose);
+        c.setup_pose["tracked_while_registering"] = run.provisional;
+        c.setup_pose["tracked_again"] = run.retracked;
+    }
+    const ComputeBackend& backend = *stack->backend;
 
-    // One tracker, two compute backends: the CPU one is the reference the GL one is tested against.
-    const std::unique_ptr<ComputeBackend> backend = make_backend(c.scene, q.choice);
-    Tracker tracker(*backend, c.scene, c.geometry, q.topt);
-    const TrackRun run = run_tracking(tracker, c, q, t_start);
-
-    nlohmann::json s = track_summary(argv, a, q, c, run, *backend, setup_s);
+    nlohmann::json s = track_summary(argv, a, q, c, run, backend, setup_s);
     // The tumour's 3D motion from the trusted 2D positions (issue #13).
-    const Motion3dOutputs m3 = motion3d_outputs(c.geometry, run.results, c.scene.tumor_centroid_mm, q.groundtruth_path);
+    const Motion3dOutputs m3 = motion3d_outputs(c.geometry, run.results, stack->scene.tumor_centroid_mm, q.groundtruth_path);
     s["motion3d"] = m3.block;
     if (!m3.scores.is_null()) s["motion3d_groundtruth"] = m3.scores;
     write_text_atomically((fs::path(q.out) / "trajectory3d.csv").string(), m3.csv);

@@ -33,25 +33,49 @@ nlohmann::json setup_pose_json(const PoseRegistration& r, RegisterPose mode) {
     j["drr_sets"] = r.evaluations;
     j["time_s"] = r.time_s;
     j["cpu_s"] = r.cpu_s;
+    j["load_s"] = r.load_s;
+    j["prepare_s"] = r.prepare_s;
+    j["drr_sets_per_level"] = r.level_evaluations;
     if (!r.note.empty()) j["note"] = r.note;
     return j;
 }
 
-nlohmann::json register_and_apply_setup_pose(const Args& a, const CbctGeometry& geometry, std::size_t projections,
-                                             VolumeF& ct, VolumeU8& label) {
-    const RegisterPose mode = parse_register_pose(a.str_or("register-pose", "auto"));
-    if (mode == RegisterPose::Off) return setup_pose_json(PoseRegistration{}, mode);
-    const PoseRegistration r = register_setup_pose(
-        ct, label, geometry, projections, [&](std::size_t i) { return load_projection(geometry, i); });
+RegisterPose register_pose_mode(const Args& a) { return parse_register_pose(a.str_or("register-pose", "auto")); }
+
+std::future<PoseRegistration> start_setup_registration(const CbctGeometry& geometry, std::size_t projections,
+                                                       const VolumeF& ct, const VolumeU8& label) {
+    return std::async(std::launch::async, [&geometry, projections, &ct, &label] {
+        PoseRegistrationOptions o;
+        o.threads = 1;  // one core; the tracker has the other (same DRRs whatever the thread count)
+        return register_setup_pose(ct, label, geometry, projections,
+                                   [&](std::size_t i) { return load_projection(geometry, i); }, o);
+    });
+}
+
+void check_setup_pose(const PoseRegistration& r, RegisterPose mode) {
     if (mode == RegisterPose::On && r.frames.size() < 4)
         throw UsageError("--register-pose on: " + r.note + " (" + std::to_string(r.frames.size()) + " read)");
-    if (r.applied) apply_setup_pose(r.pose, ct, label);
+}
+
+nlohmann::json report_setup_pose(const PoseRegistration& r, RegisterPose mode) {
+    check_setup_pose(r, mode);
     const glm::dvec3 s = r.pose.shift_mm, d = r.pose.rotation_deg;
     std::printf("setup pose: shift (%.2f, %.2f, %.2f) mm, rotation (%.2f, %.2f, %.2f) deg, cost %.4f -> %.4f, "
                 "%zu projections, %.1f s (CPU %.1f s)%s%s\n",
                 s.x, s.y, s.z, d.x, d.y, d.z, r.cost_identity, r.cost_final, r.frames.size(), r.time_s, r.cpu_s,
                 r.applied ? "" : ": plan kept, ", r.note.c_str());
     return setup_pose_json(r, mode);
+}
+
+nlohmann::json register_and_apply_setup_pose(const Args& a, const CbctGeometry& geometry, std::size_t projections,
+                                             VolumeF& ct, VolumeU8& label) {
+    const RegisterPose mode = register_pose_mode(a);
+    if (mode == RegisterPose::Off) return setup_pose_json(PoseRegistration{}, mode);
+    const PoseRegistration r = register_setup_pose(
+        ct, label, geometry, projections, [&](std::size_t i) { return load_projection(geometry, i); });
+    check_setup_pose(r, mode);
+    if (r.applied) apply_setup_pose(r.pose, ct, label);
+    return report_setup_pose(r, mode);
 }
 
 }  // namespace lt

@@ -4,6 +4,7 @@
 // position, the tracker's corridor and its 3D model use the posed plan.
 #pragma once
 #include <cstddef>
+#include <future>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -19,6 +20,21 @@ enum class RegisterPose { Auto, On, Off };
 // "auto", "on", "off"; UsageError otherwise.
 RegisterPose parse_register_pose(const std::string& s);
 std::string to_string(RegisterPose m);
+
+// --register-pose (default auto).
+RegisterPose register_pose_mode(const Args& a);
+
+// The registration on a thread of its own, on the first `projections` of `geometry` (ct, label
+// and geometry must outlive it and stay unchanged until it is done): `track` tracks meanwhile
+// (app/track_pipeline.h).
+std::future<PoseRegistration> start_setup_registration(const CbctGeometry& geometry, std::size_t projections,
+                                                       const VolumeF& ct, const VolumeU8& label);
+
+// `on` makes a registration that could not run (fewer than 4 readable projections) a UsageError.
+void check_setup_pose(const PoseRegistration& r, RegisterPose mode);
+
+// Prints the console's `setup pose:` line; returns the summary.json block "setup_pose".
+nlohmann::json report_setup_pose(const PoseRegistration& r, RegisterPose mode);
 
 // Reads --register-pose (default auto), registers on the first `projections` of `geometry`
 // unless off, moves ct's and label's grids by the pose found (never the voxels) and prints one

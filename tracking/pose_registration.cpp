@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <time.h>
 #include <limits>
 
 #include "core/errors.h"
@@ -26,6 +27,14 @@ constexpr int kMinFrames = 4;
 constexpr double kStepShiftMm = 0.4, kStepRotationDeg = 0.15;
 // Converged when a step moves less than this (mm, deg).
 constexpr double kTinyShiftMm = 0.02, kTinyRotationDeg = 0.01;
+
+// CPU seconds so far: of this thread when the registration runs on it alone (threads 1: exact
+// beside a tracker), else of the whole process (its DRR threads included).
+double cpu_seconds(int threads) {
+    timespec t{};
+    if (threads == 1 && clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) == 0) return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+    return double(std::clock()) / CLOCKS_PER_SEC;
+}
 
 RigidPose to_pose(const Params& p, const glm::dvec3& iso) {
     RigidPose r;
@@ -83,8 +92,13 @@ void normalised_gradient(const ImageF& img, const std::vector<int>& mask, float*
     for (std::size_t i = 0; i < n; ++i) out[i] = float((out[i] - mean) * inv);
 }
 
-// The detector pixels (of `view`) the tumour's planned box, grown by margin_mm, can cover.
-RectI tumor_shadow(const VolumeU8& label, const ViewGeometry& view, double margin_mm) {
+// The tumour's planned box (world mm, axis-aligned around the label's voxel box), grown by
+// margin_mm; empty (lo > hi) for an empty label. Computed once: the label is 50 M voxels.
+struct WorldBox {
+    glm::dvec3 lo{std::numeric_limits<double>::infinity()}, hi{-std::numeric_limits<double>::infinity()};
+    bool empty() const { return !(lo.x <= hi.x); }
+};
+WorldBox tumor_box(const VolumeU8& label, double margin_mm) {
     const auto& sz = label.grid.size;
     std::array<int, 3> lo{sz[0], sz[1], sz[2]}, hi{-1, -1, -1};
     std::size_t v = 0;
@@ -95,17 +109,24 @@ RectI tumor_shadow(const VolumeU8& label, const ViewGeometry& view, double margi
                     lo = {std::min(lo[0], i), std::min(lo[1], j), std::min(lo[2], k)};
                     hi = {std::max(hi[0], i), std::max(hi[1], j), std::max(hi[2], k)};
                 }
-    if (hi[0] < 0) return {};
-    glm::dvec3 wlo(std::numeric_limits<double>::infinity()), whi(-std::numeric_limits<double>::infinity());
+    WorldBox b;
+    if (hi[0] < 0) return b;
     for (int c = 0; c < 8; ++c) {
         glm::dvec3 ijk;
         for (int a = 0; a < 3; ++a) ijk[a] = (c >> a) & 1 ? hi[a] + 0.5 : lo[a] - 0.5;
         const glm::dvec3 w = label.grid.index_to_world(ijk);
-        wlo = glm::min(wlo, w);
-        whi = glm::max(whi, w);
+        b.lo = glm::min(b.lo, w);
+        b.hi = glm::max(b.hi, w);
     }
-    wlo -= glm::dvec3(margin_mm);
-    whi += glm::dvec3(margin_mm);
+    b.lo -= glm::dvec3(margin_mm);
+    b.hi += glm::dvec3(margin_mm);
+    return b;
+}
+
+// The detector pixels (of `view`) the tumour's box can cover.
+RectI tumor_shadow(const WorldBox& box, const ViewGeometry& view) {
+    if (box.empty()) return {};
+    const glm::dvec3 wlo = box.lo, whi = box.hi;
     double c0 = std::numeric_limits<double>::infinity(), r0 = c0, c1 = -c0, r1 = -c0;
     for (int c = 0; c < 8; ++c) {
         const glm::dvec3 w((c & 1) ? whi.x : wlo.x, (c & 2) ? whi.y : wlo.y, (c & 4) ? whi.z : wlo.z);
@@ -124,7 +145,10 @@ public:
         : iso_(g.isocenter_mm), opts_(o) {
         if (!label.grid.same_grid(hu.grid) || label.voxels.size() != hu.voxels.size())
             throw UsageError("setup registration: the tumour label is not on the CT's grid");
+        const auto t0 = Clock::now();
         const std::vector<std::pair<std::size_t, ImageF>> projections = load_frames(g, n, load);
+        const auto t1 = Clock::now();
+        load_s_ = std::chrono::duration<double>(t1 - t0).count();
         // One block-mean copy of the CT for both levels (a coarser one for the coarse level
         // moved its optimum by up to 1 degree on the realistic phantom).
         const int fxy = block_factor(std::min(hu.grid.spacing_mm.x, hu.grid.spacing_mm.y), o.voxel_mm);
@@ -132,10 +156,15 @@ public:
         vol_ = make_mu_volume(hu_volume_to_mu(downsample_mean(hu, fxy, fz)));
         planned_grid_ = vol_.mu.grid;
         const int fine_bin = binning_for(g.detector, o.fine_detector_px);
-        levels_[0] = make_level(label, g, projections, 2 * fine_bin);
-        levels_[1] = make_level(label, g, projections, fine_bin);
+        const WorldBox box = tumor_box(label, o.tumor_margin_mm);
+        levels_[0] = make_level(box, g, projections, 2 * fine_bin);
+        levels_[1] = make_level(box, g, projections, fine_bin);
         for (const auto& [i, img] : projections) frames_.push_back(i);
+        prepare_s_ = std::chrono::duration<double>(Clock::now() - t1).count();
     }
+    double load_s() const { return load_s_; }
+    double prepare_s() const { return prepare_s_; }
+    const std::array<int, 2>& level_evaluations() const { return level_evaluations_; }
 
     const std::vector<std::size_t>& frames() const { return frames_; }
     int evaluations() const { return evaluations_; }
@@ -282,7 +311,7 @@ private:
         return out;
     }
 
-    Level make_level(const VolumeU8& label, const CbctGeometry& g,
+    Level make_level(const WorldBox& box, const CbctGeometry& g,
                      const std::vector<std::pair<std::size_t, ImageF>>& projections, int binning) const {
         Level L;
         for (const auto& [i, full] : projections) {
@@ -290,7 +319,7 @@ private:
             f.view = binned_view(ViewGeometry::make(g, i), binning);
             const ImageF img = bin_image(full, binning);
             if (img.width != f.view.cols || img.height != f.view.rows) continue;
-            const RectI shadow = tumor_shadow(label, f.view, opts_.tumor_margin_mm);
+            const RectI shadow = tumor_shadow(box, f.view);
             for (int y = 1; y + 1 < img.height; ++y)
                 for (int x = 1; x + 1 < img.width; ++x)
                     if (!shadow.contains_point(x, y)) f.mask.push_back(y * img.width + x);
@@ -325,6 +354,7 @@ private:
         }
         vol_.mu.grid = planned_grid_;
         ++evaluations_;
+        ++level_evaluations_[l];
         return out;
     }
 
@@ -378,6 +408,8 @@ private:
     std::array<std::vector<float>, 2> target_;
     std::vector<std::size_t> frames_;
     int evaluations_ = 0;
+    std::array<int, 2> level_evaluations_{0, 0};
+    double load_s_ = 0.0, prepare_s_ = 0.0;
 };
 
 }  // namespace
@@ -386,7 +418,7 @@ PoseRegistration register_setup_pose(const VolumeF& hu, const VolumeU8& label, c
                                      std::size_t projections, const ProjectionLoader& load,
                                      const PoseRegistrationOptions& opts) {
     const auto t0 = Clock::now();
-    const std::clock_t c0 = std::clock();
+    const double c0 = cpu_seconds(opts.threads);
     PoseRegistration out;
     out.pose.isocenter_mm = geometry.isocenter_mm;
     Registration reg(hu, label, geometry, projections, load, opts);
@@ -415,8 +447,11 @@ PoseRegistration register_setup_pose(const VolumeF& hu, const VolumeU8& label, c
         }
     }
     out.evaluations = reg.evaluations();
+    out.level_evaluations = reg.level_evaluations();
+    out.load_s = reg.load_s();
+    out.prepare_s = reg.prepare_s();
     out.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    out.cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
+    out.cpu_s = cpu_seconds(opts.threads) - c0;
     return out;
 }
 

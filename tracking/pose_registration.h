@@ -12,6 +12,7 @@
 // count less), coarse to fine, from identity. The pose is kept only if it lowers the cost at
 // the fine level and is a plausible setup error. docs/benchmarks.md "Setup registration".
 #pragma once
+#include <array>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -46,7 +47,10 @@ struct PoseRegistration {
     std::vector<std::size_t> frames; // projection indices used
     int evaluations = 0;             // DRR sets rendered (one DRR per frame each)
     double time_s = 0.0;             // wall clock
-    double cpu_s = 0.0;              // process CPU time meanwhile (all threads): the cost on a shared machine
+    double cpu_s = 0.0;              // CPU time: its thread's with threads 1, else the process's meanwhile
+    double load_s = 0.0;             // of time_s: reading the frames
+    double prepare_s = 0.0;          // ... the block-mean CT and the two levels' targets
+    std::array<int, 2> level_evaluations{0, 0};  // DRR sets per level (coarse, fine)
     std::string note;                // why the identity was kept, when it was
 };
 

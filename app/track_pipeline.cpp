@@ -1,0 +1,134 @@
+#include "app/track_pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "app/progress.h"
+#include "app/track_csv.h"
+#include "core/errors.h"
+#include "core/memory_budget.h"
+
+namespace lt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Stage sums, statuses and counts of the results kept (frames tracked again count once).
+void tally(TrackRun& run) {
+    run.sum = StageTimes{};
+    run.status_counts.clear();
+    run.full_searches = 0;
+    for (const TrackResult& r : run.results) {
+        run.sum.drr_s += r.times.drr_s;
+        run.sum.first_search_s += r.times.first_search_s;
+        run.sum.intensify_s += r.times.intensify_s;
+        run.sum.second_search_s += r.times.second_search_s;
+        ++run.status_counts[track_status_name(r.status)];
+        run.full_searches += r.full_search;
+    }
+}
+
+std::size_t untrusted(const std::vector<TrackResult>& results) {
+    return std::size_t(std::count_if(results.begin(), results.end(), [](const TrackResult& r) {
+        return r.status == TrackStatus::Weak || r.status == TrackStatus::Lost || r.status == TrackStatus::NoTumor;
+    }));
+}
+
+}  // namespace
+
+std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const VolumeU8& label, const CbctGeometry& geometry,
+                                                 const BackendChoice& choice, const TrackerOptions& topt) {
+    auto s = std::make_unique<TrackerStack>();
+    s->scene = choice.kind == BackendKind::Cpu ? make_tracking_scene(ct, label) : make_scene(ct, label);
+    s->backend = make_backend(s->scene, choice);
+    s->tracker = std::make_unique<Tracker>(*s->backend, s->scene, geometry, topt);
+    return s;
+}
+
+TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const PosePoll& pose,
+                      const PipelineOptions& opts) {
+    const CbctGeometry& g = *plan.geometry;
+    TrackRun run;
+    run.results.reserve(plan.n);
+    const auto since_start = [&] { return seconds_since(opts.start) - opts.not_counted_s; };
+    Progress bar(opts.follow.follow ? "follow" : "track", plan.n, opts.quiet);
+    std::FILE* live = nullptr;
+    if (!opts.live_path.empty()) {
+        if (pose) throw std::logic_error("run_tracking: live rows are final, a pending pose could change them");
+        if (!(live = std::fopen(opts.live_path.c_str(), "w"))) throw OutputError(opts.live_path, "cannot open for writing");
+    }
+    bool pending = bool(pose);
+    std::vector<FedFrame> kept;  // the provisional frames, to be tracked again on a posed plan
+    const auto keep = [&](TrackResult r) {
+        if (std::isnan(run.first_result_s) && !pending) run.first_result_s = since_start();
+        if (std::isnan(run.first_provisional_s) && pending) run.first_provisional_s = since_start();
+        run.results.push_back(std::move(r));
+        bar.update(run.results.size(), "weak " + std::to_string(untrusted(run.results)));
+    };
+    // The registration's outcome: a kept pose poses the plan, makes the tracker again and
+    // tracks the kept frames again; the plan kept, the provisional results stand.
+    const auto settle = [&](PoseRegistration r) {
+        pending = false;
+        if (r.applied) {
+            apply_setup_pose(r.pose, plan.ct, plan.label);
+            stack.reset();  // one scene in memory at a time
+            stack = make_tracker_stack(plan.ct, plan.label, g, plan.choice, plan.topt);
+            run.results.clear();
+            for (const FedFrame& f : kept) keep(stack->tracker->track(f.index, f.image));
+            run.retracked = kept.size();
+        } else {
+            run.first_result_s = run.first_provisional_s;
+        }
+        kept.clear();
+        kept.shrink_to_fit();
+        run.pose = std::move(r);
+    };
+    const auto poll = [&](bool wait) {
+        if (!pending) return;
+        const auto t0 = Clock::now();
+        std::optional<PoseRegistration> r = pose(wait);
+        if (wait) run.pose_wait_s += seconds_since(t0);
+        if (r) settle(std::move(*r));
+    };
+
+    // The kept frames within a quarter of the memory budget, as the feed's queue.
+    const std::size_t frame_bytes = std::size_t(std::max(1, g.detector.cols)) * std::size_t(std::max(1, g.detector.rows)) * 4;
+    const std::size_t max_kept = std::min(opts.max_provisional, memory_budget_bytes() / 4 / frame_bytes);
+    FrameFeed feed(g, plan.n, opts.follow);
+    const auto t_track = Clock::now();
+    for (;;) {
+        poll(kept.size() >= max_kept);
+        const auto t_wait = Clock::now();
+        std::optional<FedFrame> f = feed.next();
+        run.wait_s += seconds_since(t_wait);
+        if (!f) break;
+        run.load_s += f->load_s;
+        TrackResult r = stack->tracker->track(f->index, f->image);
+        if (live) {
+            const std::string text = track_csv({r}, {}, g);
+            const std::size_t row = run.results.empty() ? 0 : text.find('\n') + 1;  // the header once
+            if (std::fputs(text.c_str() + row, live) < 0 || std::fflush(live) != 0)
+                throw OutputError(opts.live_path, "write failed");
+            const auto written = std::chrono::system_clock::now();
+            run.latency_ms.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(written - f->complete).count()));
+        }
+        if (pending) {
+            ++run.provisional;
+            keep(std::move(r));
+            kept.push_back(std::move(*f));
+        } else {
+            keep(std::move(r));
+        }
+    }
+    poll(true);  // a series shorter than the registration: its frames wait for it
+    run.track_s = seconds_since(t_track);
+    run.ended_early = feed.end_reason();
+    if (live) std::fclose(live);
+    tally(run);
+    return run;
+}
+
+}  // namespace lt

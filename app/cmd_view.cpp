@@ -63,14 +63,17 @@ FollowOptions follow_options(const Args& args, bool with_tracker) {
 
 // The background tracker's scene: CT and tumour read, posed as track poses them, the window
 // titled with the case.
+// Not following, the pose is the results' own when they were made from these inputs
+// (`same_inputs`, summary.json), else registered.
 std::unique_ptr<Scene> tracking_scene(const Args& args, const CbctGeometry& geometry, const std::string& ct_path,
                                       const std::string& tumor_path, bool following, const std::string& results,
-                                      WindowOptions& window) {
+                                      const nlohmann::json& summary, bool same_inputs, WindowOptions& window) {
     CaseInfo case_info;
     VolumeF ct = read_ct_input(ct_path, args.str_or("series", ""), &case_info);
     VolumeU8 label = read_tumor_input(tumor_path, args.str_or("structure", ""), ct, case_info);
     if (!following)  // following, the frames are not there yet to register on
-        register_and_apply_setup_pose(args, geometry, geometry.projections.size(), ct, label);  // as track does
+        results_or_registered_setup_pose(args, geometry, ct, label, summary,
+                                         (std::filesystem::path(results) / "summary.json").string(), same_inputs);
     else if (args.has("register-pose") && parse_register_pose(args.str("register-pose")) == RegisterPose::On)
         throw UsageError("option --register-pose on: not with --follow (the registration reads projections before tracking)");
     auto scene = std::make_unique<Scene>(make_scene(ct, label));
@@ -92,10 +95,11 @@ int cmd_view(const CommandArgs& argv) {
     // Inputs the results remember (summary.json) unless given here; app/results_inputs.h.
     std::vector<std::string> warnings;
     const auto remembered = read_summary_json(results);
-    const std::string geometry_path = *remembered_input(args, "geometry", remembered, results, true, warnings);
+    bool same[3] = {false, false, false};  // geometry, ct, tumour: the files the results were made from
+    const std::string geometry_path = *remembered_input(args, "geometry", remembered, results, true, warnings, &same[0]);
     const auto groundtruth_path = remembered_input(args, "groundtruth", remembered, results, false, warnings);
-    const auto ct_path = remembered_input(args, "ct", remembered, results, false, warnings);
-    const auto tumor_path = remembered_input(args, "tumor", remembered, results, false, warnings);
+    const auto ct_path = remembered_input(args, "ct", remembered, results, false, warnings, &same[1]);
+    const auto tumor_path = remembered_input(args, "tumor", remembered, results, false, warnings, &same[2]);
     for (const auto& w : warnings) std::fprintf(stderr, "lungtrack view: warning: %s\n", printable(w).c_str());
     const double tolerance_mm = args.number_or("tolerance-mm", 2.0, 0.0, 1000.0);
     WindowOptions window = window_options(args, results, args.has("script") || !args.str_or("screenshot", "").empty());
@@ -123,7 +127,15 @@ int cmd_view(const CommandArgs& argv) {
     std::vector<GroundTruthRow> truth;
     if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
-    if (with_tracker) scene = tracking_scene(args, geometry, *ct_path, *tumor_path, follow.follow, results, window);
+    // The same plan as well: the series and structure the results chose (summary.json settings).
+    const auto same_choice = [&](const char* option) {
+        const nlohmann::json* st = remembered.contains("settings") && remembered["settings"].is_object() ? &remembered["settings"] : nullptr;
+        const std::string recorded = st && st->contains(option) && (*st)[option].is_string() ? (*st)[option].get<std::string>() : "";
+        return args.str_or(option, "") == recorded;
+    };
+    if (with_tracker)
+        scene = tracking_scene(args, geometry, *ct_path, *tumor_path, follow.follow, results, remembered,
+                               same[0] && same[1] && same[2] && same_choice("series") && same_choice("structure"), window);
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
     const std::string screenshot_path = args.str_or("screenshot", "");

@@ -40,7 +40,8 @@ nlohmann::json read_summary_json(const std::string& results_dir) {
 
 std::optional<std::string> remembered_input(const Args& args, const std::string& name, const nlohmann::json& summary,
                                             const std::string& results_dir, bool required,
-                                            std::vector<std::string>& warnings) {
+                                            std::vector<std::string>& warnings, bool* as_recorded) {
+    if (as_recorded) *as_recorded = false;
     const std::string summary_path = (fs::path(results_dir) / "summary.json").string();
     std::string recorded_path, recorded_hash;
     if (summary.contains("inputs") && summary["inputs"].is_object() && summary["inputs"].contains(name)) {
@@ -68,6 +69,7 @@ std::optional<std::string> remembered_input(const Args& args, const std::string&
     }
     if (!recorded_hash.empty() && fs::exists(path)) {
         const std::string now = sha256_of_path(path);
+        if (as_recorded) *as_recorded = now == recorded_hash;
         if (now != recorded_hash)
             warnings.push_back("--" + name + " " + path + " has SHA-256 " + now.substr(0, 12) + "..., the results were made from " +
                                recorded_hash.substr(0, 12) + "... (" + recorded_path + ")");

@@ -28,9 +28,11 @@ nlohmann::json read_summary_json(const std::string& results_dir);
 // option when given, else the one recorded in the summary (nullopt when neither). A recorded
 // path that no longer exists is an InputError naming summary.json when `required`, else left
 // out with a warning. A digest differing from the recorded one appends a warning to `warnings`.
+// `as_recorded` (when given): whether the file is the one the results were made from (its
+// digest equals the recorded one; false when none was recorded or it was left out).
 std::optional<std::string> remembered_input(const Args& args, const std::string& name, const nlohmann::json& summary,
                                             const std::string& results_dir, bool required,
-                                            std::vector<std::string>& warnings);
+                                            std::vector<std::string>& warnings, bool* as_recorded = nullptr);
 
 // Every TrackerOptions field, by its name in the code (summary.json "settings").
 nlohmann::json tracker_settings(const TrackerOptions& o);

@@ -1,5 +1,6 @@
 #include "app/setup_pose_step.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/errors.h"
@@ -76,6 +77,50 @@ nlohmann::json register_and_apply_setup_pose(const Args& a, const CbctGeometry& 
     check_setup_pose(r, mode);
     if (r.applied) apply_setup_pose(r.pose, ct, label);
     return report_setup_pose(r, mode);
+}
+
+PoseRegistration setup_pose_from_json(const nlohmann::json& block, const std::string& path) {
+    const auto bad = [&](const std::string& what) { return InputError(path, "setup_pose: " + what); };
+    if (!block.is_object()) throw bad("not an object");
+    if (!block.contains("applied") || !block["applied"].is_boolean()) throw bad("no \"applied\" true or false");
+    const auto v3 = [&](const char* key) {
+        if (!block.contains(key) || !block[key].is_array() || block[key].size() != 3) throw bad(std::string(key) + ": not 3 numbers");
+        glm::dvec3 v;
+        for (int a = 0; a < 3; ++a) {
+            const auto& e = block[key][a];
+            if (!e.is_number() || !std::isfinite(e.get<double>())) throw bad(std::string(key) + ": not 3 finite numbers");
+            v[a] = e.get<double>();
+        }
+        return v;
+    };
+    PoseRegistration r;
+    r.applied = block["applied"].get<bool>();
+    if (!r.applied) return r;
+    r.pose.shift_mm = v3("shift_mm");
+    r.pose.rotation_deg = v3("rotation_deg");
+    r.pose.isocenter_mm = v3("isocenter_mm");
+    return r;
+}
+
+nlohmann::json results_or_registered_setup_pose(const Args& a, const CbctGeometry& geometry, VolumeF& ct,
+                                                VolumeU8& label, const nlohmann::json& summary,
+                                                const std::string& summary_path, bool same_inputs) {
+    const bool recorded = summary.is_object() && summary.contains("setup_pose");
+    if (!recorded || a.has("register-pose")) return register_and_apply_setup_pose(a, geometry, geometry.projections.size(), ct, label);
+    const nlohmann::json& block = summary["setup_pose"];
+    const PoseRegistration r = setup_pose_from_json(block, summary_path);
+    // The recorded pose is about the isocentre the results used; another one (--isocenter-mm) is another plan.
+    const bool same_iso = !r.applied || glm::length(r.pose.isocenter_mm - geometry.isocenter_mm) < 1e-6;
+    if (!same_inputs || !same_iso) {
+        std::fprintf(stderr, "lungtrack view: warning: %s: its setup pose is for other inputs%s; registered again\n",
+                     summary_path.c_str(), same_iso ? "" : " (another isocentre)");
+        return register_and_apply_setup_pose(a, geometry, geometry.projections.size(), ct, label);
+    }
+    if (r.applied) apply_setup_pose(r.pose, ct, label);
+    const glm::dvec3 s = r.pose.shift_mm, d = r.pose.rotation_deg;
+    std::printf("setup pose: as the results (%s): %s shift (%.2f, %.2f, %.2f) mm, rotation (%.2f, %.2f, %.2f) deg\n",
+                summary_path.c_str(), r.applied ? "applied," : "plan kept,", s.x, s.y, s.z, d.x, d.y, d.z);
+    return block;
 }
 
 }  // namespace lt

@@ -43,6 +43,20 @@ nlohmann::json report_setup_pose(const PoseRegistration& r, RegisterPose mode);
 nlohmann::json register_and_apply_setup_pose(const Args& a, const CbctGeometry& geometry, std::size_t projections,
                                              VolumeF& ct, VolumeU8& label);
 
+// `view --results DIR` with the CT and tumour the results remember: the pose they were tracked
+// with (DIR/summary.json "setup_pose", at `summary_path`) when `same_inputs` (CT, tumour and
+// geometry are the files the results were made from) and --register-pose is not given, so the
+// view neither registers again nor disagrees with the results; otherwise as
+// register_and_apply_setup_pose, with a one-line warning on stderr when the inputs differ.
+// InputError naming summary.json for a malformed block.
+nlohmann::json results_or_registered_setup_pose(const Args& a, const CbctGeometry& geometry, VolumeF& ct,
+                                                VolumeU8& label, const nlohmann::json& summary,
+                                                const std::string& summary_path, bool same_inputs);
+
+// summary.json's "setup_pose" block back as a registration (pose, applied, frames). InputError
+// naming `path` for a block that is not one (missing or non-finite numbers, unknown mode).
+PoseRegistration setup_pose_from_json(const nlohmann::json& block, const std::string& path);
+
 // The block of summary.json for one registration (and the mode that asked for it).
 nlohmann::json setup_pose_json(const PoseRegistration& r, RegisterPose mode);
 

@@ -78,8 +78,11 @@ TEST(GlFallback, TrackAutoFallsBackToTheCpuWithOneNoticeAndGlFailsInOneLine) {
 
         const auto g = test::run_lungtrack("track" + inputs() + " --out " + dir + "/gl --backend gl --quiet");
         EXPECT_EQ(g.exit_status, 4) << g.output;
-        // One line says it (the setup-pose step may have printed its own line before).
+        // One line says it, before the setup registration's work (no `setup pose:` line) and
+        // before the results folder is made.
         EXPECT_EQ(count(g.output, "GL error"), 1u) << g.output;
+        EXPECT_EQ(g.output.find("setup pose:"), std::string::npos) << g.output;
+        EXPECT_FALSE(fs::exists(dir + "/gl"));
         const auto ge = g.output.find("lungtrack track: GL error: ");
         ASSERT_NE(ge, std::string::npos) << g.output;
         EXPECT_NE(g.output.find("LT_GL_DISABLE", ge), std::string::npos) << g.output;

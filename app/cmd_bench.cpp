@@ -210,7 +210,7 @@ void write_plots(const std::string& out, const std::string& preset, const BenchC
 }  // namespace
 
 int cmd_bench(const CommandArgs& argv) {
-    const Args a(argv, {"out", "repeats", "max-projections", "sweep-projections", "preset", "variant"}, {"quick", "no-gl", "no-peers", "quiet"});
+    const Args a(argv, {"out", "repeats", "max-projections", "sweep-projections", "preset", "variant"}, {"quick", "no-gl", "no-peers", "quiet", "realtime"});
     const std::string out = a.str_or("out", "bench-out");
     if (out.empty()) throw UsageError("option --out: empty folder name");
     BenchConfig cfg;
@@ -241,8 +241,14 @@ int cmd_bench(const CommandArgs& argv) {
                                         : "not installed: no plastimatch rows";
 
     bench_drr(cfg, in, rep);
-    bench_search(cfg, in, rep);
-    bench_series(cfg, in, rep);
+    // --realtime: the real-time rows and the DRR rows their ratio is given against, in a few
+    // minutes (issue #15's check), without the search and series sweeps.
+    if (!a.flag("realtime")) {
+        bench_search(cfg, in, rep);
+        bench_series(cfg, in, rep);
+    } else {
+        rep.notes.push_back("--realtime: DRR and real-time rows only");
+    }
     bench_realtime(cfg, in, rep);
     link_peers(rep.rows);
     recommend(rep);

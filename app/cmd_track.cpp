@@ -125,7 +125,11 @@ nlohmann::json follow_setup_pose(const Args& a) {
     if (a.has("register-pose") && parse_register_pose(a.str("register-pose")) == RegisterPose::On)
         throw UsageError("option --register-pose on: not with --follow (the registration reads projections before tracking)");
     nlohmann::json j = setup_pose_json(PoseRegistration{}, RegisterPose::Off);
-    j["note"] = "not registered: --follow tracks frames as they are written";
+    // Honest rather than late: the registration needs frames spread over the whole arc, and a
+    // pose found once they are in would change rows already written live.
+    j["note"] = "not registered: --follow writes each row as its frame arrives, and the registration needs frames "
+                "spread over the whole arc (a pose found then would change rows already written); track the finished "
+                "scan for registered results";
     return j;
 }
 

@@ -69,7 +69,7 @@ const std::vector<Entry>& entries() {
          "RTSTRUCT; geometry.json with EXR line integrals from an Elekta XVI or Varian scan folder or an RTK XML\n"
          "(--isocenter-mm X,Y,Z places the isocentre in the CT; a scan folder does not say where it is).\n"},
         {"bench",
-         "lungtrack bench  [--out DIR] [--quick] [--quiet]\n",
+         "lungtrack bench  [--out DIR] [--quick] [--realtime] [--quiet]\n",
          "The paper's Table I on this machine, with the peers and the speed/accuracy trade.\n"},
         {"demo",
          "lungtrack demo   [--preset small|clinical] [--out DIR] [--backend cpu|gl|auto]\n",

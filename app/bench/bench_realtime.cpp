@@ -117,6 +117,14 @@ void bench_realtime(const BenchConfig& cfg, const BenchInputs& in, BenchReport& 
                  ", intensify " + stage("intensify") + ", second search " + stage("second_search") + ", loading " +
                  stage("load_projections") + " s on its own thread; DRR method " +
                  last["options"].value("drr_method", std::string("?"));
+    if (last.contains("setup_pose") && last["setup_pose"].contains("tracked_while_registering")) {
+        const auto& p = last["setup_pose"];
+        whole.note += "; setup registration beside the tracker (" + format_double("%.1f", p.value("time_s", NAN)) + " s, CPU " +
+                      format_double("%.1f", p.value("cpu_s", NAN)) + " s, " +
+                      (p.value("applied", false) ? "pose kept" : "plan kept") + "): " +
+                      std::to_string(p.value("tracked_while_registering", 0)) + " frames tracked meanwhile, " +
+                      std::to_string(p.value("tracked_again", 0)) + " again";
+    }
     if (const BenchRow* p = plastimatch_drr(rep)) {
         whole.peer = row_label(*p) + " DRR";
         whole.ratio = whole.time.median_s / p->time.median_s;
@@ -129,7 +137,8 @@ void bench_realtime(const BenchConfig& cfg, const BenchInputs& in, BenchReport& 
     first.peer.clear();
     first.ratio = NAN;
     first.within_2mm = first.median_mm = first.p95_mm = NAN;
-    first.note = "reading the CT and label, building the scene, the first projection's full search";
+    first.note = "reading the CT and label, building the scene, the first projection's full search (the setup "
+                 "registration runs beside it; when it keeps a pose, the first result is the first tracked again)";
     rep.rows.push_back(first);
     rep.rows.push_back(follow_row(cfg, in, exe, inputs));
 }

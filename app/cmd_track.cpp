@@ -143,9 +143,9 @@ void count_projections(const Args& a, TrackCase& c) {
     if (a.has("max-projections")) c.n = std::min(c.n, std::size_t(a.int_or("max-projections", int(c.n), 1, 1 << 20)));
 }
 
-// The case read and checked before anything is written, and the tracker made (so `--backend gl`
-// without GL fails before the registration's work). Batch: the scene is the plan's; the setup
-// registration starts beside the tracking (app/track_pipeline.h).
+// The case read and checked before anything is written; following, and with GL, the tracker
+// made too (so `--backend gl` without GL fails before the registration's work). Batch: the
+// scene is the plan's; the setup registration starts beside it (app/track_pipeline.h).
 // `c` is filled in place: the tracker keeps the address of its geometry.
 void read_track_case(const Args& a, TrackRequest& q, TrackCase& c, std::unique_ptr<TrackerStack>& stack) {
     // Following, the scene is built first and then the scan awaited, so the frames find the
@@ -172,7 +172,8 @@ void read_track_case(const Args& a, TrackRequest& q, TrackCase& c, std::unique_p
         if (c.register_pose == RegisterPose::On && c.n < 4)
             throw UsageError("--register-pose on: fewer than 4 projections to register on (" + std::to_string(c.n) + ")");
         if (c.register_pose == RegisterPose::Off) c.setup_pose = setup_pose_json(PoseRegistration{}, RegisterPose::Off);
-        stack = make_tracker_stack(c.ct, c.label, c.geometry, q.choice, q.topt);
+        // GL: its context made now, so a machine without GL fails before the registration's work.
+        if (q.choice.kind != BackendKind::Cpu) stack = make_tracker_stack(c.ct, c.label, c.geometry, q.choice, q.topt);
     }
 }
 
@@ -321,16 +322,17 @@ int cmd_track(const CommandArgs& argv) {
     // The setup registration beside the first frames (app/track_pipeline.h); it reads the plan
     // until it is done, and the plan is posed only after that.
     std::future<PoseRegistration> registration;
-    PosePoll pose;
+    PoseSource pose;
     if (c.register_pose != RegisterPose::Off) {
         registration = start_setup_registration(c.geometry, c.n, plan.ct, plan.label);
-        pose = [&registration, mode = c.register_pose](bool wait) -> std::optional<PoseRegistration> {
-            if (!wait && registration.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
+        pose.ready = [&registration] { return registration.wait_for(std::chrono::seconds(0)) == std::future_status::ready; };
+        pose.get = [&registration, mode = c.register_pose] {
             PoseRegistration r = registration.get();
             check_setup_pose(r, mode);
             return r;
         };
     }
+    if (!stack) stack = make_tracker_stack(plan.ct, plan.label, c.geometry, plan.choice, plan.topt);  // beside the registration
     const double setup_s = seconds_since(t_start) - c.waited_s;
 
     create_output_folder(q.out);

@@ -3,7 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <stdexcept>
+#include <thread>
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include "app/progress.h"
 #include "app/track_csv.h"
@@ -15,6 +21,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Linux: the nice value is per thread and inherited by the threads it starts. Best effort.
+void lower_this_threads_priority() { (void)setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), 19); }
 
 // Stage sums, statuses and counts of the results kept (frames tracked again count once).
 void tally(TrackRun& run) {
@@ -48,7 +57,7 @@ std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const Volume
     return s;
 }
 
-TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const PosePoll& pose,
+TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const PoseSource& pose,
                       const PipelineOptions& opts) {
     const CbctGeometry& g = *plan.geometry;
     TrackRun run;
@@ -57,10 +66,10 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
     Progress bar(opts.follow.follow ? "follow" : "track", plan.n, opts.quiet);
     std::FILE* live = nullptr;
     if (!opts.live_path.empty()) {
-        if (pose) throw std::logic_error("run_tracking: live rows are final, a pending pose could change them");
+        if (pose.ready) throw std::logic_error("run_tracking: live rows are final, a pending pose could change them");
         if (!(live = std::fopen(opts.live_path.c_str(), "w"))) throw OutputError(opts.live_path, "cannot open for writing");
     }
-    bool pending = bool(pose);
+    bool pending = bool(pose.ready);
     std::vector<FedFrame> kept;  // the provisional frames, to be tracked again on a posed plan
     const auto keep = [&](TrackResult r) {
         if (std::isnan(run.first_result_s) && !pending) run.first_result_s = since_start();
@@ -68,9 +77,63 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
         run.results.push_back(std::move(r));
         bar.update(run.results.size(), "weak " + std::to_string(untrusted(run.results)));
     };
-    // The registration's outcome: a kept pose poses the plan, makes the tracker again and
-    // tracks the kept frames again; the plan kept, the provisional results stand.
-    const auto settle = [&](PoseRegistration r) {
+    // The kept frames within a quarter of the memory budget, as the feed's queue.
+    const std::size_t frame_bytes = std::size_t(std::max(1, g.detector.cols)) * std::size_t(std::max(1, g.detector.rows)) * 4;
+    const std::size_t max_kept = std::min(opts.max_provisional, memory_budget_bytes() / 4 / frame_bytes);
+    FrameFeed feed(g, plan.n, opts.follow);
+    const auto t_track = Clock::now();
+    // One frame from the feed through the current tracker; false at the end of the feed.
+    const auto track_next = [&](bool provisional) {
+        const auto t_wait = Clock::now();
+        std::optional<FedFrame> f = feed.next();
+        run.wait_s += seconds_since(t_wait);
+        if (!f) return false;
+        run.load_s += f->load_s;
+        TrackResult r = stack->tracker->track(f->index, f->image);
+        if (live) {
+            const std::string text = track_csv({r}, {}, g);
+            const std::size_t row = run.results.empty() ? 0 : text.find('\n') + 1;  // the header once
+            if (std::fputs(text.c_str() + row, live) < 0 || std::fflush(live) != 0)
+                throw OutputError(opts.live_path, "write failed");
+            const auto written = std::chrono::system_clock::now();
+            run.latency_ms.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(written - f->complete).count()));
+        }
+        keep(std::move(r));
+        if (provisional) {
+            ++run.provisional;
+            kept.push_back(std::move(*f));
+        }
+        return true;
+    };
+
+    bool more = true;
+    if (pending) {
+        // The provisional frames on a thread of the lowest priority (its DRR threads inherit it):
+        // the registration keeps its core, and they take only what would be idle. GL: here, where
+        // its context is current.
+        const auto provisional_frames = [&] {
+            while (kept.size() < max_kept && !pose.ready() && (more = track_next(true))) {}
+        };
+        if (plan.choice.kind == BackendKind::Cpu) {
+            std::exception_ptr error;
+            std::thread provisional([&] {
+                try {
+                    lower_this_threads_priority();
+                    provisional_frames();
+                } catch (...) {
+                    error = std::current_exception();
+                }
+            });
+            provisional.join();
+            if (error) std::rethrow_exception(error);
+        } else {
+            provisional_frames();
+        }
+        // A kept pose poses the plan, makes the tracker again and tracks the kept frames again;
+        // the plan kept, the provisional results stand.
+        const auto t0 = Clock::now();
+        PoseRegistration r = pose.get();
+        run.pose_wait_s = seconds_since(t0);
         pending = false;
         if (r.applied) {
             apply_setup_pose(r.pose, plan.ct, plan.label);
@@ -85,45 +148,8 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
         kept.clear();
         kept.shrink_to_fit();
         run.pose = std::move(r);
-    };
-    const auto poll = [&](bool wait) {
-        if (!pending) return;
-        const auto t0 = Clock::now();
-        std::optional<PoseRegistration> r = pose(wait);
-        if (wait) run.pose_wait_s += seconds_since(t0);
-        if (r) settle(std::move(*r));
-    };
-
-    // The kept frames within a quarter of the memory budget, as the feed's queue.
-    const std::size_t frame_bytes = std::size_t(std::max(1, g.detector.cols)) * std::size_t(std::max(1, g.detector.rows)) * 4;
-    const std::size_t max_kept = std::min(opts.max_provisional, memory_budget_bytes() / 4 / frame_bytes);
-    FrameFeed feed(g, plan.n, opts.follow);
-    const auto t_track = Clock::now();
-    for (;;) {
-        poll(kept.size() >= max_kept);
-        const auto t_wait = Clock::now();
-        std::optional<FedFrame> f = feed.next();
-        run.wait_s += seconds_since(t_wait);
-        if (!f) break;
-        run.load_s += f->load_s;
-        TrackResult r = stack->tracker->track(f->index, f->image);
-        if (live) {
-            const std::string text = track_csv({r}, {}, g);
-            const std::size_t row = run.results.empty() ? 0 : text.find('\n') + 1;  // the header once
-            if (std::fputs(text.c_str() + row, live) < 0 || std::fflush(live) != 0)
-                throw OutputError(opts.live_path, "write failed");
-            const auto written = std::chrono::system_clock::now();
-            run.latency_ms.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(written - f->complete).count()));
-        }
-        if (pending) {
-            ++run.provisional;
-            keep(std::move(r));
-            kept.push_back(std::move(*f));
-        } else {
-            keep(std::move(r));
-        }
     }
-    poll(true);  // a series shorter than the registration: its frames wait for it
+    while (more && track_next(false)) {}
     run.track_s = seconds_since(t_track);
     run.ended_early = feed.end_reason();
     if (live) std::fclose(live);

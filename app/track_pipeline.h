@@ -1,7 +1,8 @@
 // The tracking loop of `lungtrack track` (issue #15): projections from the loader's thread
 // (app/frame_feed.h) through one tracker, with the setup registration
 // (tracking/pose_registration.h) off the critical path. While it runs on a thread of its own the
-// first frames are tracked on the plan's scene and kept; once its outcome is known, a pose that
+// first frames are tracked on the plan's scene, on a thread of the lowest priority (so the
+// registration is not slowed: they use the core it leaves idle), and kept; once its outcome is known, a pose that
 // was kept moves the plan, the scene and tracker are made again from it and those frames are
 // tracked again, so the results are exactly those of a run that knew the pose from the start.
 // A registration that keeps the plan costs the tracker nothing. The provisional frames are
@@ -37,8 +38,12 @@ struct TrackerStack {
 std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const VolumeU8& label, const CbctGeometry& geometry,
                                                  const BackendChoice& choice, const TrackerOptions& topt);
 
-// The registration's outcome once known: nullopt while it runs unless `wait`, which blocks until it is.
-using PosePoll = std::function<std::optional<PoseRegistration>(bool wait)>;
+// The registration running beside the tracker: `ready` says whether its outcome is known (asked
+// before each provisional frame), `get` waits for it and returns it (called once). Empty: none runs.
+struct PoseSource {
+    std::function<bool()> ready;
+    std::function<PoseRegistration()> get;
+};
 
 struct TrackPlan {
     const CbctGeometry* geometry = nullptr;
@@ -54,9 +59,8 @@ struct PipelineOptions {
     std::string live_path;            // follow: each row appended here as it is found ("" none)
     bool quiet = true;                // no progress bar
     // Frames tracked on the plan while the registration runs, at most (each kept whole, to be
-    // tracked again). Tracking on rather than waiting costs nothing when the plan is kept and,
-    // when a pose is kept, less than the idle core would: about 2.5 s of a quiet machine's
-    // tracking, twice what the registration takes beside it.
+    // tracked again): about 4 s of one quiet core's tracking, three times what the registration
+    // takes beside it; past them the tracker waits.
     std::size_t max_provisional = 128;
     std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();  // the command's start
     double not_counted_s = 0.0;       // of the time since `start`, not the command's (follow: waiting for the scan)
@@ -84,7 +88,7 @@ struct TrackRun {
 // Tracks frames 0..n-1 in order, starting on `stack` (made from plan.ct/label as they are).
 // `pose`: empty when no registration runs. On return `stack` is the one the results come from
 // and plan.ct/label are posed when the registration's pose was kept.
-TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const PosePoll& pose,
+TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const PoseSource& pose,
                       const PipelineOptions& opts);
 
 }  // namespace lt

@@ -2,7 +2,7 @@
 // on the plan while the pose is not known yet, then tracked again on the posed plan, must end
 // exactly as a run that knew the pose from the start (and as one whose plan was posed by hand);
 // a registration that keeps the plan leaves the provisional results standing. The pose's
-// arrival is scripted (after k polls), so the test does not depend on timing.
+// arrival is scripted (ready after k frames), so the test does not depend on timing.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -49,8 +49,8 @@ struct Outcome {
     glm::dvec3 centroid_mm{0.0};
 };
 
-// Tracks the case's series; `pose` arrives on the poll after `polls_before` unready ones (or
-// when the loop waits); no pose at all when `registration` is null. `posed_by_hand`: the plan
+// Tracks the case's series; the registration is ready when asked after `polls_before` unready
+// answers (or waited for at the cap, or the series' end); none at all when `registration` is null. `posed_by_hand`: the plan
 // posed before the tracker is made (the pose known from the start, without the pipeline).
 Outcome track(const Case& k, const PoseRegistration* registration, int polls_before, std::size_t max_provisional,
               bool posed_by_hand = false) {
@@ -58,17 +58,16 @@ Outcome track(const Case& k, const PoseRegistration* registration, int polls_bef
     plan.choice.drr_method = default_tracking_drr_method(plan.ct.grid);
     if (posed_by_hand) apply_setup_pose(k.pose.pose, plan.ct, plan.label);
     std::unique_ptr<TrackerStack> stack = make_tracker_stack(plan.ct, plan.label, k.geometry, plan.choice, plan.topt);
-    int polls = 0;
-    PosePoll poll;
-    if (registration)
-        poll = [&](bool wait) -> std::optional<PoseRegistration> {
-            if (!wait && polls++ < polls_before) return std::nullopt;
-            return *registration;
-        };
+    int asked = 0;
+    PoseSource source;
+    if (registration) {
+        source.ready = [&] { return asked++ >= polls_before; };
+        source.get = [&] { return *registration; };
+    }
     PipelineOptions po;
     po.max_provisional = max_provisional;
     Outcome o;
-    o.run = run_tracking(plan, stack, poll, po);
+    o.run = run_tracking(plan, stack, source, po);
     o.centroid_mm = stack->scene.tumor_centroid_mm;
     return o;
 }

@@ -79,6 +79,10 @@ bool TrackGuard::agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double 
     return !(glm::length(rel_px - last_rel_px_) * mm_per_px > tol_mm);
 }
 
+bool TrackGuard::within_reach(glm::dvec2 rel_px, double mm_per_px) const {
+    return !any_trusted_ || !(glm::length(rel_px - last_rel_px_) * mm_per_px > std::max(o_.neighbour_mm, o_.max_step_mm));
+}
+
 bool TrackGuard::model_ready() const {
     if (rays_.size() < std::size_t(std::max(1, o_.model_min_rays))) return false;
     const double span = rays_.back().time_s - rays_.front().time_s;
@@ -101,7 +105,7 @@ double TrackGuard::distance(const glm::dvec3& a, const glm::dvec3& d) const {
 }
 
 void TrackGuard::accept(glm::dvec2 rel_px, double time_s, const glm::dvec3& a, const glm::dvec3& d) {
-    has_neighbour_ = true;
+    has_neighbour_ = any_trusted_ = true;
     last_rel_px_ = rel_px;
     last_time_s_ = time_s;
     rays_.push_back(Ray{a, glm::normalize(d), time_s});

@@ -49,6 +49,15 @@ struct GuardOptions {
     // random-setup-error, low-dose, fast-breathing, near-spine and plain small phantoms, 15 series
     // (docs/benchmarks.md "Honest ok"); infinity turns the check off.
     double max_peak_uncertainty_mm = 1.7;
+    // An untrusted frame still reports its position (weak / lost), unless the evidence is
+    // against it: then it is rejected (no position), like one outside the allowed region. A peak
+    // whose position uncertainty is more than twice the 2 mm success criterion, or a ray this many
+    // spreads from the 3D model (three times model_sigmas), is no measurement of the tumour: on the
+    // realistic small phantom (seeds 1-4, every knob) such frames were within 2 mm in 4 of 36 and
+    // 0 of 6 cases and up to 42 mm off (docs/benchmarks.md "Every knob"); also one farther than
+    // max_step_mm from the last trusted position (within_reach). Infinity: always report.
+    double report_max_uncertainty_mm = 4.0;
+    double report_model_sigmas = 12.0;
 };
 
 class TrackGuard {
@@ -58,6 +67,10 @@ public:
     // The relative position (px, tumour shift minus anatomy shift) agrees with the last trusted
     // one, given mm_per_px at the isocentre and the frame's time (true when there is none).
     bool agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double mm_per_px) const;
+    // The relative position is within one breathing excursion (max_step_mm) of the last trusted
+    // one, also after a re-acquisition forgot the neighbour (true before any trusted frame): the
+    // bound on what an untrusted frame may still report when the 3D model cannot speak yet.
+    bool within_reach(glm::dvec2 rel_px, double mm_per_px) const;
     // Mahalanobis distance (in spreads) of the ray from the 3D mean; 0 while the model is not ready.
     double model_distance(const glm::dvec3& origin_mm, const glm::dvec3& direction) const;
     bool agrees_with_model(const glm::dvec3& origin_mm, const glm::dvec3& direction) const {
@@ -85,6 +98,7 @@ private:
     glm::dvec3 planned_mm_;
     GuardOptions o_;
     bool has_neighbour_ = false;
+    bool any_trusted_ = false;
     glm::dvec2 last_rel_px_{0.0};
     double last_time_s_ = 0.0;
     std::deque<Ray> rays_;

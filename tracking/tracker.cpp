@@ -152,6 +152,7 @@ struct Tracker::Frame {
 
 struct Tracker::Evidence {
     bool inside = true;       // within the allowed region, not on its edge
+    bool reportable = true;   // nothing says the position is not the tumour's (GuardOptions::report_*)
     bool neighbour = true;    // agrees with the last trusted frame
     bool model = true;        // agrees with the running 3D estimate
     bool anatomy = true;      // the anatomy shift agrees with its prediction (or a full search found it)
@@ -349,8 +350,14 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
     // A peak on (or a pixel from) the region's edge is where the search ran out of room: the
     // tumour may lie beyond it (the coarse-to-fine search can stop a pixel short).
     const bool on_edge = peak2.x <= a.x + 1 || peak2.x >= a.x + a.w - 2 || peak2.y <= a.y + 1 || peak2.y >= a.y + a.h - 2;
-    const double qu = rel.x / (f.room_u + 1.0), qv = rel.y / (f.room_v + 1.0);
-    e.inside = !on_edge && qu * qu + qv * qv <= 1.0;
+    // Both the tumour relative to the anatomy and its own shift from the planned projection
+    // (anatomy + relative) stay inside the region: a wrong anatomy match (a full search may go
+    // full_search_mm away) would otherwise carry the reported position with it.
+    const auto within = [&](glm::dvec2 p) {
+        const double qu = p.x / (f.room_u + 1.0), qv = p.y / (f.room_v + 1.0);
+        return qu * qu + qv * qv <= 1.0;
+    };
+    e.inside = !on_edge && within(rel) && within(r.tumor_shift_px);
     e.neighbour = untrusted_run_ >= opts_.reacquire_after || guard_.agrees_with_neighbour(rel, f.time_s, mm_per_px);
     const Ray ray = v.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
     e.model_distance = guard_.model_distance(ray.origin_mm, ray.dir);
@@ -365,6 +372,8 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
     r.peak_significance = pe.significance;
     r.peak_uncertainty_mm = pe.uncertainty_mm;
     e.peak = pe.valid && pe.best && !(pe.background && pe.uncertainty_mm > opts_.guard.max_peak_uncertainty_mm);
+    e.reportable = !(pe.background && pe.uncertainty_mm > opts_.guard.report_max_uncertainty_mm) &&
+                   !(e.model_distance > opts_.guard.report_model_sigmas) && guard_.within_reach(rel, mm_per_px);
     return e;
 }
 
@@ -497,7 +506,9 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     const bool tumor_trusted = peak2.cc >= opts_.weak_second_cc && !found.ambiguous;
     const Evidence e = check(f, r, found, s);
     r.model_distance = e.model_distance;
-    r.rejected = !e.inside;
+    // Rejected, not reported: outside the allowed region, or a position the evidence is against
+    // (not a tumour-like peak, far too unsure, far from the 3D model or the last trusted position).
+    r.rejected = !e.inside || !tumor_trusted || !e.reportable;
     if (r.rejected) r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();  // rejected, not followed
     const bool trusted = !first_weak && tumor_trusted && e.all();
     if (trusted)  // the very first search is full by design

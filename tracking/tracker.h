@@ -74,7 +74,7 @@ struct TrackResult {
     double cc_first = 0.0, cc_second = 0.0;
     double second_peak_first = -1.0; // ambiguity of the first search
     bool second_ambiguous = false;   // the second search had a rival peak within ambiguity_margin (status weak)
-    bool rejected = false;           // the found position fell outside the allowed region (not reported)
+    bool rejected = false;           // not reported: outside the allowed region, or the evidence is against it
     double model_distance = 0.0;     // the ray's distance from the running 3D estimate, in spreads (0: no model yet)
     double peak_significance = 0.0;  // the second search's peak against its corridor's map (PeakEvidence)
     double peak_uncertainty_mm = 0.0;// ... and how sure its position is, at the isocentre

@@ -148,4 +148,19 @@ TEST(TrackGuard, AScanWithoutAClockBoundsNeighboursByTheLargestStepOnly) {
     EXPECT_FALSE(g.agrees_with_neighbour(glm::dvec2(0.0, 40.0), 0.1, 0.5));
 }
 
+TEST(TrackGuard, WhatAnUntrustedFrameMayReportStaysWithinABreathingExcursionOfTheLastTrustedOne) {
+    GuardOptions o;  // max_step_mm 25
+    TrackGuard g(glm::dvec3(0.0), o);
+    EXPECT_TRUE(g.within_reach(glm::dvec2(0.0, 1000.0), 0.5));  // nothing trusted yet: nothing to bound by
+    const glm::dvec3 s = source_at(0);
+    g.accept(glm::dvec2(10.0, 0.0), 0.0, s, -s);
+    // 1 px = 0.5 mm, from (10, 0) px
+    EXPECT_TRUE(g.within_reach(glm::dvec2(10.0, 48.0), 0.5));    // 24 mm
+    EXPECT_FALSE(g.within_reach(glm::dvec2(10.0, 52.0), 0.5));   // 26 mm
+    EXPECT_FALSE(g.within_reach(glm::dvec2(-42.0, 0.0), 0.5));   // 26 mm the other way
+    g.forget_neighbour();  // a re-acquisition: no neighbour, but the reach stays
+    EXPECT_TRUE(g.agrees_with_neighbour(glm::dvec2(10.0, 52.0), 1.0, 0.5));
+    EXPECT_FALSE(g.within_reach(glm::dvec2(10.0, 52.0), 0.5));
+}
+
 }  // namespace lt

@@ -3,6 +3,7 @@
 // must never call such a frame ok, and must be back on the tumour within a few frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -33,9 +34,19 @@ struct FaultRun {
     int clean_untrusted_before = 0;// frames before the fault that were not ok
     int back_after = -1;           // frames after the fault until trusted and right for good
     int trusted_wrong_after = 0;   // trusted frames after the fault more than 1 px off
+    int reported_outside = 0;      // frames whose reported position (any status) is outside the allowed region
+    double worst_reported_mm = 0.0;// largest error of a reported position (any status), at the isocentre
 };
 
-FaultRun run_with_fault(int length, bool first, glm::dvec2 offset_px, double margin_mm) {
+// The allowed region: the planned position plus the motion margin (the rig's anatomy barely
+// moves, so relative and absolute agree), with the pixel the coarse-to-fine search may overshoot.
+bool outside_allowed(const TrackResult& r, glm::dvec2 c0, double margin_mm) {
+    return std::isfinite(r.u_px) && !(glm::length(glm::dvec2(r.u_px, r.v_px) - c0) <= margin_mm * kPxPerMm + 1.5);
+}
+
+// `first` / `second`: which search answers wrongly (either or both).
+FaultRun run_with_fault(int length, bool first, glm::dvec2 offset_px, double margin_mm, bool second = false) {
+    second = second || !first;
     Rig rig(test::small_geometry(kFrames), glm::dvec3(0.0));
     TrackerOptions o;
     o.motion_margin_mm = margin_mm;
@@ -44,12 +55,15 @@ FaultRun run_with_fault(int length, bool first, glm::dvec2 offset_px, double mar
     int last_bad = kFaultStart + length - 1;
     for (int i = 0; i < kFrames; ++i) {
         const bool inject = i >= kFaultStart && i < kFaultStart + length;
-        (first ? rig.backend.first_fault : rig.backend.second_fault) =
-            inject ? std::optional<glm::dvec2>(offset_px) : std::nullopt;
+        const std::optional<glm::dvec2> fault = inject ? std::optional<glm::dvec2>(offset_px) : std::nullopt;
+        rig.backend.first_fault = first ? fault : std::nullopt;
+        rig.backend.second_fault = second ? fault : std::nullopt;
         const Frame f = breathing_frame(i);
         const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
         const double e = error_px(r, rig.c0, f);
         const bool right = trusted(r) && e < 1.0;
+        out.reported_outside += outside_allowed(r, rig.c0, margin_mm);
+        if (std::isfinite(r.u_px)) out.worst_reported_mm = std::max(out.worst_reported_mm, e / kPxPerMm);
         if (inject) {
             out.injected_ok += r.status == TrackStatus::Ok;
             out.injected_trusted_wrong += trusted(r) && !(e < 1.0);
@@ -70,16 +84,21 @@ void expect_held(const FaultRun& r, const std::string& what) {
     EXPECT_EQ(r.injected_trusted_wrong, 0) << what << ": a wrong injected frame was trusted";
     EXPECT_LE(r.back_after, 4) << what << ": frames after the fault until the track is back";
     EXPECT_EQ(r.trusted_wrong_after, 0) << what;
+    EXPECT_EQ(r.reported_outside, 0) << what << ": a reported position outside the allowed region";
 }
 
 TEST(TrackerFaults, DecoyOfTheSecondSearch30mmAwayIsNeverOkAndTheTrackReturns) {
     // 30 mm at the isocentre toward inferior: outside the allowed region with the default
     // 20 mm margin, inside it with 40 mm (then the neighbour and the 3D model reject it).
+    // Issue #18: the largest error of a reported position (weak and lost ones included) <= 15 mm.
     const glm::dvec2 decoy(0.0, 30.0 * kPxPerMm);
     for (double margin : {20.0, 40.0})
-        for (int length : {1, 5, 20})
-            expect_held(run_with_fault(length, false, decoy, margin),
-                        "second search, margin " + std::to_string(int(margin)) + " mm, " + std::to_string(length) + " frames");
+        for (int length : {1, 5, 20}) {
+            const std::string what = "second search, margin " + std::to_string(int(margin)) + " mm, " + std::to_string(length) + " frames";
+            const FaultRun r = run_with_fault(length, false, decoy, margin);
+            expect_held(r, what);
+            EXPECT_LE(r.worst_reported_mm, 15.0) << what << ": a reported position that far off";
+        }
 }
 
 TEST(TrackerFaults, WrongAnatomyMatchOfTheFirstSearchIsNeverOkAndTheTrackReturns) {
@@ -89,10 +108,27 @@ TEST(TrackerFaults, WrongAnatomyMatchOfTheFirstSearchIsNeverOkAndTheTrackReturns
     // match of a few mm is within what the motion model allows: there the second search,
     // which finds the tumour in the projection itself, bounds the error (not tested here).
     for (const glm::dvec2 off : {glm::dvec2(15.0 * kPxPerMm, 0.0), glm::dvec2(0.0, 30.0 * kPxPerMm)})
-        for (int length : {1, 5, 20})
-            expect_held(run_with_fault(length, true, off, 20.0),
-                        "first search, offset " + std::to_string(int(off.x)) + "," + std::to_string(int(off.y)) + " px, " +
-                            std::to_string(length) + " frames");
+        for (int length : {1, 5, 20}) {
+            const std::string what = "first search, offset " + std::to_string(int(off.x)) + "," + std::to_string(int(off.y)) +
+                                     " px, " + std::to_string(length) + " frames";
+            const FaultRun r = run_with_fault(length, true, off, 20.0);
+            expect_held(r, what);
+            EXPECT_LE(r.worst_reported_mm, 15.0) << what << ": a reported position that far off";
+        }
+}
+
+// Bounded following in absolute terms: a wrong anatomy match 30 mm inferior whose tumour answer
+// moves with it (a look-alike of both), so the tumour relative to the anatomy looks as planned
+// and only its own shift from the planned projection (30 mm, beyond the 20 mm margin) betrays it.
+// Before the absolute bound such frames were reported 30 mm off.
+TEST(TrackerFaults, AWrongAnatomyMatchCarryingTheTumourWithItIsNeverReportedOutsideTheRegion) {
+    const glm::dvec2 off(0.0, 30.0 * kPxPerMm);
+    for (int length : {1, 5, 20}) {
+        const std::string what = "both searches, 30 mm, " + std::to_string(length) + " frames";
+        const FaultRun r = run_with_fault(length, true, off, 20.0, true);
+        expect_held(r, what);
+        EXPECT_LE(r.worst_reported_mm, 15.0) << what << ": a reported position that far off";
+    }
 }
 
 // A second-search answer that creeps away from the tumour, 0.3 px (0.16 mm) more each frame for

@@ -95,7 +95,10 @@ TEST(Tracker, RecoversAfterAForcedMiss) {
         if (i == 3) {
             EXPECT_EQ(r.status, TrackStatus::Weak);
             EXPECT_TRUE(r.full_search);
-            EXPECT_TRUE(std::isfinite(r.u_px) && std::isfinite(r.v_px));  // a (poor) best guess exists
+            // Its best guess is no tumour-like peak (or a far too unsure one): rejected, not
+            // reported, so that a garbage frame cannot add an arbitrary error (issue #18).
+            EXPECT_TRUE(r.rejected);
+            EXPECT_FALSE(std::isfinite(r.u_px) || std::isfinite(r.v_px));
             continue;
         }
         if (i == 4) {

@@ -80,7 +80,7 @@ bool TrackGuard::agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double 
 }
 
 bool TrackGuard::within_reach(glm::dvec2 rel_px, double mm_per_px) const {
-    return !any_trusted_ || !(glm::length(rel_px - last_rel_px_) * mm_per_px > std::max(o_.neighbour_mm, o_.max_step_mm));
+    return !(glm::length(rel_px - last_rel_px_) * mm_per_px > std::max(o_.neighbour_mm, o_.max_step_mm));
 }
 
 bool TrackGuard::model_ready() const {
@@ -105,7 +105,7 @@ double TrackGuard::distance(const glm::dvec3& a, const glm::dvec3& d) const {
 }
 
 void TrackGuard::accept(glm::dvec2 rel_px, double time_s, const glm::dvec3& a, const glm::dvec3& d) {
-    has_neighbour_ = any_trusted_ = true;
+    has_neighbour_ = true;
     last_rel_px_ = rel_px;
     last_time_s_ = time_s;
     rays_.push_back(Ray{a, glm::normalize(d), time_s});

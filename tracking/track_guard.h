@@ -68,8 +68,8 @@ public:
     // one, given mm_per_px at the isocentre and the frame's time (true when there is none).
     bool agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double mm_per_px) const;
     // The relative position is within one breathing excursion (max_step_mm) of the last trusted
-    // one, also after a re-acquisition forgot the neighbour (true before any trusted frame): the
-    // bound on what an untrusted frame may still report when the 3D model cannot speak yet.
+    // one (of the plan before any), also after a re-acquisition forgot the neighbour: the bound
+    // on what an untrusted frame may still report when the 3D model cannot speak yet.
     bool within_reach(glm::dvec2 rel_px, double mm_per_px) const;
     // Mahalanobis distance (in spreads) of the ray from the 3D mean; 0 while the model is not ready.
     double model_distance(const glm::dvec3& origin_mm, const glm::dvec3& direction) const;
@@ -98,8 +98,7 @@ private:
     glm::dvec3 planned_mm_;
     GuardOptions o_;
     bool has_neighbour_ = false;
-    bool any_trusted_ = false;
-    glm::dvec2 last_rel_px_{0.0};
+    glm::dvec2 last_rel_px_{0.0};  // the plan until a frame is trusted
     double last_time_s_ = 0.0;
     std::deque<Ray> rays_;
     glm::dvec3 mean_{0.0}, var_{0.0};

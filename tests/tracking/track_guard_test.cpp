@@ -151,7 +151,9 @@ TEST(TrackGuard, AScanWithoutAClockBoundsNeighboursByTheLargestStepOnly) {
 TEST(TrackGuard, WhatAnUntrustedFrameMayReportStaysWithinABreathingExcursionOfTheLastTrustedOne) {
     GuardOptions o;  // max_step_mm 25
     TrackGuard g(glm::dvec3(0.0), o);
-    EXPECT_TRUE(g.within_reach(glm::dvec2(0.0, 1000.0), 0.5));  // nothing trusted yet: nothing to bound by
+    // nothing trusted yet: from the plan (relative position 0)
+    EXPECT_TRUE(g.within_reach(glm::dvec2(0.0, 48.0), 0.5));    // 24 mm
+    EXPECT_FALSE(g.within_reach(glm::dvec2(0.0, 52.0), 0.5));   // 26 mm
     const glm::dvec3 s = source_at(0);
     g.accept(glm::dvec2(10.0, 0.0), 0.0, s, -s);
     // 1 px = 0.5 mm, from (10, 0) px

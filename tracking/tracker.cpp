@@ -510,7 +510,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     // (not a tumour-like peak, far too unsure, far from the 3D model or the last trusted position).
     r.rejected = !e.inside || !tumor_trusted || !e.reportable;
     if (r.rejected) r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();  // rejected, not followed
-    const bool trusted = !first_weak && tumor_trusted && e.all();
+    const bool trusted = !first_weak && tumor_trusted && e.all() && !r.rejected;  // a trusted frame always has a position
     if (trusted)  // the very first search is full by design
         r.status = r.full_search && started_ ? TrackStatus::Recovered : TrackStatus::Ok;
     else

@@ -53,8 +53,8 @@ struct GuardOptions {
     // against it: then it is rejected (no position), like one outside the allowed region. A peak
     // whose position uncertainty is more than twice the 2 mm success criterion, or a ray this many
     // spreads from the 3D model (three times model_sigmas), is no measurement of the tumour: on the
-    // realistic small phantom (seeds 1-4, every knob) such frames were within 2 mm in 4 of 36 and
-    // 0 of 6 cases and up to 42 mm off (docs/benchmarks.md "Every knob"); also one farther than
+    // realistic small phantom (seeds 1-4, every knob) such untrusted frames were within 2 mm in 9
+    // of 137 and 0 of 19 cases, up to 42 mm off (docs/benchmarks.md "Every knob"); also one farther than
     // max_step_mm from the last trusted position (within_reach). Infinity: always report.
     double report_max_uncertainty_mm = 4.0;
     double report_model_sigmas = 12.0;

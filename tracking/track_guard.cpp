@@ -79,6 +79,10 @@ bool TrackGuard::agrees_with_neighbour(glm::dvec2 rel_px, double time_s, double 
     return !(glm::length(rel_px - last_rel_px_) * mm_per_px > tol_mm);
 }
 
+bool TrackGuard::within_reach(glm::dvec2 rel_px, double mm_per_px) const {
+    return !(glm::length(rel_px - last_rel_px_) * mm_per_px > std::max(o_.neighbour_mm, o_.max_step_mm));
+}
+
 bool TrackGuard::model_ready() const {
     if (rays_.size() < std::size_t(std::max(1, o_.model_min_rays))) return false;
     const double span = rays_.back().time_s - rays_.front().time_s;

@@ -37,9 +37,9 @@ const std::vector<Entry>& entries() {
          "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
          "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
          "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"
-         "First the patient's setup error (3 shifts, 3 rotations about the isocentre) is registered on 12\n"
-         "projections and the CT posed by it (--register-pose auto|on|off; summary.json \"setup_pose\"; not with\n"
-         "--follow).\n"
+         "The patient's setup error (3 shifts, 3 rotations about the isocentre) is registered on 12 projections\n"
+         "and the CT posed by it (--register-pose auto|on|off; summary.json \"setup_pose\"; not with --follow),\n"
+         "beside the first frames: they are tracked again when a pose is kept, as if it had been known at once.\n"
          "--follow tracks the frames as the scan writes them (the geometry lists the planned frames; a frame\n"
          "still being written is waited for), appends each row to DIR/track.live.csv as it is found, records\n"
          "the latency from a file's completion to its row (summary.json \"latency_ms\"), and ends when every\n"
@@ -69,7 +69,7 @@ const std::vector<Entry>& entries() {
          "RTSTRUCT; geometry.json with EXR line integrals from an Elekta XVI or Varian scan folder or an RTK XML\n"
          "(--isocenter-mm X,Y,Z places the isocentre in the CT; a scan folder does not say where it is).\n"},
         {"bench",
-         "lungtrack bench  [--out DIR] [--quick] [--quiet]\n",
+         "lungtrack bench  [--out DIR] [--quick] [--realtime] [--quiet]\n",
          "The paper's Table I on this machine, with the peers and the speed/accuracy trade.\n"},
         {"demo",
          "lungtrack demo   [--preset small|clinical] [--out DIR] [--backend cpu|gl|auto]\n",

@@ -74,6 +74,13 @@ int Args::int_or(const std::string& key, int fallback, int min, int max) const {
     return int(v);
 }
 
+bool Args::on_off_or(const std::string& key, bool fallback) const {
+    if (!has(key)) return fallback;
+    const std::string v = str(key);
+    if (v != "on" && v != "off") throw UsageError("option --" + key + ": '" + v + "' (expected on or off)");
+    return v == "on";
+}
+
 std::vector<double> Args::numbers(const std::string& key, std::size_t count) const {
     std::vector<double> out;
     std::stringstream ss(str(key));

@@ -23,6 +23,7 @@ public:
     std::string str_or(const std::string& key, const std::string& fallback) const;
     double number_or(const std::string& key, double fallback, double min, double max) const;
     int int_or(const std::string& key, int fallback, int min, int max) const;
+    bool on_off_or(const std::string& key, bool fallback) const;  // "on" or "off"; UsageError otherwise
     // "a,b,c,d" (x,y,w,h); empty rect when absent.
     RectI rect_or_empty(const std::string& key) const;
     std::vector<double> numbers(const std::string& key, std::size_t count) const;

@@ -96,6 +96,7 @@ TrackRequest parse_track_request(const Args& a) {
     t.recover_below_cc = a.number_or("recover-below-cc", t.recover_below_cc, -1.0, 1.0);
     t.motion_margin_mm = a.number_or("motion-margin-mm", t.motion_margin_mm, 0.0, 100.0);
     if (a.has("intensification")) t.intensification = parse_intensification(a.str("intensification"));
+    t.breathing_reference = a.on_off_or("breathing-reference", t.breathing_reference);
     q.method = parse_drr_method(a, "drr-method", "auto", q.choice.kind, true);
     q.choice.step_vox = a.number_or("step-vox", 1.0, 0.05, 4.0);
     parse_ncc(a, q.choice);
@@ -232,7 +233,8 @@ nlohmann::json track_summary(const CommandArgs& argv, const Args& a, const Track
     s["options"] = {{"window_scale", t.window_scale},         {"search_radius_px", t.search_radius_px},
                     {"intensification", to_string(t.intensification)}, {"recover_below_cc", t.recover_below_cc},
                     {"motion_margin_mm", t.motion_margin_mm}, {"drr_method", to_string(q.choice.drr_method)},
-                    {"step_vox", q.choice.step_vox},          {"ncc", ncc_name(q.choice)}};
+                    {"step_vox", q.choice.step_vox},          {"ncc", ncc_name(q.choice)},
+                    {"breathing_reference", t.breathing_reference}};
     add_timings(s, run, setup_s, q, c.n);
     // What the results remember, so `report`/`view --results DIR` need nothing else (app/results_inputs.h).
     s["software"] = {{"name", "lungtrack"}, {"version", LT_VERSION}};
@@ -312,7 +314,8 @@ int cmd_track(const CommandArgs& argv) {
     const Args a(argv,
                  {"ct", "series", "tumor", "structure", "geometry", "isocenter-mm", "out", "groundtruth", "backend",
                   "window-scale", "search-radius-px", "intensification", "drr-method", "step-vox", "ncc",
-                  "max-projections", "recover-below-cc", "motion-margin-mm", "timeout-s", "register-pose"},
+                  "max-projections", "recover-below-cc", "motion-margin-mm", "timeout-s", "register-pose",
+                  "breathing-reference"},
                  {"report", "quiet", "follow"});
     TrackRequest q = parse_track_request(a);
     TrackCase c;

@@ -81,13 +81,29 @@ std::unique_ptr<Scene> tracking_scene(const Args& args, const CbctGeometry& geom
     return scene;
 }
 
+// The tracker's knobs the view offers on its command line (the rest are the defaults).
+TrackerOptions view_tracker_options(const Args& args) {
+    TrackerOptions topt;
+    topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
+    topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
+    topt.breathing_reference = args.on_off_or("breathing-reference", topt.breathing_reference);
+    return topt;
+}
+
+// Whether --OPTION (series, structure) is what the results chose (summary.json "settings").
+bool same_choice(const Args& args, const nlohmann::json& remembered, const char* option) {
+    const nlohmann::json* st = remembered.contains("settings") && remembered["settings"].is_object() ? &remembered["settings"] : nullptr;
+    const std::string recorded = st && st->contains(option) && (*st)[option].is_string() ? (*st)[option].get<std::string>() : "";
+    return args.str_or(option, "") == recorded;
+}
+
 }  // namespace
 
 int cmd_view(const CommandArgs& argv) {
     const Args args(argv,
                     {"results", "out", "geometry", "groundtruth", "tolerance-mm", "script", "screenshot", "width",
                      "height", "ui-scale", "ct", "series", "tumor", "structure", "isocenter-mm", "backend", "window-scale", "search-radius-px",
-                     "register-pose", "timeout-s"},
+                     "breathing-reference", "register-pose", "timeout-s"},
                     {"hidden", "follow"});
     if (args.has("results") && args.has("out") && args.str("results") != args.str("out"))
         throw UsageError("view: give the results folder once (--results or --out)");
@@ -110,9 +126,7 @@ int cmd_view(const CommandArgs& argv) {
     // for compute and UI); cpu: the tracker runs on a background thread; auto (the default): gl,
     // or cpu with a notice when the GL passes cannot run in the window's context.
     const BackendAsk backend_ask = parse_backend(args, BackendAsk::Auto);
-    TrackerOptions topt;
-    topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
-    topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
+    const TrackerOptions topt = view_tracker_options(args);
 
     const FollowOptions follow = follow_options(args, with_tracker);
     if (follow.follow) wait_for_path(geometry_path, follow);
@@ -128,20 +142,14 @@ int cmd_view(const CommandArgs& argv) {
     if (groundtruth_path) truth = read_groundtruth_csv(*groundtruth_path);
     std::unique_ptr<Scene> scene;
     // The same plan as well: the series and structure the results chose (summary.json settings).
-    const auto same_choice = [&](const char* option) {
-        const nlohmann::json* st = remembered.contains("settings") && remembered["settings"].is_object() ? &remembered["settings"] : nullptr;
-        const std::string recorded = st && st->contains(option) && (*st)[option].is_string() ? (*st)[option].get<std::string>() : "";
-        return args.str_or(option, "") == recorded;
-    };
+    const bool same_plan = same[0] && same[1] && same[2] && same_choice(args, remembered, "series") &&
+                           same_choice(args, remembered, "structure");
     if (with_tracker)
-        scene = tracking_scene(args, geometry, *ct_path, *tumor_path, follow.follow, results, remembered,
-                               same[0] && same[1] && same[2] && same_choice("series") && same_choice("structure"), window);
+        scene = tracking_scene(args, geometry, *ct_path, *tumor_path, follow.follow, results, remembered, same_plan, window);
     std::unique_ptr<ScriptPlayer> script;
     if (args.has("script")) script = std::make_unique<ScriptPlayer>(read_script(args.str("script")));
     const std::string screenshot_path = args.str_or("screenshot", "");
-    if (with_tracker) {
-        create_output_folder(results);
-    }
+    if (with_tracker) create_output_folder(results);
 
     ViewSessionOptions so;
     so.results = results;

@@ -33,13 +33,15 @@ const std::vector<Entry>& entries() {
         {"track",
          "lungtrack track  --ct CT --tumor MASK --geometry G --out DIR [--groundtruth GT.csv]\n"
          "                 [--backend cpu|gl|auto] [--window-scale K] [--search-radius-px R] [--report] [--quiet]\n"
-         "                 [--follow [--timeout-s S]]\n",
+         "                 [--breathing-reference on|off] [--follow [--timeout-s S]]\n",
          "Tracks the tumour through every projection (two-stage NCC). Writes DIR/track.csv and DIR/summary.json\n"
          "(which remembers the inputs with their SHA-256 and the settings); --report adds the QA report\n"
          "DIR/report/report.pdf. A progress bar on a terminal, plain lines in a log, none with --quiet.\n"
          "The patient's setup error (3 shifts, 3 rotations about the isocentre) is registered on 12 projections\n"
          "and the CT posed by it (--register-pose auto|on|off; summary.json \"setup_pose\"; not with --follow),\n"
          "beside the first frames: they are tracked again when a pose is kept, as if it had been known at once.\n"
+         "--breathing-reference on (the default): the tumour-free reference's soft anatomy follows the breathing\n"
+         "the projection shows around the tumour, its bone kept still; off: the static planning CT's, faster.\n"
          "--follow tracks the frames as the scan writes them (the geometry lists the planned frames; a frame\n"
          "still being written is waited for), appends each row to DIR/track.live.csv as it is found, records\n"
          "the latency from a file's completion to its row (summary.json \"latency_ms\"), and ends when every\n"

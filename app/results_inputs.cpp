@@ -93,7 +93,9 @@ nlohmann::json tracker_settings(const TrackerOptions& o) {
             {"refine_alignment", o.refine_alignment},
             {"passes", o.passes},
             {"local_fit", o.local_fit},
-            {"follow_tumor", o.follow_tumor}};
+            {"follow_tumor", o.follow_tumor},
+            {"breathing_reference", o.breathing_reference},
+            {"breathing_choose", o.breathing_choose}};
 }
 
 std::string cpu_description() {

@@ -57,6 +57,47 @@ std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const Volume
     return s;
 }
 
+namespace {
+
+// DIR/track.live.csv of --follow, or none. Live rows are final when written, so no pose may be pending.
+std::FILE* open_live_rows(const std::string& path, bool pose_pending) {
+    if (path.empty()) return nullptr;
+    if (pose_pending) throw std::logic_error("run_tracking: live rows are final, a pending pose could change them");
+    std::FILE* live = std::fopen(path.c_str(), "w");
+    if (!live) throw OutputError(path, "cannot open for writing");
+    return live;
+}
+
+// One result's row, appended and flushed (the header before the first).
+void write_live_row(std::FILE* live, const std::string& path, const TrackResult& r, const CbctGeometry& g, bool first) {
+    const std::string text = track_csv({r}, {}, g);
+    const std::size_t row = first ? 0 : text.find('\n') + 1;
+    if (std::fputs(text.c_str() + row, live) < 0 || std::fflush(live) != 0) throw OutputError(path, "write failed");
+}
+
+// Milliseconds from a file's completion to now (the live latency), never negative.
+double ms_since(std::chrono::system_clock::time_point complete) {
+    return std::max(0.0, std::chrono::duration<double, std::milli>(std::chrono::system_clock::now() - complete).count());
+}
+
+// `work` on a thread of the lowest priority (threads it starts inherit it), its exception rethrown here.
+template <class Work>
+void run_at_lowest_priority(Work& work) {
+    std::exception_ptr error;
+    std::thread t([&] {
+        try {
+            lower_this_threads_priority();
+            work();
+        } catch (...) {
+            error = std::current_exception();
+        }
+    });
+    t.join();
+    if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
 TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const PoseSource& pose,
                       const PipelineOptions& opts) {
     const CbctGeometry& g = *plan.geometry;
@@ -64,11 +105,7 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
     run.results.reserve(plan.n);
     const auto since_start = [&] { return seconds_since(opts.start) - opts.not_counted_s; };
     Progress bar(opts.follow.follow ? "follow" : "track", plan.n, opts.quiet);
-    std::FILE* live = nullptr;
-    if (!opts.live_path.empty()) {
-        if (pose.ready) throw std::logic_error("run_tracking: live rows are final, a pending pose could change them");
-        if (!(live = std::fopen(opts.live_path.c_str(), "w"))) throw OutputError(opts.live_path, "cannot open for writing");
-    }
+    std::FILE* live = open_live_rows(opts.live_path, bool(pose.ready));
     bool pending = bool(pose.ready);
     std::vector<FedFrame> kept;  // the provisional frames, to be tracked again on a posed plan
     const auto keep = [&](TrackResult r) {
@@ -91,12 +128,8 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
         run.load_s += f->load_s;
         TrackResult r = stack->tracker->track(f->index, f->image);
         if (live) {
-            const std::string text = track_csv({r}, {}, g);
-            const std::size_t row = run.results.empty() ? 0 : text.find('\n') + 1;  // the header once
-            if (std::fputs(text.c_str() + row, live) < 0 || std::fflush(live) != 0)
-                throw OutputError(opts.live_path, "write failed");
-            const auto written = std::chrono::system_clock::now();
-            run.latency_ms.push_back(std::max(0.0, std::chrono::duration<double, std::milli>(written - f->complete).count()));
+            write_live_row(live, opts.live_path, r, g, run.results.empty());
+            run.latency_ms.push_back(ms_since(f->complete));
         }
         keep(std::move(r));
         if (provisional) {
@@ -114,21 +147,10 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
         const auto provisional_frames = [&] {
             while (kept.size() < max_kept && !pose.ready() && (more = track_next(true))) {}
         };
-        if (plan.choice.kind == BackendKind::Cpu) {
-            std::exception_ptr error;
-            std::thread provisional([&] {
-                try {
-                    lower_this_threads_priority();
-                    provisional_frames();
-                } catch (...) {
-                    error = std::current_exception();
-                }
-            });
-            provisional.join();
-            if (error) std::rethrow_exception(error);
-        } else {
+        if (plan.choice.kind == BackendKind::Cpu)
+            run_at_lowest_priority(provisional_frames);
+        else
             provisional_frames();
-        }
         // A kept pose poses the plan, makes the tracker again and tracks the kept frames again;
         // the plan kept, the provisional results stand.
         const auto t0 = Clock::now();
@@ -145,8 +167,7 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
         } else {
             run.first_result_s = run.first_provisional_s;
         }
-        kept.clear();
-        kept.shrink_to_fit();
+        std::vector<FedFrame>().swap(kept);  // their memory back
         run.pose = std::move(r);
     }
     while (more && track_next(false)) {}

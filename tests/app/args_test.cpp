@@ -27,6 +27,15 @@ TEST(Args, RejectsUnknownAndMalformed) {
     EXPECT_THROW(a.str("absent"), UsageError);
 }
 
+TEST(Args, OnOffIsOnOrOffOnly) {
+    Args a({"--x", "on", "--y", "off", "--z", "yes"}, {"x", "y", "z"});
+    EXPECT_TRUE(a.on_off_or("x", false));
+    EXPECT_FALSE(a.on_off_or("y", true));
+    EXPECT_TRUE(a.on_off_or("absent", true));
+    EXPECT_FALSE(a.on_off_or("absent", false));
+    EXPECT_THROW(a.on_off_or("z", true), UsageError);
+}
+
 TEST(Args, RangeChecked) {
     Args a({"--k", "11"}, {"k"});
     EXPECT_THROW(a.number_or("k", 0, 0, 10), UsageError);

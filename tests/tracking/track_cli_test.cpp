@@ -130,6 +130,7 @@ TEST(TrackCli, GlBackendAgreesWithCpuWithinQuarterPixel) {
 struct RealisticLevel {
     int seed;
     double within2_min, ok_within2_min;
+    bool breathing_reference = true;  // false: --breathing-reference off
 };
 
 void expect_realistic_level(const RealisticLevel& lv) {
@@ -138,9 +139,11 @@ void expect_realistic_level(const RealisticLevel& lv) {
                                                   " --out " + d);
     ASSERT_EQ(s.exit_status, 0) << s.output;
     const std::string out = d + "/track";
-    const test::RunResult r = test::run_lungtrack("track " + inputs(d) + " --groundtruth " + d + "/groundtruth.csv --quiet --out " + out);
+    const test::RunResult r = test::run_lungtrack("track " + inputs(d) + " --groundtruth " + d + "/groundtruth.csv --quiet --out " +
+                                                  out + (lv.breathing_reference ? "" : " --breathing-reference off"));
     ASSERT_EQ(r.exit_status, 0) << r.output;
     const nlohmann::json sum = nlohmann::json::parse(read_text(out + "/summary.json"));
+    EXPECT_EQ(sum["options"]["breathing_reference"].get<bool>(), lv.breathing_reference);
     const double within2 = sum["groundtruth"]["within_2mm"].get<double>();
     if (!(within2 >= lv.within2_min)) ADD_FAILURE() << "seed " << lv.seed << ": within 2 mm " << within2;
     // Honest status: the trusted frames (ok, recovered) are never far off, and most ok ones are right.
@@ -169,10 +172,13 @@ void expect_realistic_level(const RealisticLevel& lv) {
     EXPECT_EQ(sum["status_counts"].value("ok", 0), ok);
 }
 
-// Measured with the setup registration (--register-pose auto): 77.8 % and 73.6 % within 2 mm,
-// 87.8 % and 88.5 % of the ok frames within 2 mm (docs/benchmarks.md "Setup registration").
-TEST(TrackCli, RealisticSmallSeed1HoldsItsMeasuredLevel) { expect_realistic_level({1, 0.72, 0.80}); }
-TEST(TrackCli, RealisticSmallSeed2HoldsItsMeasuredLevel) { expect_realistic_level({2, 0.68, 0.80}); }
+// Measured with the setup registration and the breathing reference (the defaults): 86.1 % and
+// 84.7 % within 2 mm (docs/benchmarks.md "A tumour-free reference that follows the breathing");
+// with the static reference 77.8 % and 73.6 %, 87.8 % and 88.5 % of the ok frames within 2 mm
+// ("Setup registration"), which --breathing-reference off must still give.
+TEST(TrackCli, RealisticSmallSeed1HoldsItsMeasuredLevel) { expect_realistic_level({1, 0.80, 0.80}); }
+TEST(TrackCli, RealisticSmallSeed2HoldsItsMeasuredLevel) { expect_realistic_level({2, 0.78, 0.80}); }
+TEST(TrackCli, RealisticSmallSeed1WithTheStaticReferenceHoldsItsLevel) { expect_realistic_level({1, 0.72, 0.80, false}); }
 
 // A pure setup rotation (1.5 deg about each axis) cost 18-22 % of the frames before the setup
 // registration (docs/benchmarks.md "Pure setup errors"): registered, it is tracked as the plain

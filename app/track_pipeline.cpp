@@ -15,6 +15,7 @@
 #include "app/track_csv.h"
 #include "core/errors.h"
 #include "core/memory_budget.h"
+#include "renderer/attenuation.h"
 
 namespace lt {
 namespace {
@@ -51,7 +52,9 @@ std::size_t untrusted(const std::vector<TrackResult>& results) {
 std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const VolumeU8& label, const CbctGeometry& geometry,
                                                  const BackendChoice& choice, const TrackerOptions& topt) {
     auto s = std::make_unique<TrackerStack>();
-    s->scene = choice.kind == BackendKind::Cpu ? make_tracking_scene(ct, label) : make_scene(ct, label);
+    const bool bone = topt.breathing_reference;  // only the breathing reference reads it
+    s->scene = choice.kind == BackendKind::Cpu ? make_tracking_scene(ct, label, kMuWaterPerMm, bone)
+                                               : make_scene(ct, label, kMuWaterPerMm, bone);
     s->backend = make_backend(s->scene, choice);
     s->tracker = std::make_unique<Tracker>(*s->backend, s->scene, geometry, topt);
     return s;

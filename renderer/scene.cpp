@@ -211,12 +211,12 @@ MuVolume convert_box(const VolumeF& hu, const VolumeU8& label, bool keep_label, 
 
 }  // namespace
 
-Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm) {
+Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm, bool with_bone) {
     Scene s = scene_without_volumes(hu, label);
     s.full = make_mu_volume(hu_volume_to_mu(hu, mu_water_per_mm));
     s.tumor_free = make_mu_volume(hu_volume_to_mu(make_tumor_free_hu(hu, label), mu_water_per_mm));
     s.tumor_only = make_mu_volume(hu_volume_to_mu(make_tumor_only_hu(hu, label), mu_water_per_mm));
-    s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
+    if (with_bone) s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
     return s;
 }
 
@@ -271,7 +271,7 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, do
     return make_mu_volume(std::move(mu));
 }
 
-Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm) {
+Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm, bool with_bone) {
     Scene s = scene_without_volumes(hu, label);
     s.full.mu.grid = hu.grid;  // geometry only: the tracker never projects the full CT
     s.full.kept_size = {0, 0, 0};
@@ -289,7 +289,7 @@ Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_wa
         renderer_read_box(hu.grid.size, only.nz_min, only.nz_max, lo, kept);
     }
     s.tumor_only = convert_box(hu, label, true, 0.0f, lo, kept, mu_water_per_mm);
-    s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
+    if (with_bone) s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
     return s;
 }
 

@@ -39,10 +39,11 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm = 0
 
 // The label's bounding box (voxels), its centroid (mean voxel centre, mm) and the three
 // mu volumes. UsageError when the label is empty or not on the CT's grid.
-Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm = 0.0193);
+// with_bone: also the bone volume (DrrMode::Bone), which only the breathing reference reads.
+Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm = 0.0193, bool with_bone = true);
 // The scene the tracker needs (issue #15), the same values in a fraction of the memory and
 // time: no full-CT volume (its grid only: the tracker never projects it; rendering it is a
 // logic_error), the tumour-free volume in one pass, the tumour-only one kept over its box.
-Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm = 0.0193);
+Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm = 0.0193, bool with_bone = true);
 
 }  // namespace lt

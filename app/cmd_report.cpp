@@ -3,9 +3,11 @@
 // (summary.json "inputs"); --geometry / --groundtruth given here win, and a file whose digest
 // differs from the recorded one is reported as a warning line (and on the cover).
 #include <cstdio>
+#include <string>
 
 #include "app/args.h"
 #include "app/commands.h"
+#include "app/format.h"
 #include "app/qa_report.h"
 #include "app/results_inputs.h"
 #include "core/printable.h"
@@ -26,8 +28,14 @@ int cmd_report(const CommandArgs& argv) {
     q.groundtruth_path = remembered_input(a, "groundtruth", summary, q.results_dir, false, q.warnings);
     for (const auto& w : q.warnings) std::fprintf(stderr, "lungtrack report: warning: %s\n", printable(w).c_str());
     const QaReportOutcome r = write_qa_report(q);
-    std::printf("report: %s (%d pages), %d projection images, %zu marked / %zu automatic misses, success %.1f%%\n",
-                r.pdf_path.c_str(), r.pages, r.images, r.counts.marked, r.counts.automatic, 100.0 * r.counts.success_rate());
+    // The physicist's marks decide the report's success rate; against a ground truth the automatic
+    // one (error over the tolerance) is printed beside it, named, so neither reads as the other.
+    std::string truth;
+    if (r.counts.have_truth)
+        truth = ", " + format_double("%.1f", 100.0 * r.counts.automatic_success_rate()) + "% against the ground truth (" +
+                std::to_string(r.counts.automatic) + " over " + format_double("%.1f", q.tolerance_mm) + " mm)";
+    std::printf("report: %s (%d pages), %d projection images; success %.1f%% by the marks (%zu marked)%s\n",
+                r.pdf_path.c_str(), r.pages, r.images, 100.0 * r.counts.success_rate(), r.counts.marked, truth.c_str());
     return 0;
 }
 

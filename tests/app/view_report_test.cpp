@@ -74,7 +74,7 @@ TEST(ViewReport, ExportsMarkedAndAutomaticMisses) {
     const auto r = test::run_lungtrack("report --results " + dir + " --geometry " + dir + "/geometry.json --groundtruth " +
                                        dir + "/groundtruth.csv --out " + out);
     ASSERT_EQ(r.exit_status, 0) << r.output;
-    EXPECT_NE(r.output.find("1 marked / 1 automatic"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("(1 marked), 83.3% against the ground truth (1 over 2.0 mm)"), std::string::npos) << r.output;
     // marks.csv: the marked one with its note (CSV-quoted), the automatic one with its error.
     EXPECT_EQ(slurp(out + "/marks.csv"),
               "index,angle_deg,marked,automatic,error_mm,note\n"
@@ -111,7 +111,7 @@ TEST(ViewReport, ResultsRememberTheirInputs) {
     std::ofstream(dir + "/summary.json") << s.dump(2);
     auto r = test::run_lungtrack("report --results " + dir + " --out " + out + " --quiet");
     ASSERT_EQ(r.exit_status, 0) << r.output;
-    EXPECT_NE(r.output.find("1 marked / 1 automatic"), std::string::npos) << r.output;  // truth remembered too
+    EXPECT_NE(r.output.find("(1 marked), 83.3% against the ground truth (1 over 2.0 mm)"), std::string::npos) << r.output;  // truth remembered too
     EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
     EXPECT_EQ(pdf_pages(out + "/report.pdf"), 7);
 

@@ -23,6 +23,7 @@
 #include "io/case_inputs.h"
 #include "io/groundtruth.h"
 #include "io/projection_io.h"
+#include "renderer/attenuation.h"
 #include "renderer/scene.h"
 
 namespace lt {
@@ -61,6 +62,15 @@ FollowOptions follow_options(const Args& args, bool with_tracker) {
     return follow;
 }
 
+// The tracker's knobs the view offers on its command line (the rest are the defaults).
+TrackerOptions view_tracker_options(const Args& args) {
+    TrackerOptions topt;
+    topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
+    topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
+    topt.breathing_reference = args.on_off_or("breathing-reference", topt.breathing_reference);
+    return topt;
+}
+
 // The background tracker's scene: CT and tumour read, posed as track poses them, the window
 // titled with the case.
 // Not following, the pose is the results' own when they were made from these inputs
@@ -76,18 +86,10 @@ std::unique_ptr<Scene> tracking_scene(const Args& args, const CbctGeometry& geom
                                          (std::filesystem::path(results) / "summary.json").string(), same_inputs);
     else if (args.has("register-pose") && parse_register_pose(args.str("register-pose")) == RegisterPose::On)
         throw UsageError("option --register-pose on: not with --follow (the registration reads projections before tracking)");
-    auto scene = std::make_unique<Scene>(make_scene(ct, label));
+    // The bone volume only when the breathing reference will read it.
+    auto scene = std::make_unique<Scene>(make_scene(ct, label, kMuWaterPerMm, view_tracker_options(args).breathing_reference));
     if (!case_title(case_info).empty()) window.title = "lungtrack view - " + case_title(case_info) + " - " + results;
     return scene;
-}
-
-// The tracker's knobs the view offers on its command line (the rest are the defaults).
-TrackerOptions view_tracker_options(const Args& args) {
-    TrackerOptions topt;
-    topt.window_scale = args.number_or("window-scale", topt.window_scale, 1.2, 6.0);
-    topt.search_radius_px = args.int_or("search-radius-px", topt.search_radius_px, 0, 256);
-    topt.breathing_reference = args.on_off_or("breathing-reference", topt.breathing_reference);
-    return topt;
 }
 
 // Whether --OPTION (series, structure) is what the results chose (summary.json "settings").

@@ -38,11 +38,6 @@ Fit fit_at(const ImageF& proj, const ImageF& bone, const ImageF& soft, const Rec
     std::vector<double> ref(std::size_t(n), 0.0);
     std::vector<glm::dvec2> grad(std::size_t(n), glm::dvec2(0.0));
     std::vector<char> used(std::size_t(n), 0);
-    // The model's sums over the used pixels (intensify.h's standardised quadratic + plane).
-    IntensitySums s;
-    s.width = region.w;
-    s.height = region.h;
-    double mean = 0.0;
     for (int y = 0; y < region.h; ++y)
         for (int x = 0; x < region.w; ++x) {
             const int px = region.x + x, py = region.y + y;
@@ -54,32 +49,14 @@ Fit fit_at(const ImageF& proj, const ImageF& bone, const ImageF& soft, const Rec
             ref[i] = bone.at(px, py) + v;
             grad[i] = g;
             used[i] = 1;
-            s.n += 1.0;
-            mean += ref[i];
         }
+    // The model's sums over the used pixels (intensify.h's standardised quadratic + plane).
+    const auto at = [&](int x, int y) { return std::size_t(y) * region.w + x; };
+    const IntensitySums s = intensity_sums_of(
+        region.w, region.h, [&](int x, int y) { return ref[at(x, y)]; },
+        [&](int x, int y) { return double(proj.at(region.x + x, region.y + y)); }, [&](int x, int y) { return used[at(x, y)] != 0; });
     Fit f;
-    if (!(s.n >= 16.0)) return f;
-    s.mean = mean / s.n;
-    double sq = 0.0;
-    for (int i = 0; i < n; ++i)
-        if (used[i]) sq += (ref[i] - s.mean) * (ref[i] - s.mean);
-    s.sd = std::sqrt(sq / s.n);
-    s.flat = !(s.sd > 1e-12 * std::max(1.0, std::abs(s.mean)));
-    if (s.flat) return f;
-    const double cx = 0.5 * (region.w - 1), cy = 0.5 * (region.h - 1);
-    for (int y = 0; y < region.h; ++y)
-        for (int x = 0; x < region.w; ++x) {
-            const std::size_t i = std::size_t(y) * region.w + x;
-            if (!used[i]) continue;
-            const double t = (ref[i] - s.mean) / s.sd, p = proj.at(region.x + x, region.y + y);
-            const double b[5] = {1.0, t, t * t, (x - cx) / region.w, (y - cy) / region.h};
-            for (int a = 0; a < 5; ++a) {
-                s.B[a] += b[a] * p;
-                for (int c = a; c < 5; ++c) s.A[a][c] += b[a] * b[c];
-            }
-        }
-    for (int a = 0; a < 5; ++a)
-        for (int c = 0; c < a; ++c) s.A[a][c] = s.A[c][a];
+    if (!(s.n >= 16.0) || s.flat) return f;
     f.model = solve_intensity_model(s);
     if (!f.model.ok) return f;
     // e(d + D) ~ e + m'(ref) g.D, since the soft part is read at x - d.

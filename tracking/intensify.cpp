@@ -51,43 +51,9 @@ std::string to_string(Intensification v) {
 IntensitySums intensity_sums(const ImageF& drr, const ImageF& proj, const RectI& exclude) {
     if (drr.width != proj.width || drr.height != proj.height)
         throw std::invalid_argument("intensity_sums: image sizes differ");
-    IntensitySums s;
-    s.width = drr.width;
-    s.height = drr.height;
-    auto used = [&](int x, int y) { return !exclude.contains_point(x, y); };
-    double mean = 0.0;
-    for (int y = 0; y < drr.height; ++y)
-        for (int x = 0; x < drr.width; ++x)
-            if (used(x, y)) {
-                s.n += 1.0;
-                mean += drr.at(x, y);
-                s.B[0] += proj.at(x, y);
-            }
-    if (!(s.n > 0.0)) return s;
-    s.mean = mean / s.n;
-    double sq = 0.0;
-    for (int y = 0; y < drr.height; ++y)
-        for (int x = 0; x < drr.width; ++x)
-            if (used(x, y)) sq += (drr.at(x, y) - s.mean) * (drr.at(x, y) - s.mean);
-    s.sd = std::sqrt(sq / s.n);
-    // The DRR is standardised so the normal equations stay well conditioned.
-    s.flat = !(s.sd > 1e-12 * std::max(1.0, std::abs(s.mean)));
-    if (s.flat) return s;
-    s.B[0] = 0.0;
-    const double cx = 0.5 * (drr.width - 1), cy = 0.5 * (drr.height - 1);
-    for (int y = 0; y < drr.height; ++y)
-        for (int x = 0; x < drr.width; ++x) {
-            if (!used(x, y)) continue;
-            const double t = (drr.at(x, y) - s.mean) / s.sd;
-            const double f[5] = {1.0, t, t * t, (x - cx) / drr.width, (y - cy) / drr.height};
-            for (int i = 0; i < 5; ++i) {
-                s.B[i] += f[i] * proj.at(x, y);
-                for (int j = i; j < 5; ++j) s.A[i][j] += f[i] * f[j];
-            }
-        }
-    for (int i = 0; i < 5; ++i)
-        for (int j = 0; j < i; ++j) s.A[i][j] = s.A[j][i];
-    return s;
+    return intensity_sums_of(
+        drr.width, drr.height, [&](int x, int y) { return double(drr.at(x, y)); },
+        [&](int x, int y) { return double(proj.at(x, y)); }, [&](int x, int y) { return !exclude.contains_point(x, y); });
 }
 
 IntensityModel solve_intensity_model(const IntensitySums& s) {

@@ -1,6 +1,8 @@
 // Tumour intensification (paper IV.C): make the found CBCT subregion and the tumour-free DRR
 // window comparable, then subtract, so what is left is mostly the tumour.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "core/image.h"
@@ -44,6 +46,48 @@ struct IntensitySums {
     double A[5][5] = {}, B[5] = {};
 };
 IntensitySums intensity_sums(const ImageF& drr, const ImageF& proj, const RectI& exclude = {});
+// The same sums over any pixel source: drr(x, y), proj(x, y) the values and used(x, y) whether
+// pixel (x, y) of a width x height grid counts. For a reference that is not an image, e.g. the
+// breathing reference's shifted one, which leaves out pixels it would read from outside.
+template <class Drr, class Proj, class Used>
+IntensitySums intensity_sums_of(int width, int height, const Drr& drr, const Proj& proj, const Used& used) {
+    IntensitySums s;
+    s.width = width;
+    s.height = height;
+    double mean = 0.0;
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+            if (used(x, y)) {
+                s.n += 1.0;
+                mean += drr(x, y);
+                s.B[0] += proj(x, y);
+            }
+    if (!(s.n > 0.0)) return s;
+    s.mean = mean / s.n;
+    double sq = 0.0;
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x)
+            if (used(x, y)) sq += (drr(x, y) - s.mean) * (drr(x, y) - s.mean);
+    s.sd = std::sqrt(sq / s.n);
+    // The DRR is standardised so the normal equations stay well conditioned.
+    s.flat = !(s.sd > 1e-12 * std::max(1.0, std::abs(s.mean)));
+    if (s.flat) return s;
+    s.B[0] = 0.0;
+    const double cx = 0.5 * (width - 1), cy = 0.5 * (height - 1);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            if (!used(x, y)) continue;
+            const double t = (drr(x, y) - s.mean) / s.sd, p = proj(x, y);
+            const double f[5] = {1.0, t, t * t, (x - cx) / width, (y - cy) / height};
+            for (int i = 0; i < 5; ++i) {
+                s.B[i] += f[i] * p;
+                for (int j = i; j < 5; ++j) s.A[i][j] += f[i] * f[j];
+            }
+        }
+    for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < i; ++j) s.A[i][j] = s.A[j][i];
+    return s;
+}
 // The quadratic + plane model from the sums (ok false when too few pixels, flat or singular).
 IntensityModel solve_intensity_model(const IntensitySums& s);
 // The linear fit a·drr + b from the same sums (its 2x2 block); a flat DRR gives a = 0, b = mean proj.

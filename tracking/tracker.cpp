@@ -84,6 +84,9 @@ glm::ivec2 map_origin(const RectI& cand, const BackendImage& target, const Backe
     return {c.x, c.y};
 }
 
+// The second search's exclusion radius around a peak (for its rival): half the template's side.
+double second_exclusion_px(const RectI& T) { return std::max(2.0, 0.5 * std::min(T.w, T.h)); }
+
 // Full-resolution candidates around a coarse (half-resolution) position.
 RectI fine_box(int cx, int cy) { return RectI{2 * cx - 2, 2 * cy - 2, 6, 6}; }
 
@@ -295,13 +298,12 @@ glm::dvec2 Tracker::align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exc
     return s;
 }
 
-// The tumour-free reference over `region` (window pixels): the DRR window's crop, or with
-// breathing_reference its bone still and the rest moved by the displacement the projection at
-// anatomy shift s shows around the tumour (outside `exclude`; Gauss-Newton from zero and from
-// `start`, the tumour's own displacement). Computed on the host from the backend's images.
+// The breathing reference over `region` (window pixels): the tumour-free window's bone still and
+// the rest moved by the displacement the projection at anatomy shift s shows around the tumour
+// (outside `exclude`; Gauss-Newton from zero and from `start`, the tumour's own displacement).
+// Computed on the host from the backend's images.
 BackendImage Tracker::breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, const RectI& region,
                                        const RectI& exclude, glm::dvec2 start) {
-    if (!opts_.breathing_reference) return backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
     if (f.bone_host.px.empty()) {
         // The bone at half resolution (a quarter of a DRR): what it lacks of the bone's detail
         // stays in the soft part, which is exact where the displacement is zero.
@@ -333,13 +335,27 @@ BackendImage Tracker::intensify_region(const Frame& f, glm::dvec2 s, const RectI
                      RectI{exclude.x - region.x, exclude.y - region.y, exclude.w, exclude.h});
 }
 
+// The second search's candidates in region pixels: the corridor, within the allowed region
+// (bounded following: never beyond it).
+RectI Tracker::second_corridor(const Frame& f, const RectI& region) const {
+    const RectI search = f.corridor.intersect(f.allowed);
+    return RectI{search.x - region.x, search.y - region.y, search.w, search.h};
+}
+
+// The full-resolution NCC map of the tumour template over the whole corridor (the status's
+// evidence, PeakEvidence).
+ImageF Tracker::corridor_map(const Frame& f, const BackendImage& intens, const RectI& region) {
+    ImageF map;
+    backend_.search(f.tumor, intens, second_corridor(f, region), second_exclusion_px(f.T), &map);
+    return map;
+}
+
 // Second search: the tumour template inside the motion corridor of the intensified region,
 // coarse (half resolution) then fine; the peak in region pixels.
 Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, const RectI& region, bool want_map) {
     const RectI& T = f.T;
-    const double excl2 = std::max(2.0, 0.5 * std::min(T.w, T.h));
-    const RectI search = f.corridor.intersect(f.allowed);  // bounded following: never beyond the region
-    const RectI cor{search.x - region.x, search.y - region.y, search.w, search.h};
+    const double excl2 = second_exclusion_px(T);
+    const RectI cor = second_corridor(f, region);
     TumorPeak out;
     NccPeak coarse_peak;
     RectI fine_cand = cor;
@@ -353,7 +369,7 @@ Tracker::TumorPeak Tracker::second_search(Frame& f, const BackendImage& intens, 
     out.peak = backend_.search(f.tumor, intens, fine_cand, excl2, whole && want_map ? &out.map : nullptr);
     // The evidence for the status (PeakEvidence) is the corridor's full-resolution map: a coarse
     // map's background is a few hundred smoothed entries, too few to measure the peak against.
-    if (want_map && !whole) backend_.search(f.tumor, intens, cor, excl2, &out.map);
+    if (want_map && !whole) out.map = corridor_map(f, intens, region);
     out.map_origin = map_origin(cor, intens, f.tumor);
     if (coarse_peak.valid && is_ambiguous(coarse_peak)) {
         // Two places matched about as well at half resolution: decide at full resolution,
@@ -458,24 +474,27 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
                                          : RectI{0, 0, f.ww, f.wh};
     TumorPeak found;
     glm::dvec2 tumor_rel = predicted_tumor_px;  // where the tumour is, relative to the anatomy
+    // The static reference: the tumour-free window over the region, the same on every pass.
+    const BackendImage still_ref = backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
         auto t0 = Clock::now();
         s = align_anatomy(f, s, excluded, pass);
         const bool last = pass + 1 == std::max(1, opts_.passes);
         // The breathing reference on the last pass (or every one), where the tumour's place is known best.
-        const BackendImage ref = last || opts_.breathing_every_pass
+        const BackendImage ref = opts_.breathing_reference && (last || opts_.breathing_every_pass)
                                      ? breathing_window(f, r, s, region, excluded, tumor_rel)
-                                     : backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
+                                     : still_ref;
         BackendImage intens = intensify_region(f, s, region, excluded, ref);
         r.times.intensify_s += seconds_since(t0);
         t0 = Clock::now();
         found = second_search(f, intens, region, last);
         if (opts_.breathing_choose && r.breathing_shift_px != glm::dvec2(0.0)) {
-            // Two references, one answer: the one whose tumour stands out better.
-            const BackendImage still = intensify_region(
-                f, s, region, excluded, backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h));
-            TumorPeak alt = second_search(f, still, region, last);
+            // Two references, one answer: the one whose tumour stands out better (the corridor's
+            // map only for the one kept).
+            const BackendImage still = intensify_region(f, s, region, excluded, still_ref);
+            TumorPeak alt = second_search(f, still, region, false);
             if (alt.peak.valid && (!found.peak.valid || alt.peak.cc > found.peak.cc)) {
+                if (last) alt.map = corridor_map(f, still, region);
                 found = std::move(alt);
                 intens = still;
                 r.breathing_shift_px = glm::dvec2(0.0);

@@ -142,6 +142,8 @@ private:
     BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude,
                                   const BackendImage& reference);
     TumorPeak second_search(Frame& f, const BackendImage& intensified, const RectI& region, bool want_map);
+    RectI second_corridor(const Frame& f, const RectI& region) const;
+    ImageF corridor_map(const Frame& f, const BackendImage& intensified, const RectI& region);
     TumorPeak find_tumor(Frame& f, TrackResult& r, glm::dvec2& s);  // intensify + second search, all passes
     struct Evidence;    // what a found position is checked against
     Evidence check(const Frame& f, TrackResult& r, const TumorPeak& found, glm::dvec2 s);

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/errors.h"
+#include "core/parallel.h"
 
 namespace lt {
 
@@ -52,7 +53,35 @@ MuVolume make_mu_volume(VolumeF mu) {
         out.nz_min = lo;
         out.nz_max = hi;
     }
+    compute_block_occupancy(out);
     return out;
+}
+
+void compute_block_occupancy(MuVolume& v) {
+    v.block_occupied.clear();
+    v.blocks = {0, 0, 0};
+    if (v.kept_size[0] != 0 || !v.built() || v.empty()) return;
+    const std::array<int, 3>& n = v.mu.grid.size;
+    constexpr int B = MuVolume::kBlockVox;
+    const std::array<int, 3> nb{(n[0] + B - 1) / B, (n[1] + B - 1) / B, (n[2] + B - 1) / B};
+    std::vector<std::uint8_t> occ(std::size_t(nb[0]) * nb[1] * nb[2], 0);
+    const float* mu = v.mu.voxels.data();
+    parallel_for(nb[2], [&](int b0, int b1) {
+        for (int k = b0 * B; k < std::min(n[2], b1 * B); ++k)
+            for (int j = 0; j < n[1]; ++j) {
+                const float* row = mu + (std::size_t(k) * n[1] + j) * std::size_t(n[0]);
+                std::uint8_t* orow = occ.data() + (std::size_t(k / B) * nb[1] + j / B) * std::size_t(nb[0]);
+                for (int i = 0; i < n[0]; ++i)
+                    if (row[i] > 0.0f) orow[i / B] = 1;
+            }
+    }, 1);
+    std::size_t occupied = 0;
+    for (const std::uint8_t o : occ) occupied += o;
+    // Skipping pays only where most blocks are empty: measured on the clinical CT, the bone
+    // (17 % of 16^3 blocks) renders 40 % faster, the tumour-free body (43 %) 5 % slower.
+    if (double(occupied) > kMaxOccupiedBlockShare * double(occ.size())) return;
+    v.block_occupied = std::move(occ);
+    v.blocks = nb;
 }
 
 void renderer_read_box(const std::array<int, 3>& n, const std::array<int, 3>& nz_min, const std::array<int, 3>& nz_max,

@@ -11,7 +11,9 @@
 //   and hence lengths carry over), which supports any direction matrix.
 #pragma once
 #include <array>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/geometry.h"
 #include "core/image.h"
@@ -39,6 +41,13 @@ struct MuVolume {
     std::array<int, 3> nz_max{-1, -1, -1};
     std::array<int, 3> kept_min{0, 0, 0};   // first voxel of mu.voxels
     std::array<int, 3> kept_size{0, 0, 0};  // its size; all 0: the whole grid
+    // Which kBlockVox^3 blocks of the grid hold a voxel > 0 (x fastest; block b covers voxels
+    // b*kBlockVox .. b*kBlockVox + kBlockVox - 1): the CPU exact walk skips the others, whose
+    // integral is exactly 0 (issue #15: bone is a few percent of the body, air a fifth of the box).
+    // Empty: not computed (a volume made by hand, or a kept box), every voxel is walked.
+    static constexpr int kBlockVox = 16;
+    std::vector<std::uint8_t> block_occupied;
+    std::array<int, 3> blocks{0, 0, 0};
     bool empty() const { return nz_max[0] < nz_min[0]; }
     std::array<int, 3> kept() const { return kept_size[0] == 0 ? mu.grid.size : kept_size; }
     // mu.voxels holds the kept box (a volume that was never built does not).
@@ -56,6 +65,10 @@ struct MuVolume {
 // Takes mu (1/mm, finite, >= 0: negative or non-finite voxels are a UsageError since they
 // can only come from a bug upstream) and computes the non-zero box.
 MuVolume make_mu_volume(VolumeF mu);
+// Fills block_occupied from mu.voxels for a whole-grid volume whose blocks are at most
+// kMaxOccupiedBlockShare occupied (a kept box, or a denser volume, is left without one).
+constexpr double kMaxOccupiedBlockShare = 0.25;
+void compute_block_occupancy(MuVolume& v);
 // The box of voxels a renderer reads for a volume with non-zero box [nz_min, nz_max]: one voxel
 // before it and two after (the trilinear sampler reads the voxel past its clamp), within the grid.
 void renderer_read_box(const std::array<int, 3>& grid_size, const std::array<int, 3>& nz_min,

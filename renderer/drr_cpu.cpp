@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -29,6 +30,8 @@ struct Prepared {
     double min_spacing_mm = 1.0;
 
     std::ptrdiff_t base = 0;  // index of the kept box's first voxel in grid strides (subtracted)
+    const std::uint8_t* occupied = nullptr;  // MuVolume::block_occupied, or none: walk every voxel
+    int blocks[3] = {0, 0, 0};
 
     explicit Prepared(const MuVolume& v) {
         mu = v.mu.voxels.data();
@@ -49,6 +52,10 @@ struct Prepared {
         stride[2] = std::ptrdiff_t(kept[0]) * kept[1];
         base = v.kept_min[0] + v.kept_min[1] * stride[1] + v.kept_min[2] * stride[2];
         min_spacing_mm = lt::min_spacing_mm(v.mu.grid);
+        if (!v.block_occupied.empty()) {
+            occupied = v.block_occupied.data();
+            for (int a = 0; a < 3; ++a) blocks[a] = v.blocks[a];
+        }
     }
 };
 
@@ -150,6 +157,56 @@ inline double traverse_exact(const Prepared& P, const glm::dvec3& a, const glm::
     return sum;
 }
 
+// traverse_exact over the runs of occupied blocks the segment [t0, t1] crosses (a block walk in
+// the manner of Amanatides and Woo): the empty blocks between add exactly 0. The same sum as one
+// walk but for the rounding of the restarted crossings (relative 1e-15).
+inline double traverse_blocks(const Prepared& P, const glm::dvec3& a, const glm::dvec3& d, double t0, double t1) {
+    constexpr int B = MuVolume::kBlockVox;
+    int blk[3], stepb[3];
+    double tnext[3], tdelta[3];
+    for (int ax = 0; ax < 3; ++ax) {
+        // Block b spans index space [b*B - 0.5, (b+1)*B - 0.5).
+        const double q = (a[ax] + t0 * d[ax] + 0.5) / B;
+        int b = d[ax] < 0.0 ? int(std::ceil(q)) - 1 : int(std::floor(q));
+        b = std::clamp(b, 0, P.blocks[ax] - 1);
+        blk[ax] = b;
+        if (d[ax] > 0.0) {
+            stepb[ax] = 1;
+            tnext[ax] = ((b + 1) * double(B) - 0.5 - a[ax]) / d[ax];
+            tdelta[ax] = B / d[ax];
+        } else if (d[ax] < 0.0) {
+            stepb[ax] = -1;
+            tnext[ax] = (b * double(B) - 0.5 - a[ax]) / d[ax];
+            tdelta[ax] = -B / d[ax];
+        } else {
+            stepb[ax] = 0;
+            tnext[ax] = kInf;
+            tdelta[ax] = kInf;
+        }
+    }
+    const std::ptrdiff_t bstride[3] = {1, P.blocks[0], std::ptrdiff_t(P.blocks[0]) * P.blocks[1]};
+    std::ptrdiff_t bi = blk[0] + blk[1] * bstride[1] + blk[2] * bstride[2];
+    double sum = 0.0, t = t0, run_from = -1.0;
+    bool in_run = false;
+    for (;;) {
+        if (P.occupied[bi]) {
+            if (!in_run) run_from = t, in_run = true;
+        } else if (in_run) {
+            sum += traverse_exact(P, a, d, run_from, t);
+            in_run = false;
+        }
+        const int ax = tnext[0] <= tnext[1] ? (tnext[0] <= tnext[2] ? 0 : 2) : (tnext[1] <= tnext[2] ? 1 : 2);
+        if (!(tnext[ax] < t1)) break;
+        t = tnext[ax];
+        blk[ax] += stepb[ax];
+        if (blk[ax] < 0 || blk[ax] >= P.blocks[ax]) break;
+        bi += stepb[ax] * bstride[ax];
+        tnext[ax] += tdelta[ax];
+    }
+    if (in_run) sum += traverse_exact(P, a, d, run_from, t1);
+    return sum;
+}
+
 // Trilinear mu at index-space point x: clamp to edge inside the box (caller clips to it).
 inline double sample_trilinear(const Prepared& P, double x, double y, double z) {
     const double q[3] = {x, y, z};
@@ -204,7 +261,7 @@ double integrate(const Prepared& P, DrrMethod method, const glm::dvec3& a, const
     double t0, t1;
     if (method == DrrMethod::Exact) {
         if (!clip_to_box(a, d, P.exact_lo, P.exact_hi, t0, t1)) return 0.0;
-        return traverse_exact(P, a, d, t0, t1) * length_mm;
+        return (P.occupied ? traverse_blocks(P, a, d, t0, t1) : traverse_exact(P, a, d, t0, t1)) * length_mm;
     }
     if (!clip_to_box(a, d, P.tri_lo, P.tri_hi, t0, t1)) return 0.0;
     return march_trilinear(P, a, d, t0, t1, length_mm, step_mm);

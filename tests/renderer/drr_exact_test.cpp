@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include "core/errors.h"
 #include "renderer/attenuation.h"
@@ -423,6 +424,116 @@ TEST(MuVolume, NonZeroBoxIsTight) {
     EXPECT_THROW(make_mu_volume(bad), UsageError);
     bad.at(0, 0, 0) = std::nanf("");
     EXPECT_THROW(make_mu_volume(bad), UsageError);
+}
+
+// Empty-space skipping (MuVolume::block_occupied, issue #15): a sparse volume gets a block map,
+// and its DRRs are those of the full walk to rounding, for rays in every direction, rays along
+// block planes and rays starting or ending inside empty blocks.
+MuVolume sparse_blobs(int seed) {
+    const GridGeometry grid = centred_grid({96, 80, 56}, {1.0, 1.25, 1.5});
+    VolumeF v(grid, 0.0f);
+    std::mt19937 rng{unsigned(seed)};
+    std::uniform_int_distribution<int> x(4, 91), y(4, 75), z(4, 51);
+    std::uniform_real_distribution<float> mu(0.005f, 0.05f);
+    for (int b = 0; b < 6; ++b) {  // six blobs of 7^3 voxels with voxel-to-voxel variation
+        const int cx = x(rng), cy = y(rng), cz = z(rng);
+        for (int k = cz - 3; k <= cz + 3; ++k)
+            for (int j = cy - 3; j <= cy + 3; ++j)
+                for (int i = cx - 3; i <= cx + 3; ++i) v.at(i, j, k) = mu(rng);
+    }
+    return make_mu_volume(v);
+}
+
+MuVolume without_block_map(MuVolume m) {
+    m.block_occupied.clear();
+    m.blocks = {0, 0, 0};
+    return m;
+}
+
+void expect_close(double got, double want, const std::string& what) {
+    if (!(std::abs(got - want) <= 1e-12 * std::abs(want) + 1e-15)) ADD_FAILURE() << what << ": " << got << " vs " << want;
+}
+
+TEST(DrrExact, EmptyBlocksAreSkippedWithTheSameIntegral) {
+    for (int seed : {1, 2, 3}) {
+        const MuVolume skip = sparse_blobs(seed);
+        ASSERT_FALSE(skip.block_occupied.empty()) << "a sparse volume must get a block map";
+        const MuVolume full = without_block_map(skip);
+        for (double angle : {0.0, 17.0, 45.0, 90.0, 133.0, 180.0, 271.5}) {
+            const ViewGeometry view = ViewGeometry::make(small_cbct(96, 72, 1.0), angle);
+            const ImageF a = render_drr_cpu(skip, view), b = render_drr_cpu(full, view);
+            int lit = 0;
+            for (std::size_t i = 0; i < a.px.size(); ++i) {
+                lit += b.px[i] > 0.0f;
+                if (!(std::abs(a.px[i] - b.px[i]) <= 2e-7f * b.px[i])) {
+                    ADD_FAILURE() << "seed " << seed << " angle " << angle << " pixel " << i << ": " << a.px[i] << " vs " << b.px[i];
+                    break;
+                }
+            }
+            EXPECT_GT(lit, 50) << "the blobs must be seen";
+        }
+        // Single rays: along block planes (index 16k - 0.5), starting and ending inside empty
+        // blocks, along each axis and obliquely.
+        const GridGeometry& g = skip.mu.grid;
+        std::mt19937 rng{unsigned(seed) + 100u};
+        std::uniform_real_distribution<double> u(-0.6, 1.6);
+        for (int r = 0; r < 400; ++r) {
+            glm::dvec3 ia(u(rng) * 96, u(rng) * 80, u(rng) * 56), ib(u(rng) * 96, u(rng) * 80, u(rng) * 56);
+            if (r % 4 == 1) ia.x = ib.x = 15.5;             // on the plane between blocks 0 and 1 in x
+            if (r % 4 == 2) ia.y = ib.y = 31.5, ia.z = ib.z = 15.5;  // along an edge of blocks
+            if (r % 4 == 3) ia = glm::dvec3(15.5, 15.5, 15.5), ib = glm::dvec3(47.5, 47.5, 47.5);  // through block corners
+            const glm::dvec3 wa = g.index_to_world(ia), wb = g.index_to_world(ib);
+            expect_close(integrate_ray_exact(skip, wa, wb), integrate_ray_exact(full, wa, wb), "ray " + std::to_string(r));
+            expect_close(integrate_ray_exact(skip, wb, wa), integrate_ray_exact(full, wb, wa), "reversed ray " + std::to_string(r));
+        }
+    }
+}
+
+// Two voxel-aligned boxes far apart in a large empty grid: the skipped walk against the
+// closed-form chords.
+TEST(DrrExact, TwoDistantBoxesMatchTheirChordsWithSkipping) {
+    const GridGeometry grid = centred_grid({128, 112, 64}, {1.0, 1.0, 1.0});
+    AlignedBox a{grid, {10, 20, 30}, {17, 31, 37}, 0.03f}, b{grid, {90, 70, 12}, {101, 77, 49}, 0.02f};
+    VolumeF v = a.volume();
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+        for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+            for (int i = b.lo[0]; i <= b.hi[0]; ++i) v.at(i, j, k) = b.mu;
+    const MuVolume vol = make_mu_volume(v);
+    ASSERT_FALSE(vol.block_occupied.empty());
+    for (double angle : {0.0, 30.0, 90.0, 222.0}) {
+        const ViewGeometry view = ViewGeometry::make(small_cbct(120, 80, 1.5), angle);
+        const ImageF img = render_drr_cpu(vol, view);
+        int hits = 0;
+        for (int r = 0; r < view.rows; ++r)
+            for (int c = 0; c < view.cols; ++c) {
+                const glm::dvec3 s = view.source_mm, p = view.pixel_to_world(c, r);
+                const double want = a.mu * chord_in_box(s, p, a.world_lo(), a.world_hi()) +
+                                    b.mu * chord_in_box(s, p, b.world_lo(), b.world_hi());
+                hits += want > 0.0;
+                if (!(std::abs(img.at(c, r) - want) <= 1e-5 * want + 1e-7))
+                    ADD_FAILURE() << "angle " << angle << " pixel " << c << "," << r << ": " << img.at(c, r) << " vs " << want;
+            }
+        EXPECT_GT(hits, 100);
+    }
+}
+
+TEST(MuVolume, BlockMapOnlyWhereMostBlocksAreEmpty) {
+    const GridGeometry grid = centred_grid({40, 36, 20}, glm::dvec3(1.0));  // 3 x 3 x 2 blocks of 16^3
+    VolumeF sparse(grid, 0.0f);
+    sparse.at(20, 35, 19) = 0.01f;  // block (1, 2, 1)
+    sparse.at(0, 0, 0) = 0.02f;     // block (0, 0, 0)
+    const MuVolume m = make_mu_volume(sparse);
+    ASSERT_EQ(m.blocks, (std::array<int, 3>{3, 3, 2}));
+    ASSERT_EQ(m.block_occupied.size(), 18u);
+    for (int k = 0; k < 2; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i) {
+                const bool want = (i == 1 && j == 2 && k == 1) || (i == 0 && j == 0 && k == 0);
+                EXPECT_EQ(m.block_occupied[std::size_t((k * 3 + j) * 3 + i)] != 0, want) << i << "," << j << "," << k;
+            }
+    // Most blocks occupied: walking every voxel is cheaper than skipping, so no map.
+    const MuVolume dense = make_mu_volume(VolumeF(grid, 0.01f));
+    EXPECT_TRUE(dense.block_occupied.empty());
 }
 
 TEST(Attenuation, HuToMu) {

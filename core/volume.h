@@ -7,6 +7,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/huge_pages.h"
+
 namespace lt {
 
 // Placement of a voxel grid: index (i, j, k) -> world = origin + D * (spacing ∘ ijk),
@@ -36,7 +38,7 @@ struct Volume {
     std::vector<T> voxels;  // i fastest, then j, then k
 
     Volume() = default;
-    explicit Volume(const GridGeometry& g, T fill = T{}) : grid(g), voxels(g.voxel_count(), fill) {}
+    explicit Volume(const GridGeometry& g, T fill = T{}) : grid(g), voxels(huge_vector(g.voxel_count(), fill)) {}
 
     std::size_t index(int i, int j, int k) const {
         return (std::size_t(k) * std::size_t(grid.size[1]) + std::size_t(j)) * std::size_t(grid.size[0]) +

@@ -13,10 +13,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <sstream>
 
+#include "core/huge_pages.h"
 #include "core/printable.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -337,8 +339,12 @@ long long decode(const unsigned char* src, std::size_t count, MetaElementType t,
     return bad;
 }
 
-// Reads stored elements [first, first + count) of the image into dst (as float).
-void read_elements(const std::string& path, const Header& h, std::size_t first, std::size_t count, float* dst,
+// Takes decoded elements in order: sink(i, values, n) gets elements first + i .. first + i + n - 1.
+using ElementSink = std::function<void(std::size_t, const float*, std::size_t)>;
+
+// Reads stored elements [first, first + count) of the image, decoded to float, into `sink`
+// a chunk at a time (a label goes to bytes without a float copy of the whole volume).
+void read_elements(const std::string& path, const Header& h, std::size_t first, std::size_t count, const ElementSink& sink,
                    const MetaReadOptions& opts) {
     const std::size_t eb = element_bytes(h.type);
     const std::uint64_t total_bytes = std::uint64_t(h.voxel_count) * eb;
@@ -353,9 +359,14 @@ void read_elements(const std::string& path, const Header& h, std::size_t first, 
     if (offset > file_size) fail(h.data_path, "HeaderSize is larger than the file");
     const std::uint64_t available = file_size - offset;
 
-    auto check_value = [&](long long bad, std::size_t base) {
+    std::vector<float> values;
+    // Decodes n stored elements at src, element first + at onwards, and hands them on.
+    auto emit = [&](const unsigned char* src, std::size_t n, std::size_t at) {
+        values.resize(n);
+        const long long bad = decode(src, n, h.type, h.msb, values.data());
         if (bad >= 0 && !opts.allow_non_finite)
-            fail(path, "non-finite voxel value (NaN or Inf) at element " + std::to_string(base + std::size_t(bad)));
+            fail(path, "non-finite voxel value (NaN or Inf) at element " + std::to_string(first + at + std::size_t(bad)));
+        sink(at, values.data(), n);
     };
 
     std::vector<unsigned char> buf;
@@ -377,7 +388,7 @@ void read_elements(const std::string& path, const Header& h, std::size_t first, 
             buf.resize(n * eb);
             in.read(reinterpret_cast<char*>(buf.data()), std::streamsize(n * eb));
             if (in.gcount() != std::streamsize(n * eb)) fail(h.data_path, "read error in voxel data");
-            check_value(decode(buf.data(), n, h.type, h.msb, dst + done), first + done);
+            emit(buf.data(), n, done);
             done += n;
         }
         return;
@@ -434,7 +445,7 @@ void read_elements(const std::string& path, const Header& h, std::size_t first, 
             std::size_t take = std::size_t(std::min<std::uint64_t>(hi - b, eb - have));
             if (have == 0 && take == eb && hi - b >= eb) {
                 std::size_t whole = std::size_t((hi - b) / eb);
-                check_value(decode(outbuf.data() + (b - produced), whole, h.type, h.msb, dst + elem), first + elem);
+                emit(outbuf.data() + (b - produced), whole, std::size_t(elem));
                 b += whole * eb;
                 continue;
             }
@@ -442,7 +453,7 @@ void read_elements(const std::string& path, const Header& h, std::size_t first, 
             pending.insert(pending.end(), outbuf.data() + (b - produced), outbuf.data() + (b - produced) + take);
             b += take;
             if (pending.size() == eb) {
-                check_value(decode(pending.data(), 1, h.type, h.msb, dst + elem), first + elem);
+                emit(pending.data(), 1, std::size_t(elem));
                 pending.clear();
             }
         }
@@ -559,6 +570,13 @@ void store(std::vector<unsigned char>& raw, std::size_t i, double v) {
     std::memcpy(raw.data() + i * sizeof(T), &x, sizeof(T));  // little-endian host (checked below)
 }
 
+// The same into dst, as float.
+void read_elements(const std::string& path, const Header& h, std::size_t first, std::size_t count, float* dst,
+                   const MetaReadOptions& opts) {
+    read_elements(path, h, first, count,
+                  [dst](std::size_t at, const float* v, std::size_t n) { std::copy(v, v + n, dst + at); }, opts);
+}
+
 }  // namespace
 
 MetaImage read_metaimage(const std::string& path, const MetaReadOptions& opts) {
@@ -568,6 +586,7 @@ MetaImage read_metaimage(const std::string& path, const MetaReadOptions& opts) {
     m.ndims = h.ndims;
     m.element_type = h.type;
     m.grid = grid_of(h);
+    reserve_huge(m.data, h.voxel_count);
     m.data.resize(h.voxel_count);
     read_elements(path, h, 0, h.voxel_count, m.data.data(), opts);
     return m;
@@ -620,9 +639,11 @@ VolumeF read_ct_hu(const std::string& path, const MetaReadOptions& opts) {
 }
 
 VolumeU8 read_label(const std::string& path, const GridGeometry& ct_grid, const MetaReadOptions& opts) {
-    MetaImage m = read_metaimage(path, opts);
-    if (m.ndims != 3) fail(path, "label must be a 3D image (NDims = 3)");
-    if (!m.grid.same_grid(ct_grid)) {
+    const Header h = parse_header(path);
+    check_memory(path, h, h.voxel_count, opts);
+    const GridGeometry grid = grid_of(h);
+    if (h.ndims != 3) fail(path, "label must be a 3D image (NDims = 3)");
+    if (!grid.same_grid(ct_grid)) {
         auto desc = [](const GridGeometry& g) {
             char b[256];
             std::snprintf(b, sizeof b, "%dx%dx%d, origin (%g, %g, %g) mm, spacing (%g, %g, %g) mm", g.size[0], g.size[1],
@@ -630,18 +651,21 @@ VolumeU8 read_label(const std::string& path, const GridGeometry& ct_grid, const 
                           g.spacing_mm.z);
             return std::string(b);
         };
-        fail(path, "label grid (" + desc(m.grid) + ") differs from CT grid (" + desc(ct_grid) + ")");
+        fail(path, "label grid (" + desc(grid) + ") differs from CT grid (" + desc(ct_grid) + ")");
     }
     VolumeU8 v;
-    v.grid = m.grid;
-    v.voxels.resize(m.data.size());
-    for (std::size_t i = 0; i < m.data.size(); ++i) {
-        float x = m.data[i];
-        if (!(x >= 0.0f && x <= 255.0f && x == float(int(x))))  // int(x): floor here, without a libm call per voxel
-            fail(path, "label value " + std::to_string(x) + " at voxel " + std::to_string(i) +
-                           " is not an integer in 0..255");
-        v.voxels[i] = std::uint8_t(x);
-    }
+    v.grid = grid;
+    reserve_huge(v.voxels, h.voxel_count);
+    v.voxels.resize(h.voxel_count);
+    std::uint8_t* out = v.voxels.data();
+    read_elements(path, h, 0, h.voxel_count, [&](std::size_t at, const float* x, std::size_t n) {
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!(x[i] >= 0.0f && x[i] <= 255.0f && x[i] == float(int(x[i]))))  // int(x): floor here, no libm call per voxel
+                fail(path, "label value " + std::to_string(x[i]) + " at voxel " + std::to_string(at + i) +
+                               " is not an integer in 0..255");
+            out[at + i] = std::uint8_t(x[i]);
+        }
+    }, opts);
     return v;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/errors.h"
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "renderer/attenuation.h"
 
@@ -164,7 +165,7 @@ MuVolume convert_box(const VolumeF& hu, const VolumeU8& label, bool keep_label, 
                      const std::array<int, 3>& lo, const std::array<int, 3>& size, double mu_water_per_mm) {
     MuVolume m;
     m.mu.grid = hu.grid;
-    m.mu.voxels.assign(std::size_t(size[0]) * std::size_t(size[1]) * std::size_t(size[2]), 0.0f);
+    m.mu.voxels = huge_vector(std::size_t(size[0]) * std::size_t(size[1]) * std::size_t(size[2]), 0.0f);
     const bool whole = lo == std::array<int, 3>{0, 0, 0} && size == hu.grid.size;
     if (!whole) {
         m.kept_min = lo;
@@ -206,6 +207,7 @@ MuVolume convert_box(const VolumeF& hu, const VolumeU8& label, bool keep_label, 
         m.nz_min = all.lo;
         m.nz_max = all.hi;
     }
+    compute_block_occupancy(m);
     return m;
 }
 
@@ -228,8 +230,8 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, do
     // What the breathing part (tumor_free - bone) holds where the bone is: its surroundings,
     // grown inward from the bone's surface a few voxels (a rib in lung becomes lung), water
     // deeper in. A part with holes (or ribs' ghosts) at the bone would move the bone's outline.
-    std::vector<float> fill(tf.voxels.size());
-    std::vector<char> known(tf.voxels.size());
+    std::vector<float> fill = huge_vector(tf.voxels.size(), 0.0f);
+    std::vector<char> known = huge_vector(tf.voxels.size(), char(0));
     for (std::size_t i = 0; i < fill.size(); ++i) {
         known[i] = !(tf.voxels[i] >= lo);
         fill[i] = known[i] ? tf.voxels[i] : 0.0f;
@@ -263,11 +265,14 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, do
         for (std::size_t q = 0; q < front.size(); ++q) fill[front[q]] = value[q], known[front[q]] = 1;
         todo.swap(next);
     }
-    VolumeF mu = tf;
-    for (std::size_t i = 0; i < mu.voxels.size(); ++i) {
+    // The bone, in place of the fill (one CT-sized buffer fewer to fault in: issue #15).
+    for (std::size_t i = 0; i < fill.size(); ++i) {
         const float soft = known[i] ? fill[i] : float(mu_water_per_mm);
-        mu.voxels[i] = tf.voxels[i] >= lo ? std::max(0.0f, tf.voxels[i] - soft) : 0.0f;
+        fill[i] = tf.voxels[i] >= lo ? std::max(0.0f, tf.voxels[i] - soft) : 0.0f;
     }
+    VolumeF mu;
+    mu.grid = tf.grid;
+    mu.voxels = std::move(fill);
     return make_mu_volume(std::move(mu));
 }
 

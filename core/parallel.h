@@ -1,6 +1,7 @@
 // Split [0, n) into contiguous chunks over all hardware threads.
 #pragma once
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <thread>
 #include <vector>
@@ -12,8 +13,10 @@ inline int hardware_threads() {
     return n == 0 ? 1 : int(n);
 }
 
-// fn(begin, end) runs on each chunk; chunks are interleaved in blocks of `grain` so
-// uneven work (rays that miss the body) balances. Exceptions are rethrown here.
+// fn(begin, end) runs on each chunk of `grain`; each thread takes the next chunk when it is
+// done with its last, so uneven work (rays that miss the body) and a core shared with another
+// thread (the frame loader) balance. Which thread runs a chunk never changes what it computes.
+// Exceptions are rethrown here.
 template <class Fn>
 void parallel_for(int n, Fn&& fn, int grain = 16, int threads = 0) {
     if (n <= 0) return;
@@ -25,10 +28,11 @@ void parallel_for(int n, Fn&& fn, int grain = 16, int threads = 0) {
     }
     std::vector<std::thread> pool;
     std::vector<std::exception_ptr> errors(threads);
+    std::atomic<int> next{0};
     for (int t = 0; t < threads; ++t) {
         pool.emplace_back([&, t] {
             try {
-                for (int b = t * grain; b < n; b += threads * grain) fn(b, std::min(n, b + grain));
+                for (int b = next.fetch_add(grain); b < n; b = next.fetch_add(grain)) fn(b, std::min(n, b + grain));
             } catch (...) {
                 errors[t] = std::current_exception();
             }

@@ -46,9 +46,22 @@ public:
         pos_ = 8;
         for (;;) {  // headers (several only for multi-part files), each a list of attributes
             if (!header()) return;
-            if (!multipart || pos_ >= b_.size() || b_[pos_] == 0) return;
+            if (!multipart || pos_ >= b_.size() || b_[pos_] == 0) break;
+        }
+        // Version 2, no flag but none (bit 9 tiled, 10 long names, 11 deep, 12 multi-part).
+        const bool simple_file = b_[4] == 2 && (b_[5] & 0x1e) == 0 && b_[6] == 0 && b_[7] == 0;
+        const Layout& l = layout_;
+        if (simple_file && l.channels == 1 && l.float_channels == 1 && l.compression == 0 && l.line_order == 0 &&
+            l.data_window_seen && l.data_window_at_origin && l.data_window == l.display_window && l.width > 0 && l.height > 0 &&
+            l.width < (1 << 30) && l.height < (1 << 30)) {
+            result_.plain = true;
+            result_.width = int(l.width);
+            result_.height = int(l.height);
+            result_.header_bytes = pos_;
         }
     }
+
+    const ExrLayout& result() const { return result_; }
 
 private:
     // One header's attributes; false when the walk reaches the end of what is held (a header
@@ -92,7 +105,13 @@ private:
         if (name == "dataWindow" && type == "box2i") {
             layout_.width = std::int64_t(std::int32_t(le32(b_, pos_ + 8))) - std::int32_t(le32(b_, pos_)) + 1;
             layout_.height = std::int64_t(std::int32_t(le32(b_, pos_ + 12))) - std::int32_t(le32(b_, pos_ + 4)) + 1;
+            layout_.data_window_seen = true;
+            layout_.data_window_at_origin = le32(b_, pos_) == 0 && le32(b_, pos_ + 4) == 0;
+            layout_.data_window.assign(b_.begin() + std::ptrdiff_t(pos_), b_.begin() + std::ptrdiff_t(pos_ + 16));
         }
+        if (name == "displayWindow" && type == "box2i")
+            layout_.display_window.assign(b_.begin() + std::ptrdiff_t(pos_), b_.begin() + std::ptrdiff_t(pos_ + 16));
+        if (name == "lineOrder" && type == "lineOrder") layout_.line_order = b_[pos_];
         if (name == "compression" && type == "compression") layout_.compression = b_[pos_];
         if (name == "tiles" && type == "tiledesc") {
             layout_.tile_width = le32(b_, pos_);
@@ -137,6 +156,10 @@ private:
             if (b_[at] == 0) break;
             while (at < b_.size() && b_[at] != 0) ++at;
             if (at + 5 <= b_.size()) layout_.pixel_bytes += b_[at + 1] == 1 ? 2 : 4;  // HALF, else UINT/FLOAT
+            ++layout_.channels;
+            // FLOAT (2), sampled at every pixel (x and y sampling 1).
+            if (at + 17 <= b_.size() && le32(b_, at + 1) == 2 && le32(b_, at + 9) == 1 && le32(b_, at + 13) == 1)
+                ++layout_.float_channels;
             at += 1 + 16;  // the name's NUL, then pixel type, linear flag, reserved, x and y sampling
         }
         if (at + 1 != end) refuse(name, "chlist", "ends " + std::to_string(end - at - 1) + " bytes before its declared end");
@@ -167,7 +190,12 @@ private:
         std::uint64_t pixel_bytes = 0;
         unsigned compression = 0;
         std::uint32_t tile_width = 0, tile_height = 0;
+        int channels = 0, float_channels = 0;  // for ExrLayout::plain
+        unsigned line_order = 0;
+        bool data_window_seen = false, data_window_at_origin = false;
+        std::vector<std::uint8_t> data_window, display_window;
     };
+    ExrLayout result_;
 
     const std::string& path_;
     std::size_t cap_ = 0;
@@ -179,13 +207,13 @@ private:
 
 }  // namespace
 
-void check_exr_header(const std::string& path, std::size_t memory_cap_bytes) {
+ExrLayout check_exr_header(const std::string& path, std::size_t memory_cap_bytes) {
     std::error_code ec;
     const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
     if (ec) throw InputError(path, "cannot read its size: " + ec.message());
-    ExrHeaderWalk(path, file_bytes,
-                  read_file_range(path, 0, std::size_t(std::min<std::uintmax_t>(file_bytes, 1 << 20))))
-        .run(memory_cap_bytes);
+    ExrHeaderWalk walk(path, file_bytes, read_file_range(path, 0, std::size_t(std::min<std::uintmax_t>(file_bytes, 1 << 20))));
+    walk.run(memory_cap_bytes);
+    return walk.result();
 }
 
 }  // namespace lt

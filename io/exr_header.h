@@ -5,15 +5,27 @@
 // size for its type, a channel list that ends where it says, a preview of 4 bytes a pixel):
 // otherwise our walk and OpenEXR's part ways and an attribute we never saw is allocated.
 #pragma once
+#include <cstddef>
+#include <cstdint>
 #include <string>
 
 namespace lt {
+
+// What the walk saw of a single-part scanline file's layout: enough to tell the plain files
+// (one FLOAT channel, no compression, the data window at 0,0 equal to the display window, rows
+// in increasing order) that io/exr_plain.h reads without OpenEXR. plain is false for anything else.
+struct ExrLayout {
+    bool plain = false;
+    int width = 0, height = 0;
+    std::size_t header_bytes = 0;  // magic, version and attributes: where the line offset table starts
+};
 
 // InputError naming the file when the magic number is wrong, an attribute name or type runs past
 // the header, or an attribute declares a negative size, more bytes than the file has left, or a
 // size its type does not have; and when the data window, or the buffers OpenEXR decodes a chunk
 // of rows or a tile into, would be over memory_cap_bytes.
 // Headers longer than 1 MiB are checked up to there (real ones are a few hundred bytes).
-void check_exr_header(const std::string& path, std::size_t memory_cap_bytes);
+// Returns the layout (ExrLayout::plain false for anything but the plain files).
+ExrLayout check_exr_header(const std::string& path, std::size_t memory_cap_bytes);
 
 }  // namespace lt

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
@@ -15,6 +16,7 @@
 #include "core/printable.h"
 #include "io/ascii.h"
 #include "io/exr_header.h"
+#include "io/exr_plain.h"
 #include "io/metaimage.h"
 #include "io/vendor_frames.h"
 
@@ -36,6 +38,14 @@ void to_float(const std::vector<unsigned char>& raw, std::size_t n, std::vector<
 // ImageInput::read_scanlines takes whole strips of 64 MB of rows rounded up to a multiple of
 // tiff:RowsPerStrip (64 when absent), however few rows the image has, and read_tile one whole
 // tile. Fuzz finding: a 2-row EXR a few million pixels wide made it allocate 1 GB.
+// OpenEXR decodes in the reading thread, not in its own pool: a projection is 512 scanline
+// blocks, and handing each to a pool thread cost a third of the frame loader's time (issue #15;
+// the tracker reads frames on a thread of its own already). OIIO's setting is process-wide: made once.
+void configure_oiio() {
+    static const bool done = OIIO::attribute("exr_threads", -1);  // -1: no OpenEXR threads
+    (void)done;
+}
+
 void check_oiio_buffers(const std::string& path, const OIIO::ImageSpec& spec, std::size_t memory_cap_bytes) {
     const std::size_t row_bytes = std::max<std::size_t>(1, std::size_t(spec.scanline_bytes(true)));
     const std::size_t strip_rows = std::size_t(std::max(1, spec.get_int_attribute("tiff:RowsPerStrip", 64)));
@@ -53,9 +63,13 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     using OIIO::TypeDesc;
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw InputError(path, "cannot open file (missing or not a regular file)");
-    if (lower_ext(path) == ".exr") check_exr_header(path, memory_cap_bytes);  // before OpenEXR trusts its sizes
+    if (lower_ext(path) == ".exr") {
+        const ExrLayout layout = check_exr_header(path, memory_cap_bytes);  // before OpenEXR trusts its sizes
+        if (std::optional<ImageF> plain = read_plain_exr(path, layout)) return std::move(*plain);
+    }
     // Keep stored values: OIIO would otherwise premultiply colour by alpha (PNG, TIFF).
     (void)OIIO::geterror();  // drop stale global errors so they are not blamed on this file
+    configure_oiio();
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     // The reader the extension names, and only that one: given a file name, ImageInput::open and
@@ -102,19 +116,27 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     for (const auto& cf : spec.channelformats)
         if (cf.basetype != spec.format.basetype) read_as = TypeDesc::FLOAT;
 
-    std::vector<unsigned char> raw(n * read_as.size());
-    const bool ok = in->read_image(0, 0, 0, nch, read_as, raw.data());
-    // OIIO's TIFF reader reports truncated strips as error text yet returns true (OIIO 2.4),
-    // and libpng errors land in OIIO's global error: any error text means bad pixels.
-    std::string msg = in->geterror();
-    const std::string global = OIIO::geterror();
-    if (!global.empty()) msg += (msg.empty() ? "" : " ") + global;
-    if (!ok || !msg.empty()) {
-        std::replace(msg.begin(), msg.end(), '\n', ' ');
-        if (msg.size() > 300) msg = msg.substr(0, 300) + "...";
-        throw InputError(path, "cannot read pixels: " + (msg.empty() ? std::string("unknown error") : msg));
+    const auto read_pixels = [&](void* into) {
+        const bool ok = in->read_image(0, 0, 0, nch, read_as, into);
+        // OIIO's TIFF reader reports truncated strips as error text yet returns true (OIIO 2.4),
+        // and libpng errors land in OIIO's global error: any error text means bad pixels.
+        std::string msg = in->geterror();
+        const std::string global = OIIO::geterror();
+        if (!global.empty()) msg += (msg.empty() ? "" : " ") + global;
+        if (!ok || !msg.empty()) {
+            std::replace(msg.begin(), msg.end(), '\n', ' ');
+            if (msg.size() > 300) msg = msg.substr(0, 300) + "...";
+            throw InputError(path, "cannot read pixels: " + (msg.empty() ? std::string("unknown error") : msg));
+        }
+        in->close();
+    };
+    if (read_as == TypeDesc::FLOAT && nch == 1) {  // a projection as we write it: straight into the image
+        ImageF img{int(w), int(h)};
+        read_pixels(img.px.data());
+        return img;
     }
-    in->close();
+    std::vector<unsigned char> raw(n * read_as.size());
+    read_pixels(raw.data());
     std::vector<float> all(n);
     switch (read_as.basetype) {
         case TypeDesc::UINT8: to_float<std::uint8_t>(raw, n, all); break;

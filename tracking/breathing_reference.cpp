@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/parallel.h"
 #include "tracking/image_ops.h"
 #include "tracking/intensify.h"
 
@@ -79,6 +80,33 @@ Fit fit_at(const ImageF& proj, const ImageF& bone, const ImageF& soft, const Rec
     return f;
 }
 
+// Gauss-Newton from d (whose fit is f) until the step is small, the cost stops falling or the
+// iterations run out; d and f end at the last accepted displacement.
+void descend(const ImageF& proj, const ImageF& bone, const ImageF& soft, const RectI& reg, const RectI& exclude,
+             const BreathingShiftOptions& opts, glm::dvec2& d, Fit& f) {
+    for (int it = 0; it < opts.iterations && f.ok; ++it) {
+        const double det = f.hxx * f.hyy - f.hxy * f.hxy;
+        if (!(det > 1e-12 * (f.hxx + f.hyy) * (f.hxx + f.hyy))) break;
+        glm::dvec2 step(-(f.hyy * f.bx - f.hxy * f.by) / det, -(f.hxx * f.by - f.hxy * f.bx) / det);
+        const double len = glm::length(step);
+        if (len > 2.0) step *= 2.0 / len;  // trust region: two pixels per step
+        // Halve the step until the cost goes down (at most three times).
+        Fit next;
+        glm::dvec2 nd = d;
+        for (int h = 0; h < 4; ++h, step *= 0.5) {
+            nd = d + step;
+            if (glm::length(nd) > opts.max_shift_px) continue;
+            next = fit_at(proj, bone, soft, reg, exclude, nd);
+            if (next.ok && next.cost < f.cost) break;
+            next.ok = false;
+        }
+        if (!next.ok) break;
+        d = nd;
+        f = next;
+        if (glm::length(step) < 0.02) break;
+    }
+}
+
 }  // namespace
 
 ImageF breathing_reference(const ImageF& bone, const ImageF& soft, glm::dvec2 shift) {
@@ -112,34 +140,22 @@ BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, 
     if (opts.from_static) from.push_back(glm::dvec2(0.0));
     for (const glm::dvec2& s0 : starts)
         if (glm::length(s0) <= opts.max_shift_px) from.push_back(s0);
-    for (glm::dvec2 d : from) {
-        Fit f = fit_at(proj, bone, soft, reg, exclude, d);
-        for (int it = 0; it < opts.iterations && f.ok; ++it) {
-            const double det = f.hxx * f.hyy - f.hxy * f.hxy;
-            if (!(det > 1e-12 * (f.hxx + f.hyy) * (f.hxx + f.hyy))) break;
-            glm::dvec2 step(-(f.hyy * f.bx - f.hxy * f.by) / det, -(f.hxx * f.by - f.hxy * f.bx) / det);
-            const double len = glm::length(step);
-            if (len > 2.0) step *= 2.0 / len;  // trust region: two pixels per step
-            // Halve the step until the cost goes down (at most three times).
-            Fit next;
-            glm::dvec2 nd = d;
-            for (int h = 0; h < 4; ++h, step *= 0.5) {
-                nd = d + step;
-                if (glm::length(nd) > opts.max_shift_px) continue;
-                next = fit_at(proj, bone, soft, reg, exclude, nd);
-                if (next.ok && next.cost < f.cost) break;
-                next.ok = false;
-            }
-            if (!next.ok) break;
-            d = nd;
-            f = next;
-            if (glm::length(step) < 0.02) break;
+    // Each start's Gauss-Newton on a core of its own (the tracker's other core is idle here);
+    // the lowest cost wins in the starts' order, whichever finished first.
+    std::vector<glm::dvec2> at(from.size());
+    std::vector<Fit> fits(from.size());
+    parallel_for(int(from.size()), [&](int b, int e) {
+        for (int i = b; i < e; ++i) {
+            at[std::size_t(i)] = from[std::size_t(i)];
+            fits[std::size_t(i)] = from[std::size_t(i)] == glm::dvec2(0.0) ? still : fit_at(proj, bone, soft, reg, exclude, from[std::size_t(i)]);
+            descend(proj, bone, soft, reg, exclude, opts, at[std::size_t(i)], fits[std::size_t(i)]);
         }
-        if (f.ok && f.cost < out.cost) {
-            out.cost = f.cost;
-            out.shift_px = d;
+    }, 1);
+    for (std::size_t i = 0; i < from.size(); ++i)
+        if (fits[i].ok && fits[i].cost < out.cost) {
+            out.cost = fits[i].cost;
+            out.shift_px = at[i];
         }
-    }
     return out;
 }
 

@@ -188,11 +188,16 @@ inline double traverse_blocks(const Prepared& P, const glm::dvec3& a, const glm:
     std::ptrdiff_t bi = blk[0] + blk[1] * bstride[1] + blk[2] * bstride[2];
     double sum = 0.0, t = t0, run_from = -1.0;
     bool in_run = false;
+    // A run that is only a corner or an edge of a block (two or three block steps at one t, to
+    // rounding) holds no length worth a float pixel (< 1e-12 of the segment); walked from a
+    // point on several planes at once, its voxels can count as if entered (a full voxel, seen
+    // at block corners), so it is left out.
+    const double min_run = 1e-12 * (t1 - t0);
     for (;;) {
         if (P.occupied[bi]) {
             if (!in_run) run_from = t, in_run = true;
         } else if (in_run) {
-            sum += traverse_exact(P, a, d, run_from, t);
+            if (t - run_from > min_run) sum += traverse_exact(P, a, d, run_from, t);
             in_run = false;
         }
         const int ax = tnext[0] <= tnext[1] ? (tnext[0] <= tnext[2] ? 0 : 2) : (tnext[1] <= tnext[2] ? 1 : 2);
@@ -203,7 +208,7 @@ inline double traverse_blocks(const Prepared& P, const glm::dvec3& a, const glm:
         bi += stepb[ax] * bstride[ax];
         tnext[ax] += tdelta[ax];
     }
-    if (in_run) sum += traverse_exact(P, a, d, run_from, t1);
+    if (in_run && t1 - run_from > min_run) sum += traverse_exact(P, a, d, run_from, t1);
     return sum;
 }
 

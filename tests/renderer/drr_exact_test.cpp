@@ -517,6 +517,39 @@ TEST(DrrExact, TwoDistantBoxesMatchTheirChordsWithSkipping) {
     }
 }
 
+// Rays through block corners and along block edges (to within a few ulps), where the block walk
+// takes two or three steps at one t: a run there is a point, not a voxel. The first version walked
+// such runs and was off by up to a voxel's worth (19 711 of 300 000 such rays); none may differ.
+TEST(DrrExact, RaysThroughBlockCornersAndEdgesAgreeWithTheFullWalk) {
+    const GridGeometry grid = centred_grid({96, 96, 48}, glm::dvec3(1.0));
+    VolumeF v(grid, 0.0f);
+    std::mt19937 rng{3u};
+    std::uniform_real_distribution<float> mu(0.001f, 0.05f);
+    for (int k = 0; k < 48; ++k)  // every fifth block occupied, its voxels all different
+        for (int j = 0; j < 96; ++j)
+            for (int i = 0; i < 96; ++i)
+                if ((i / 16 + 6 * (j / 16) + 36 * (k / 16)) % 5 == 0) v.at(i, j, k) = mu(rng);
+    const MuVolume skip = make_mu_volume(v);
+    ASSERT_FALSE(skip.block_occupied.empty());
+    const MuVolume full = without_block_map(skip);
+    std::uniform_int_distribution<int> plane_xy(1, 5), plane_z(1, 2);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), ulps(-3e-14, 3e-14);
+    int bad = 0;
+    for (int r = 0; r < 200000 && bad < 5; ++r) {
+        const glm::dvec3 c(plane_xy(rng) * 16 - 0.5 + ulps(rng), plane_xy(rng) * 16 - 0.5 + ulps(rng),
+                           (r % 2 ? plane_z(rng) * 16 - 0.5 : 20.3) + ulps(rng));
+        glm::dvec3 d(u(rng), u(rng), r % 3 == 0 ? 0.0 : u(rng));
+        if (r % 4 == 0) d = glm::dvec3(1.0, 1.0 + ulps(rng), 0.0);            // diagonal through an edge
+        if (r % 4 == 1) d = glm::dvec3(1.0, -1.0 + ulps(rng), 1.0 + ulps(rng));  // ... through a corner
+        const glm::dvec3 wa = grid.index_to_world(c - 200.0 * d), wb = grid.index_to_world(c + 200.0 * d);
+        const double got = integrate_ray_exact(skip, wa, wb), want = integrate_ray_exact(full, wa, wb);
+        if (!(std::abs(got - want) <= 1e-9 * std::abs(want) + 1e-10)) {
+            ADD_FAILURE() << "ray " << r << ": " << got << " vs " << want;
+            ++bad;
+        }
+    }
+}
+
 TEST(MuVolume, BlockMapOnlyWhereMostBlocksAreEmpty) {
     const GridGeometry grid = centred_grid({40, 36, 20}, glm::dvec3(1.0));  // 3 x 3 x 2 blocks of 16^3
     VolumeF sparse(grid, 0.0f);

@@ -45,10 +45,14 @@ public:
         return std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) | (std::uint32_t(p[3]) << 24);
     }
     std::int32_t i32(const char* what) { return std::int32_t(u32(what)); }
-    double f64(const char* what) {
+    std::uint64_t u64(const char* what) {
         const std::uint8_t* p = take(8, what);
-        std::uint64_t bits = 0;
-        for (int k = 7; k >= 0; --k) bits = (bits << 8) | p[k];
+        std::uint64_t v = 0;
+        for (int k = 7; k >= 0; --k) v = (v << 8) | p[k];
+        return v;
+    }
+    double f64(const char* what) {
+        const std::uint64_t bits = u64(what);
         double v;
         std::memcpy(&v, &bits, 8);
         return v;

@@ -51,17 +51,20 @@ public:
         // Version 2, no flag but none (bit 9 tiled, 10 long names, 11 deep, 12 multi-part).
         const bool simple_file = b_[4] == 2 && (b_[5] & 0x1e) == 0 && b_[6] == 0 && b_[7] == 0;
         const Layout& l = layout_;
+        const bool window_at_origin = l.data_window.size() == 16 && le32(l.data_window, 0) == 0 && le32(l.data_window, 4) == 0;
         if (simple_file && l.channels == 1 && l.float_channels == 1 && l.compression == 0 && l.line_order == 0 &&
-            l.data_window_seen && l.data_window_at_origin && l.data_window == l.display_window && l.width > 0 && l.height > 0 &&
-            l.width < (1 << 30) && l.height < (1 << 30)) {
+            window_at_origin && l.data_window == l.display_window && l.width > 0 && l.height > 0 && l.width < (1 << 30) &&
+            l.height < (1 << 30)) {
             result_.plain = true;
             result_.width = int(l.width);
             result_.height = int(l.height);
             result_.header_bytes = pos_;
         }
+        result_.file_bytes = file_bytes_;
     }
 
     const ExrLayout& result() const { return result_; }
+    std::vector<std::uint8_t> take_bytes() { return std::move(b_); }
 
 private:
     // One header's attributes; false when the walk reaches the end of what is held (a header
@@ -105,8 +108,6 @@ private:
         if (name == "dataWindow" && type == "box2i") {
             layout_.width = std::int64_t(std::int32_t(le32(b_, pos_ + 8))) - std::int32_t(le32(b_, pos_)) + 1;
             layout_.height = std::int64_t(std::int32_t(le32(b_, pos_ + 12))) - std::int32_t(le32(b_, pos_ + 4)) + 1;
-            layout_.data_window_seen = true;
-            layout_.data_window_at_origin = le32(b_, pos_) == 0 && le32(b_, pos_ + 4) == 0;
             layout_.data_window.assign(b_.begin() + std::ptrdiff_t(pos_), b_.begin() + std::ptrdiff_t(pos_ + 16));
         }
         if (name == "displayWindow" && type == "box2i")
@@ -192,8 +193,7 @@ private:
         std::uint32_t tile_width = 0, tile_height = 0;
         int channels = 0, float_channels = 0;  // for ExrLayout::plain
         unsigned line_order = 0;
-        bool data_window_seen = false, data_window_at_origin = false;
-        std::vector<std::uint8_t> data_window, display_window;
+        std::vector<std::uint8_t> data_window, display_window;  // their 16 bytes, as stored
     };
     ExrLayout result_;
 
@@ -207,12 +207,13 @@ private:
 
 }  // namespace
 
-ExrLayout check_exr_header(const std::string& path, std::size_t memory_cap_bytes) {
+ExrLayout check_exr_header(const std::string& path, std::size_t memory_cap_bytes, std::vector<std::uint8_t>* head) {
     std::error_code ec;
     const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
     if (ec) throw InputError(path, "cannot read its size: " + ec.message());
     ExrHeaderWalk walk(path, file_bytes, read_file_range(path, 0, std::size_t(std::min<std::uintmax_t>(file_bytes, 1 << 20))));
     walk.run(memory_cap_bytes);
+    if (head) *head = walk.take_bytes();
     return walk.result();
 }
 

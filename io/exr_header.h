@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace lt {
 
@@ -18,6 +19,7 @@ struct ExrLayout {
     bool plain = false;
     int width = 0, height = 0;
     std::size_t header_bytes = 0;  // magic, version and attributes: where the line offset table starts
+    std::uint64_t file_bytes = 0;  // the file's size when it was walked
 };
 
 // InputError naming the file when the magic number is wrong, an attribute name or type runs past
@@ -25,7 +27,8 @@ struct ExrLayout {
 // size its type does not have; and when the data window, or the buffers OpenEXR decodes a chunk
 // of rows or a tile into, would be over memory_cap_bytes.
 // Headers longer than 1 MiB are checked up to there (real ones are a few hundred bytes).
-// Returns the layout (ExrLayout::plain false for anything but the plain files).
-ExrLayout check_exr_header(const std::string& path, std::size_t memory_cap_bytes);
+// Returns the layout (ExrLayout::plain false for anything but the plain files); `head`, when
+// given, receives the bytes the walk read (the file's first MiB), so a reader need not read them again.
+ExrLayout check_exr_header(const std::string& path, std::size_t memory_cap_bytes, std::vector<std::uint8_t>* head = nullptr);
 
 }  // namespace lt

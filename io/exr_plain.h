@@ -5,7 +5,9 @@
 // whose line offsets or chunk headers are not exactly where they must be, is left to OpenEXR.
 #pragma once
 #include <optional>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/image.h"
 #include "io/exr_header.h"
@@ -13,7 +15,8 @@
 namespace lt {
 
 // The image when `layout` (from check_exr_header on the same file) is plain and every chunk is
-// in place; nullopt otherwise (the caller reads it with OpenImageIO).
-std::optional<ImageF> read_plain_exr(const std::string& path, const ExrLayout& layout);
+// in place; nullopt otherwise (the caller reads it with OpenImageIO). `head`: the first bytes of
+// the file as check_exr_header read them; only the rest is read here.
+std::optional<ImageF> read_plain_exr(const std::string& path, const ExrLayout& layout, std::vector<std::uint8_t> head);
 
 }  // namespace lt

@@ -64,8 +64,9 @@ ImageF read_oiio(const std::string& path, std::size_t memory_cap_bytes) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw InputError(path, "cannot open file (missing or not a regular file)");
     if (lower_ext(path) == ".exr") {
-        const ExrLayout layout = check_exr_header(path, memory_cap_bytes);  // before OpenEXR trusts its sizes
-        if (std::optional<ImageF> plain = read_plain_exr(path, layout)) return std::move(*plain);
+        std::vector<std::uint8_t> head;
+        const ExrLayout layout = check_exr_header(path, memory_cap_bytes, &head);  // before OpenEXR trusts its sizes
+        if (std::optional<ImageF> plain = read_plain_exr(path, layout, std::move(head))) return std::move(*plain);
     }
     // Keep stored values: OIIO would otherwise premultiply colour by alpha (PNG, TIFF).
     (void)OIIO::geterror();  // drop stale global errors so they are not blamed on this file

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <vector>
 
@@ -51,11 +52,12 @@ TEST(ExrPlain, OurFilesArePlainAndReadAsOpenImageIoReadsThem) {
         const ImageF img = pattern(w, h);
         const std::string path = dir + "/p.exr";
         write_exr(path, img);
-        const ExrLayout layout = check_exr_header(path, memory_budget_bytes());
+        std::vector<std::uint8_t> head;
+        const ExrLayout layout = check_exr_header(path, memory_budget_bytes(), &head);
         ASSERT_TRUE(layout.plain) << w << "x" << h;
         EXPECT_EQ(layout.width, w);
         EXPECT_EQ(layout.height, h);
-        const std::optional<ImageF> got = read_plain_exr(path, layout);
+        const std::optional<ImageF> got = read_plain_exr(path, layout, head);
         ASSERT_TRUE(got.has_value());
         EXPECT_TRUE(same_bits(got->px, img.px)) << w << "x" << h;
         EXPECT_TRUE(same_bits(got->px, oiio_pixels(path))) << w << "x" << h;
@@ -88,9 +90,10 @@ TEST(ExrPlain, OtherLayoutsAreLeftToOpenExr) {
         ASSERT_TRUE(out->open(path, spec)) << out->geterror();
         ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
         ASSERT_TRUE(out->close());
-        const ExrLayout layout = check_exr_header(path, memory_budget_bytes());
+        std::vector<std::uint8_t> head;
+        const ExrLayout layout = check_exr_header(path, memory_budget_bytes(), &head);
         EXPECT_FALSE(layout.plain) << c.name;
-        EXPECT_FALSE(read_plain_exr(path, layout).has_value()) << c.name;
+        EXPECT_FALSE(read_plain_exr(path, layout, head).has_value()) << c.name;
         if (c.nch == 1) {  // and read_image_file still reads it, through OpenImageIO
             const ImageF back = read_image_file(path);
             EXPECT_EQ(back.width, 16) << c.name;
@@ -115,7 +118,9 @@ TEST(ExrPlain, AChunkOutOfPlaceIsLeftToOpenExr) {
     auto expect_declined = [&](const char* what, std::vector<std::uint8_t> b) {
         const std::string path = dir + "/bad.exr";
         write_bytes(path, b);
-        EXPECT_FALSE(read_plain_exr(path, layout).has_value()) << what;
+        std::vector<std::uint8_t> head;  // walked as read_image_file walks it
+        const ExrLayout walked = check_exr_header(path, memory_budget_bytes(), &head);
+        EXPECT_FALSE(read_plain_exr(path, walked, head).has_value()) << what;
         try {
             (void)read_image_file(path);  // OpenEXR's to read or to refuse; never a crash
         } catch (const InputError&) {

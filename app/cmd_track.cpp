@@ -32,6 +32,7 @@
 #include "app/track_motion3d.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/printable.h"
 #include "io/case_inputs.h"
 #include "io/groundtruth.h"
 #include "io/metaimage.h"
@@ -214,8 +215,12 @@ void add_timings(nlohmann::json& s, const TrackRun& run, double setup_s, const T
     const std::vector<double>& l = run.latency_ms;
     s["latency_ms"] = {{"p50", num(percentile(l, 50.0))}, {"p95", num(percentile(l, 95.0))},
                        {"max", num(l.empty() ? NAN : *std::max_element(l.begin(), l.end()))}, {"frames", l.size()}};
+    nlohmann::json skipped = nlohmann::json::array();
+    for (const SkippedFrame& k : run.skipped) skipped.push_back({{"index", k.index}, {"reason", k.reason}});
+    const std::string all = run.skipped.empty() ? "all planned frames tracked" : "every planned frame tracked or skipped";
     s["follow"] = {{"planned_frames", planned}, {"tracked_frames", run.results.size()}, {"timeout_s", q.follow.timeout_s},
-                   {"ended", run.ended_early.empty() ? "all planned frames tracked" : run.ended_early}};
+                   {"skip_after_s", q.follow.skip_after_s}, {"skipped_frames", skipped},
+                   {"ended", run.ended_early.empty() ? all : run.ended_early}};
 }
 
 nlohmann::json track_summary(const CommandArgs& argv, const Args& a, const TrackRequest& q, const TrackCase& c,
@@ -278,6 +283,9 @@ void print_track_console(const nlohmann::json& s, const TrackRun& run, const Tra
         std::printf("  latency (file complete -> row written): p50 %.1f ms, p95 %.1f ms, max %.1f ms over %zu frames\n",
                     ms(l["p50"]), ms(l["p95"]), ms(l["max"]), run.latency_ms.size());
     }
+    for (const SkippedFrame& k : run.skipped)
+        std::fprintf(stderr, "lungtrack track: frame %zu skipped, a later one came and it did not read within %.1f s (%s)\n",
+                     k.index, q.follow.skip_after_s, printable(k.reason).c_str());
     if (!run.ended_early.empty()) std::fprintf(stderr, "lungtrack track: %s\n", run.ended_early.c_str());
     for (const auto& [k, v] : run.status_counts) std::printf("  %s: %d\n", k.c_str(), v);
     if (s.contains("groundtruth")) {

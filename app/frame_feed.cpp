@@ -81,6 +81,26 @@ std::optional<FedFrame> try_frame(const CbctGeometry& g, std::size_t i, std::str
     return f;
 }
 
+FrameWait::FrameWait(const CbctGeometry& g, std::size_t count, const FollowOptions& opts, std::size_t i)
+    : g_(g), count_(std::min(count, g.projections.size())), i_(i), opts_(opts), since_(Clock::now()) {}
+
+// The scanner writes in order: a file of one of the next few planned frames means it has gone past
+// this one (a look at their names only: stat, no read).
+bool FrameWait::later_frame_there() const {
+    constexpr std::size_t kLookahead = 8;
+    for (std::size_t j = i_ + 1; j < count_ && j <= i_ + kLookahead; ++j)
+        if (stamp(frame_path(g_, j))) return true;
+    return false;
+}
+
+FrameWait::State FrameWait::poll() {
+    if ((frame_ = try_frame(g_, i_, &why_))) return State::Ready;
+    if (seconds_since(since_) > opts_.timeout_s) return State::TimedOut;
+    if (!later_since_ && later_frame_there()) later_since_ = Clock::now();
+    if (later_since_ && seconds_since(*later_since_) > opts_.skip_after_s) return State::Skipped;
+    return State::Waiting;
+}
+
 FrameFeed::FrameFeed(const CbctGeometry& g, std::size_t count, FollowOptions opts, std::size_t capacity)
     : g_(g), count_(std::min(count, g.projections.size())), opts_(opts), capacity_([&] {
           // The queue within the memory budget (a frame is detector-sized floats).
@@ -104,7 +124,8 @@ bool FrameFeed::stopping() const {
     return stop_;
 }
 
-std::optional<FedFrame> FrameFeed::load(std::size_t i) {
+std::optional<FedFrame> FrameFeed::load(std::size_t i, bool& skipped) {
+    skipped = false;
     if (!opts_.follow) {
         FedFrame f;
         f.index = i;
@@ -114,17 +135,25 @@ std::optional<FedFrame> FrameFeed::load(std::size_t i) {
         f.complete = std::chrono::system_clock::now();
         return f;
     }
-    const auto waiting_since = Clock::now();
-    std::string why;
+    FrameWait wait(g_, count_, opts_, i);
     while (!stopping()) {
-        if (std::optional<FedFrame> f = try_frame(g_, i, &why)) return f;
-        if (seconds_since(waiting_since) > opts_.timeout_s) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            char head[160];
-            std::snprintf(head, sizeof head, "no new frame for %.1f s: stopped after %zu of %zu planned frames, waiting for frame %zu (",
-                          opts_.timeout_s, i, count_, i);
-            end_reason_ = head + why + ")";
-            return std::nullopt;
+        switch (wait.poll()) {
+            case FrameWait::State::Ready: return wait.take();
+            case FrameWait::State::Skipped: {
+                std::lock_guard<std::mutex> lock(mutex_);
+                skipped_.push_back(SkippedFrame{i, wait.why()});
+                skipped = true;
+                return std::nullopt;
+            }
+            case FrameWait::State::TimedOut: {
+                std::lock_guard<std::mutex> lock(mutex_);
+                char head[160];
+                std::snprintf(head, sizeof head, "no new frame for %.1f s: stopped after %zu of %zu planned frames, waiting for frame %zu (",
+                              opts_.timeout_s, i - skipped_.size(), count_, i);
+                end_reason_ = head + wait.why() + ")";
+                return std::nullopt;
+            }
+            case FrameWait::State::Waiting: break;
         }
         std::this_thread::sleep_for(std::chrono::duration<double>(opts_.poll_s));
     }
@@ -134,7 +163,9 @@ std::optional<FedFrame> FrameFeed::load(std::size_t i) {
 void FrameFeed::run() {
     try {
         for (std::size_t i = 0; i < count_; ++i) {
-            std::optional<FedFrame> f = load(i);
+            bool skipped = false;
+            std::optional<FedFrame> f = load(i, skipped);
+            if (skipped) continue;
             if (!f) break;
             std::unique_lock<std::mutex> lock(mutex_);
             changed_.wait(lock, [&] { return stop_ || queue_.size() < capacity_; });
@@ -162,6 +193,11 @@ std::optional<FedFrame> FrameFeed::next() {
     }
     if (error_) std::rethrow_exception(error_);
     return std::nullopt;
+}
+
+std::vector<SkippedFrame> FrameFeed::skipped() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return skipped_;
 }
 
 std::string FrameFeed::end_reason() const {

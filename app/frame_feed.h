@@ -6,6 +6,10 @@
 // (a file still being written is short of what its format needs, and the readers refuse a
 // truncated file), it is waited for and tried again, never misread. The feed ends when every
 // planned frame has been delivered, or when `timeout_s` passes without a new one.
+//
+// A frame the scanner dropped (never written) or wrote unreadable must not end a live scan: once a
+// later planned frame's file is there, the awaited one has `skip_after_s` more to read whole, and
+// is then skipped (listed with its last reason; it has no row) and the feed goes on.
 #pragma once
 #include <chrono>
 #include <condition_variable>
@@ -16,6 +20,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/geometry.h"
 #include "core/image.h"
@@ -26,6 +31,14 @@ struct FollowOptions {
     bool follow = false;     // wait for frames to appear (else a missing file is an InputError)
     double timeout_s = 30.0; // follow: give up after this long without a new frame
     double poll_s = 0.002;   // follow: how often the awaited file is looked at
+    double skip_after_s = 2.0;  // follow: a later frame's file is there and the awaited one still does
+                                // not read this long after: it is skipped
+};
+
+// A planned frame the follower went on without, and why.
+struct SkippedFrame {
+    std::size_t index = 0;
+    std::string reason;
 };
 
 struct FedFrame {
@@ -48,6 +61,31 @@ std::string frame_path(const CbctGeometry& g, std::size_t i);
 // there yet or does not read yet (`why` says what was wrong, for the timeout's message).
 std::optional<FedFrame> try_frame(const CbctGeometry& g, std::size_t i, std::string* why);
 
+// Follow: the wait for projection i of g's first `count`, one look (poll) at a time. Shared by
+// the batch feed and the workstation's tracker.
+class FrameWait {
+public:
+    enum class State { Ready, Waiting, Skipped, TimedOut };
+    FrameWait(const CbctGeometry& g, std::size_t count, const FollowOptions& opts, std::size_t i);
+    // One try: Ready (take() has the frame), Waiting (look again after poll_s), Skipped (a later
+    // frame is there and this one did not read within skip_after_s), TimedOut (no frame within
+    // timeout_s of the wait's start). why() says what was wrong with the frame's file.
+    State poll();
+    FedFrame take() { return std::move(*frame_); }
+    const std::string& why() const { return why_; }
+    std::size_t index() const { return i_; }
+
+private:
+    bool later_frame_there() const;
+    const CbctGeometry& g_;
+    std::size_t count_, i_;
+    FollowOptions opts_;
+    std::chrono::steady_clock::time_point since_;
+    std::optional<std::chrono::steady_clock::time_point> later_since_;  // when a later frame's file was first seen
+    std::optional<FedFrame> frame_;
+    std::string why_;
+};
+
 class FrameFeed {
 public:
     // Frames 0..count-1 of g (which must outlive the feed); at most `capacity` decoded frames wait.
@@ -62,10 +100,13 @@ public:
     std::optional<FedFrame> next();
     // Why the feed ended before delivering every frame ("" when it did not).
     std::string end_reason() const;
+    // Follow: the planned frames it went on without (in order).
+    std::vector<SkippedFrame> skipped() const;
 
 private:
     void run();
-    std::optional<FedFrame> load(std::size_t i);  // blocks in follow mode; nullopt on timeout/stop
+    // Blocks in follow mode; nullopt on timeout/stop, or with `skipped` set for a frame gone without.
+    std::optional<FedFrame> load(std::size_t i, bool& skipped);
     bool stopping() const;
 
     const CbctGeometry& g_;
@@ -78,6 +119,7 @@ private:
     bool done_ = false, stop_ = false;
     std::exception_ptr error_;
     std::string end_reason_;
+    std::vector<SkippedFrame> skipped_;
     std::thread thread_;
 };
 

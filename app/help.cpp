@@ -43,9 +43,11 @@ const std::vector<Entry>& entries() {
          "--breathing-reference on (the default): the tumour-free reference's soft anatomy follows the breathing\n"
          "the projection shows around the tumour, its bone kept still; off: the static planning CT's, faster.\n"
          "--follow tracks the frames as the scan writes them (the geometry lists the planned frames; a frame\n"
-         "still being written is waited for), appends each row to DIR/track.live.csv as it is found, records\n"
-         "the latency from a file's completion to its row (summary.json \"latency_ms\"), and ends when every\n"
-         "planned frame is tracked or after S seconds (default 30) without a new one.\n"
+         "still being written is waited for; one the scanner dropped or wrote unreadable is skipped 2 s after a\n"
+         "later frame's file appears, listed in summary.json \"follow\" \"skipped_frames\"), appends each row to\n"
+         "DIR/track.live.csv as it is found, records the latency from a file's completion to its row\n"
+         "(summary.json \"latency_ms\"), and ends when every planned frame is tracked or skipped, or after S\n"
+         "seconds (default 30) without a new one.\n"
          "--backend: cpu (the default, the reference), gl (fails when no GL 4.5 context can be made), or auto\n"
          "(gl where it can run, else cpu with a one-line notice); the same for drr and demo.\n"},
         {"replay",

@@ -176,6 +176,7 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
     while (more && track_next(false)) {}
     run.track_s = seconds_since(t_track);
     run.ended_early = feed.end_reason();
+    run.skipped = feed.skipped();
     if (live) std::fclose(live);
     tally(run);
     return run;

@@ -83,6 +83,7 @@ struct TrackRun {
     std::map<std::string, int> status_counts;
     std::size_t full_searches = 0;
     std::string ended_early;          // follow: why the scan ended before its planned frames
+    std::vector<SkippedFrame> skipped;  // follow: planned frames gone on without (no row)
 };
 
 // Tracks frames 0..n-1 in order, starting on `stack` (made from plan.ct/label as they are).

@@ -84,6 +84,9 @@ void ViewSession::pump_tracker() {
         if (t.error().empty()) {
             write_track_csv();
             std::printf("view: tracked %zu projections (from %zu); results in %s\n", t.done(), t.first(), csv_path_.c_str());
+            for (const SkippedFrame& k : t.skipped())
+                std::printf("view: frame %zu skipped, a later one came and it did not read (%s)\n", k.index,
+                            printable(k.reason).c_str());
         } else {
             std::fprintf(stderr, "view: tracking stopped: %s\n", printable(t.error()).c_str());
         }
@@ -95,6 +98,7 @@ void ViewSession::pump_tracker() {
     st.done = t.done();
     st.total = t.total();
     st.first = t.first();
+    st.skipped = t.skipped().size();
     st.seconds_per_projection = t.seconds_per_projection();
     st.error = t.error();
     st.where = t.on_gl() ? "GL, this window's context" : "CPU, background thread";

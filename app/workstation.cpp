@@ -252,14 +252,15 @@ void Workstation::draw_header(ui::Context& ui, const WorkstationLayout& L) {
     const int text_y = L.header.y + (L.header.h - ui::line_height_px(s)) / 2;
     ui.draw_text(L.header.x + 8 * s, text_y, info, ui.style().text);
     const TrackingStatus& t = tracking_;
-    if (t.active && (t.running || t.done + t.first < t.total)) {
+    if (t.active && (t.running || t.done + t.skipped + t.first < t.total)) {
         const std::size_t todo = t.total - t.first;
-        const std::string text = "tracking " + std::to_string(t.first + t.done) + "/" + std::to_string(t.total) +
+        const std::string text = "tracking " + std::to_string(t.first + t.done + t.skipped) + "/" + std::to_string(t.total) +
+                                 (t.skipped ? "  " + std::to_string(t.skipped) + " skipped" : "") +
                                  (t.seconds_per_projection > 0 ? "  " + format_double("%.2f", t.seconds_per_projection) + " s each" : "");
         const int bw = 160 * s, bh = 10 * s, tw = ui::text_width_px(text, s);
         const int bx = L.header.x + L.header.w - bw - 8 * s, by = L.header.y + (L.header.h - bh) / 2;
         ui.draw_rect(ui::Rect{bx, by, bw, bh}, ui.style().base);
-        const int fill = todo ? int(double(bw) * double(t.done) / double(todo)) : bw;
+        const int fill = todo ? int(double(bw) * double(t.done + t.skipped) / double(todo)) : bw;
         ui.draw_rect(ui::Rect{bx, by, fill, bh}, ui.style().accent);
         ui.draw_text(bx - tw - 8 * s, text_y, text, ui.style().text_dim);
     }

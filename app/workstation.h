@@ -58,6 +58,7 @@ public:
         bool active = false;   // a background tracker exists
         bool running = false;
         std::size_t done = 0, total = 0, first = 0;
+        std::size_t skipped = 0;  // follow: planned frames gone on without (dropped or unreadable)
         double seconds_per_projection = 0.0;
         std::string error;
         std::string where;  // where the tracker computes, e.g. "GL, in this window's context"

@@ -86,7 +86,7 @@ std::unique_ptr<BackgroundTracker::Run> BackgroundTracker::make_run(std::size_t 
     run->opts = opts;
     run->tracker = std::make_unique<Tracker>(*run->backend, scene_, geometry_, opts);
     run->next = first;
-    run->t0 = run->last_frame = std::chrono::steady_clock::now();
+    run->t0 = std::chrono::steady_clock::now();
     return run;
 }
 
@@ -130,17 +130,23 @@ bool BackgroundTracker::track_one(Run& run) {
     const std::size_t i = run.next;
     ImageF proj;
     if (follow_.follow) {
-        std::string why;
-        std::optional<FedFrame> f = try_frame(geometry_, i, &why);
-        const auto now = std::chrono::steady_clock::now();
-        if (!f) {
-            if (std::chrono::duration<double>(now - run.last_frame).count() > follow_.timeout_s)
+        if (!run.wait || run.wait->index() != i) run.wait.emplace(geometry_, geometry_.projections.size(), follow_, i);
+        switch (run.wait->poll()) {
+            case FrameWait::State::Waiting: return false;
+            case FrameWait::State::TimedOut:
                 throw InputError(frame_path(geometry_, i), "no new frame for " + std::to_string(int(follow_.timeout_s)) +
-                                                               " s, following stopped (" + why + ")");
-            return false;
+                                                               " s, following stopped (" + run.wait->why() + ")");
+            case FrameWait::State::Skipped: {
+                std::lock_guard<std::mutex> lock(mutex_);
+                skipped_.push_back(SkippedFrame{i, run.wait->why()});
+                ++run.next;
+                run.wait.reset();
+                return true;  // gone on without it: the next frame is looked at at once
+            }
+            case FrameWait::State::Ready: break;
         }
-        run.last_frame = now;
-        proj = std::move(f->image);
+        proj = std::move(run.wait->take().image);
+        run.wait.reset();
     } else {
         proj = load_projection(geometry_, i);
     }
@@ -182,6 +188,11 @@ bool BackgroundTracker::track_one(Run& run) {
     seconds_per_projection_ =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - run.t0).count() / double(done_.load());
     return true;
+}
+
+std::vector<SkippedFrame> BackgroundTracker::skipped() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return skipped_;
 }
 
 std::vector<TrackRow> BackgroundTracker::take_new_rows() {

@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -64,6 +65,8 @@ public:
     // Every projection's full result (latest run wins), in index order, when each projection
     // has one; false when some have none (rows read from an earlier track.csv).
     bool all_results(std::vector<TrackResult>& out) const;
+    // Follow: the planned frames the scan went on without (dropped or unreadable), in order.
+    std::vector<SkippedFrame> skipped() const;
 
 private:
     // One run's state: the backend, the tracker and where it has got to.
@@ -73,7 +76,7 @@ private:
         TrackerOptions opts;
         std::size_t next = 0;
         std::chrono::steady_clock::time_point t0;
-        std::chrono::steady_clock::time_point last_frame;  // follow: when the previous frame came
+        std::optional<FrameWait> wait;  // follow: the wait for frame `next`, since the previous one came
     };
     std::unique_ptr<Run> make_run(std::size_t first, TrackerOptions opts) const;
     // Tracks run.next and publishes its row; false (follow) when that frame is not ready yet.
@@ -97,6 +100,7 @@ private:
     std::map<int, std::shared_ptr<const TrackImages>> images_;
     std::map<int, TrackResult> results_;  // without their images
     std::string error_;
+    std::vector<SkippedFrame> skipped_;
 };
 
 // All rows of a geometry as "pending" (no result yet), for a view that fills in.

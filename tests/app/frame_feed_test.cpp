@@ -1,6 +1,7 @@
 // The loader of `track` (app/frame_feed.h): frames in order from their own thread; in follow mode
 // a frame that is missing or half-written is waited for, never misread, and the feed ends on
-// its timeout with what it was waiting for.
+// its timeout with what it was waiting for; a frame the scanner dropped or wrote unreadable is
+// skipped once later frames are there, so one bad frame does not end a live scan.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -114,6 +115,86 @@ TEST(FrameFeed, FollowWaitsForLateFramesAndEndsOnItsTimeout) {
     EXPECT_GE(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.3);
     EXPECT_NE(feed.end_reason().find("waiting for frame 3"), std::string::npos) << feed.end_reason();
     EXPECT_NE(feed.end_reason().find("after 3 of 4"), std::string::npos) << feed.end_reason();
+}
+
+// Polls `w` until it leaves Waiting (or 5 s); the state it ends in and after how long.
+std::pair<FrameWait::State, double> settle(FrameWait& w) {
+    const auto t0 = std::chrono::steady_clock::now();
+    FrameWait::State s = FrameWait::State::Waiting;
+    while ((s = w.poll()) == FrameWait::State::Waiting &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 5.0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return {s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+}
+
+TEST(FrameFeed, AFrameIsSkippedOnlyOnceALaterOneIsThereAndItStillDoesNotRead) {
+    const std::string dir = test::scratch_dir("frame_feed_skip");
+    const CbctGeometry g = exr_series(dir, 4, 4);
+    const std::string f1 = frame_path(g, 1), b1 = bytes_of(f1);
+    FollowOptions o;
+    o.follow = true;
+    o.timeout_s = 3.0;
+    o.skip_after_s = 0.3;
+    // Dropped: frame 1 never written, frame 2 there: skipped after the grace, not before.
+    fs::remove(f1);
+    {
+        FrameWait w(g, 4, o, 1);
+        const auto [s, t] = settle(w);
+        EXPECT_EQ(s, FrameWait::State::Skipped);
+        EXPECT_TRUE(t >= 0.3 && t < 2.0) << t;
+        EXPECT_NE(w.why().find("not there yet"), std::string::npos) << w.why();
+    }
+    // Unreadable: skipped likewise, with the reader's reason.
+    write_bytes(f1, "garbage, not an EXR");
+    {
+        FrameWait w(g, 4, o, 1);
+        EXPECT_EQ(settle(w).first, FrameWait::State::Skipped);
+        EXPECT_NE(w.why().find(f1), std::string::npos) << w.why();
+        EXPECT_EQ(w.why().find("not there yet"), std::string::npos) << w.why();
+    }
+    // Half-written, completed within the grace: read, not skipped.
+    write_bytes(f1, b1.substr(0, b1.size() / 2));
+    {
+        FrameWait w(g, 4, o, 1);
+        std::thread finish([&] {
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+            write_bytes(f1, b1.substr(b1.size() / 2), std::ios::app);
+        });
+        const FrameWait::State s = settle(w).first;
+        finish.join();
+        ASSERT_EQ(s, FrameWait::State::Ready);
+        EXPECT_EQ(w.take().image.px, load_projection(g, 1).px);
+    }
+    // The last planned frame missing, nothing after it: waited for until the timeout, never skipped.
+    fs::remove(frame_path(g, 3));
+    o.timeout_s = 0.6;
+    {
+        FrameWait w(g, 4, o, 3);
+        const auto [s, t] = settle(w);
+        EXPECT_EQ(s, FrameWait::State::TimedOut);
+        EXPECT_GE(t, 0.6);
+    }
+}
+
+TEST(FrameFeed, FollowGoesOnWithoutADroppedFrame) {
+    const std::string dir = test::scratch_dir("frame_feed_drop");
+    const CbctGeometry g = exr_series(dir, 4, 4);
+    fs::remove(frame_path(g, 1));
+    FollowOptions o;
+    o.follow = true;
+    o.timeout_s = 3.0;
+    o.skip_after_s = 0.2;
+    FrameFeed feed(g, g.projections.size(), o);
+    for (std::size_t k : {0u, 2u, 3u}) {
+        const std::optional<FedFrame> f = feed.next();
+        ASSERT_TRUE(f) << "frame " << k << ": " << feed.end_reason();
+        EXPECT_EQ(f->index, k);
+    }
+    EXPECT_FALSE(feed.next());
+    EXPECT_EQ(feed.end_reason(), "");
+    const std::vector<SkippedFrame> skipped = feed.skipped();
+    ASSERT_EQ(skipped.size(), 1u);
+    EXPECT_EQ(skipped[0].index, 1u);
 }
 
 }  // namespace

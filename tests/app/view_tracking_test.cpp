@@ -150,6 +150,38 @@ TEST_F(ViewTracking, FollowShowsAReplayedScanAsItIsWritten) {
     EXPECT_NE(bad.output.find("give --ct and --tumor"), std::string::npos) << bad.output;
 }
 
+// A scan whose frame 30 the scanner dropped, followed by the view: it goes on without it once the
+// later frames are there and says so (before, it waited on frame 30 until the timeout stopped it).
+TEST_F(ViewTracking, FollowGoesOnWithoutADroppedFrame) {
+    const std::string out = test::scratch_dir("view_tracking_drop"), live = out + "/scan";
+    const CbctGeometry g = read_geometry_json(phantom_ + "/geometry.json");
+    std::filesystem::create_directories(live);
+    write_geometry_json(live + "/geometry.json", g);
+    std::thread writer([&] {
+        for (std::size_t i = 0; i < g.projections.size(); ++i) {
+            if (i == 30) continue;
+            const std::filesystem::path to = std::filesystem::path(live) / g.projections[i].file;
+            std::filesystem::create_directories(to.parent_path());
+            std::filesystem::copy_file(std::filesystem::path(phantom_) / g.projections[i].file, to);
+            std::this_thread::sleep_for(std::chrono::milliseconds(15));
+        }
+    });
+    const auto v = view("--ct " + phantom_ + "/ct.mha --tumor " + phantom_ + "/tumor.mha --geometry " + live +
+                        "/geometry.json --follow --timeout-s 30 --backend cpu --out " + out + " --script " +
+                        script(out, "wait_tracking\n"));
+    writer.join();
+    ASSERT_EQ(v.exit_status, 0) << v.output;
+    EXPECT_NE(v.output.find("tracked 71 projections (from 0)"), std::string::npos) << v.output;
+    EXPECT_NE(v.output.find("frame 30 skipped"), std::string::npos) << v.output;
+    // The view's track.csv lists every planned frame; the dropped one as not tracked, no position.
+    const std::vector<TrackRow> rows = read_track_csv(out + "/track.csv");
+    ASSERT_EQ(rows.size(), 72u);
+    for (const TrackRow& r : rows) {
+        EXPECT_EQ(r.status == "pending", r.index == 30) << r.index << " " << r.status;
+        EXPECT_EQ(std::isfinite(r.u_px), r.index != 30) << r.index;
+    }
+}
+
 TEST_F(ViewTracking, RetrackFromAProjectionRestartsThere) {
     const std::string out = test::scratch_dir("view_tracking_rerun");
     const auto r = view(inputs() + " --out " + out + " --window-scale 2.5 --search-radius-px 6 --script " +

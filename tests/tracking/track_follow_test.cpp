@@ -145,6 +145,87 @@ TEST(TrackFollow, HalfWrittenFrameIsWaitedForAndAnEarlyEndTimesOut) {
     EXPECT_NE(s["follow"]["ended"].get<std::string>().find("no new frame for 2.0 s"), std::string::npos);
 }
 
+// positions() without the index: the same scan under two geometries numbers its frames apart.
+std::vector<std::string> without_index(std::vector<std::string> rows) {
+    for (std::string& r : rows) r = r.substr(r.find(',') + 1);
+    return rows;
+}
+
+// A scanner's awkward scan followed live: the gantry turning downwards and wrapping past 0°
+// (native frames 9, 8, ..., 0, 71, 70, ...), one frame never written (dropped) and one written
+// unreadable. The follower goes on without both once later frames are there (listed in
+// summary.json with why, no row), and tracks the rest exactly as the batch tracks the same scan
+// without them. Before, it waited for the dropped frame until the timeout and ended the scan there.
+TEST(TrackFollow, ADroppedAndAnUnreadableFrameAreSkippedOnAScanTurningDownPastZero) {
+    const std::string& d = small_phantom();
+    const std::string batch_dir = test::scratch_dir("follow_skip_batch"), live = test::scratch_dir("follow_skip_live"),
+                      out = test::scratch_dir("follow_skip_out");
+    const CbctGeometry native = read_geometry_json(d + "/geometry.json");
+    ASSERT_EQ(native.projections.size(), 72u);
+    std::vector<std::size_t> order;
+    for (int k = 9; k >= 0; --k) order.push_back(std::size_t(k));
+    for (int k = 71; k >= 58; --k) order.push_back(std::size_t(k));
+    constexpr std::size_t kDropped = 5, kUnreadable = 11;  // positions in `order`
+    CbctGeometry scan = native, kept = native;
+    scan.projections.clear();
+    kept.projections.clear();
+    const double dt = native.projections[1].time_s - native.projections[0].time_s;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+        ProjectionEntry e = native.projections[order[i]];
+        e.time_s = double(i) * dt;  // the scan's own clock
+        scan.projections.push_back(e);
+        if (i != kDropped && i != kUnreadable) kept.projections.push_back(e);
+    }
+    ASSERT_LT(scan.projections[10].angle_deg, scan.projections[9].angle_deg + 360.0);
+    ASSERT_GT(scan.projections[10].angle_deg, 300.0);  // past 0° downwards: 0°, then 355°
+    ASSERT_EQ(scan.projections[9].angle_deg, 0.0);
+    // The batch reads the kept frames from the phantom's folder.
+    write_geometry_json(batch_dir + "/geometry.json", [&] {
+        CbctGeometry b = kept;
+        for (ProjectionEntry& e : b.projections) e.file = (fs::path(d) / e.file).string();
+        return b;
+    }());
+    const test::RunResult rb = test::run_lungtrack("track " + case_args(d, batch_dir + "/geometry.json") +
+                                                   " --register-pose off --out " + batch_dir + "/out");
+    ASSERT_EQ(rb.exit_status, 0) << rb.output;
+
+    write_geometry_json(live + "/geometry.json", scan);
+    std::thread writer([&] {
+        for (std::size_t i = 0; i < order.size(); ++i) {
+            const fs::path to = fs::path(live) / scan.projections[i].file;
+            fs::create_directories(to.parent_path());
+            if (i == kDropped) continue;
+            const std::string bytes = i == kUnreadable ? std::string("not an image, and never one") : read_text(d + "/" + scan.projections[i].file);
+            std::ofstream(to, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+            std::this_thread::sleep_for(std::chrono::milliseconds(40));
+        }
+    });
+    const test::RunResult rf =
+        test::run_lungtrack("track " + case_args(d, live + "/geometry.json") + " --follow --timeout-s 20 --out " + out);
+    writer.join();
+    ASSERT_EQ(rf.exit_status, 0) << rf.output;
+    EXPECT_NE(rf.output.find("frame 5 skipped"), std::string::npos) << rf.output;
+    EXPECT_NE(rf.output.find("frame 11 skipped"), std::string::npos) << rf.output;
+    const std::vector<std::string> a = positions(batch_dir + "/out/track.csv"), b = positions(out + "/track.csv");
+    ASSERT_EQ(a.size(), order.size() - 2);
+    EXPECT_EQ(without_index(a), without_index(b));
+    for (const std::string& row : b) {  // neither skipped frame has a row
+        EXPECT_NE(row.rfind("5,", 0), 0u) << row;
+        EXPECT_NE(row.rfind("11,", 0), 0u) << row;
+    }
+    const nlohmann::json s = nlohmann::json::parse(read_text(out + "/summary.json"));
+    const auto& f = s["follow"];
+    EXPECT_EQ(f["tracked_frames"].get<int>(), int(order.size()) - 2);
+    EXPECT_EQ(f["ended"].get<std::string>(), "every planned frame tracked or skipped");
+    ASSERT_EQ(f["skipped_frames"].size(), 2u) << f.dump();
+    EXPECT_EQ(f["skipped_frames"][0]["index"].get<int>(), 5);
+    EXPECT_NE(f["skipped_frames"][0]["reason"].get<std::string>().find("not there yet"), std::string::npos) << f.dump();
+    EXPECT_EQ(f["skipped_frames"][1]["index"].get<int>(), 11);
+    const std::string why = f["skipped_frames"][1]["reason"].get<std::string>();
+    EXPECT_NE(why.find(scan.projections[kUnreadable].file), std::string::npos) << why;
+    EXPECT_EQ(why.find("not there yet"), std::string::npos) << why;
+}
+
 TEST(TrackFollow, ReplayRefusesWhatItCannotWriteFrameByFrame) {
     const std::string dir = test::scratch_dir("replay_stack");
     write_geometry_json(dir + "/geometry.json", test::stack_geometry(8, 8, 3, "stack.mha"));

@@ -130,6 +130,21 @@ int run(int argc, char** argv) {
         ImageF ncc_map;
         if (!r.intensified.px.empty() && !r.tumor_template.px.empty())
             be->search_images(r.tumor_template, r.intensified, RectI{}, 2.0, &ncc_map);
+        if (!ncc_map.px.empty()) {
+            int bx = 0, by = 0;
+            for (int y = 0; y < ncc_map.height; ++y)
+                for (int x = 0; x < ncc_map.width; ++x)
+                    if (ncc_map.at(x, y) > ncc_map.at(bx, by)) bx = x, by = y;
+            const double dx = t.u_px - r.u_px, dy = t.v_px - r.v_px;
+            std::printf("  map %dx%d best %d,%d = %.4f; truth at %+.1f,%+.1f:", ncc_map.width, ncc_map.height, bx, by,
+                        ncc_map.at(bx, by), dx, dy);
+            for (int k = 0; k <= 6; ++k) {
+                const int x = std::clamp(int(std::lround(bx + dx * k / 4.0)), 0, ncc_map.width - 1);
+                const int y = std::clamp(int(std::lround(by + dy * k / 4.0)), 0, ncc_map.height - 1);
+                std::printf(" %.3f", ncc_map.at(x, y));
+            }
+            std::printf("\n");
+        }
         write_png_preview(out + pre + "montage.png",
                           montage({r.window_image, crop(proj, r.first), r.intensified, r.tumor_template, ncc_map}, k),
                           0.5f, 1.0f);

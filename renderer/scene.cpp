@@ -13,6 +13,7 @@
 #include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "renderer/attenuation.h"
+#include "renderer/breathing_region.h"
 
 namespace lt {
 
@@ -218,11 +219,26 @@ Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_m
     s.full = make_mu_volume(hu_volume_to_mu(hu, mu_water_per_mm));
     s.tumor_free = make_mu_volume(hu_volume_to_mu(make_tumor_free_hu(hu, label), mu_water_per_mm));
     s.tumor_only = make_mu_volume(hu_volume_to_mu(make_tumor_only_hu(hu, label), mu_water_per_mm));
-    if (with_bone) s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
+    if (with_bone) {
+        const std::vector<std::uint8_t> region = breathing_region_of(s.tumor_free, label, mu_water_per_mm);
+        s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm, kStaticAnatomyHu, region.empty() ? nullptr : &region);
+    }
     return s;
 }
 
-MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, double min_hu) {
+std::vector<std::uint8_t> breathing_region_of(const MuVolume& tumor_free, const VolumeU8& label, double mu_water_per_mm) {
+    if (!tumor_free.built() || tumor_free.kept_size[0] != 0) throw std::logic_error("breathing region of a partial tumour-free volume");
+    std::vector<std::uint8_t> region = breathing_region(tumor_free.mu, mu_water_per_mm);
+    std::size_t in = 0, labelled = 0;
+    for (std::size_t i = 0; i < region.size() && i < label.voxels.size(); ++i)
+        if (label.voxels[i]) ++labelled, in += region[i];
+    if (!(2 * in > labelled)) region.clear();
+    return region;
+}
+
+MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, double min_hu,
+                          const std::vector<std::uint8_t>* breathing) {
+    if (breathing && breathing->size() != tumor_free.mu.voxels.size()) throw std::logic_error("breathing region of another grid");
     if (!tumor_free.built() || tumor_free.kept_size[0] != 0) throw std::logic_error("bone volume of a partial tumour-free volume");
     const VolumeF& tf = tumor_free.mu;
     const std::array<int, 3> n = tf.grid.size;
@@ -265,8 +281,13 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, do
         for (std::size_t q = 0; q < front.size(); ++q) fill[front[q]] = value[q], known[front[q]] = 1;
         todo.swap(next);
     }
-    // The bone, in place of the fill (one CT-sized buffer fewer to fault in: issue #15).
+    // The bone, in place of the fill (one CT-sized buffer fewer to fault in: issue #15); outside the
+    // breathing region the whole voxel.
     for (std::size_t i = 0; i < fill.size(); ++i) {
+        if (breathing && !(*breathing)[i]) {
+            fill[i] = tf.voxels[i];
+            continue;
+        }
         const float soft = known[i] ? fill[i] : float(mu_water_per_mm);
         fill[i] = tf.voxels[i] >= lo ? std::max(0.0f, tf.voxels[i] - soft) : 0.0f;
     }
@@ -294,7 +315,10 @@ Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_wa
         renderer_read_box(hu.grid.size, only.nz_min, only.nz_max, lo, kept);
     }
     s.tumor_only = convert_box(hu, label, true, 0.0f, lo, kept, mu_water_per_mm);
-    if (with_bone) s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm);
+    if (with_bone) {
+        const std::vector<std::uint8_t> region = breathing_region_of(s.tumor_free, label, mu_water_per_mm);
+        s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm, kStaticAnatomyHu, region.empty() ? nullptr : &region);
+    }
     return s;
 }
 

@@ -1,6 +1,8 @@
 // The planning scene: CT, tumour label and the three attenuation volumes the
 // tracker projects (full, tumour-free, tumour-only).
 #pragma once
+#include <cstdint>
+#include <vector>
 #include <array>
 
 #include "renderer/drr.h"
@@ -22,7 +24,8 @@ VolumeF make_tumor_only_hu(const VolumeF& hu, const VolumeU8& label);
 
 struct Scene {
     MuVolume full, tumor_free, tumor_only;
-    MuVolume bone;  // the static part of tumor_free (DrrMode::Bone); not built: none was made
+    MuVolume bone;  // the static part of tumor_free (DrrMode::Bone): the bone, and all that lies outside the
+                    // breathing region (make_bone_volume); not built: none was made
     std::array<int, 3> tumor_min{0, 0, 0}, tumor_max{-1, -1, -1};  // label bounding box (voxels)
     glm::dvec3 tumor_centroid_mm{0.0};
 
@@ -33,9 +36,17 @@ struct Scene {
 
 // What counts as static anatomy (HU): bone, not the soft tissue, lung and blood that breathe.
 constexpr double kStaticAnatomyHu = 150.0;
-// The bone of tumor_free: at voxels of at least `min_hu`, their excess over their surroundings
-// (the non-bone mu grown into the bone from its surface, water deeper in); zero elsewhere.
-MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm = 0.0193, double min_hu = kStaticAnatomyHu);
+// The static part of tumor_free, what the breathing reference keeps still: at voxels of at least
+// `min_hu` (bone), their excess over their surroundings (the non-bone mu grown into the bone from
+// its surface, water deeper in); where `breathing` (one byte per voxel, renderer/breathing_region.h)
+// is given and 0, the whole voxel (the chest wall, the mediastinum, the back do not breathe with
+// the lung); zero elsewhere.
+MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm = 0.0193, double min_hu = kStaticAnatomyHu,
+                          const std::vector<std::uint8_t>* breathing = nullptr);
+// The breathing region of tumor_free for make_bone_volume (renderer/breathing_region.h), or empty
+// when the lungs cannot be told from the air around the patient (most of the label's voxels
+// outside it: a CT cropped through the lungs), where everything but the bone breathes as before.
+std::vector<std::uint8_t> breathing_region_of(const MuVolume& tumor_free, const VolumeU8& label, double mu_water_per_mm);
 
 // The label's bounding box (voxels), its centroid (mean voxel centre, mm) and the three
 // mu volumes. UsageError when the label is empty or not on the CT's grid.

@@ -45,7 +45,14 @@ Fit fit_at(const ImageF& proj, const ImageF& bone, const ImageF& soft, const Rec
             if (exclude.contains_point(px, py)) continue;
             double v;
             glm::dvec2 g;
-            if (!sample(soft, px - d.x, py - d.y, v, g)) continue;
+            // Read as breathing_reference reads it, clamped to the border (no slope across it): every
+            // displacement's cost is over the same pixels, so costs compare. Leaving out the pixels a
+            // shift moves past the border favoured large shifts that dropped the worst-fitting ones.
+            const double sx = px - d.x, sy = py - d.y;
+            const double cx = std::clamp(sx, 0.0, soft.width - 1.0), cy = std::clamp(sy, 0.0, soft.height - 1.0);
+            sample(soft, cx, cy, v, g);
+            if (cx != sx) g.x = 0.0;
+            if (cy != sy) g.y = 0.0;
             const std::size_t i = std::size_t(y) * region.w + x;
             ref[i] = bone.at(px, py) + v;
             grad[i] = g;

@@ -1,8 +1,10 @@
 // A tumour-free reference that follows the breathing (issue #12): the planning CT's static
-// anatomy (bone: spine, ribs, and everything else dense; it does not breathe) stays where the
-// bony first search put it, the rest (lung, vessels, heart, diaphragm, soft tissue) is shifted
-// by one 2D breathing displacement measured on the projection itself, around the tumour (never
-// on it). The subtraction then cancels the moved heart border, diaphragm and vessels that a
+// anatomy (bone: spine, ribs, and everything else dense; and all that lies outside the lungs:
+// chest wall, mediastinum, back, renderer/breathing_region.h) stays where the bony first search
+// put it, the rest (the lungs with their vessels, the pleura and the diaphragm's dome beside them)
+// is shifted by one 2D breathing displacement measured on the projection itself, around the tumour
+// (never on it). Moving the static soft tissue too was the largest error left on the clinical
+// realistic series: a lateral ray crosses the still mediastinum as well as both breathing lungs. The subtraction then cancels the moved heart border, diaphragm and vessels that a
 // static reference leaves as arcs beside the tumour, without doubling the bone's edges (which
 // moving the whole reference with the tumour did). Nothing here knows how the patient breathes:
 // the displacement is what the projection shows, fitted by least squares.
@@ -34,8 +36,9 @@ ImageF breathing_reference(const ImageF& bone, const ImageF& soft, glm::dvec2 sh
 // The displacement of `soft` that makes bone + soft(x - d) explain `proj` best over `region`
 // less `exclude` (all images the same size, rects in their pixels), up to a per-frame intensity
 // model (tracking/intensify.h's quadratic + plane). Gauss-Newton from each of `starts` (and
-// from zero), the lowest cost kept; pixels whose shifted source falls outside the image are left
-// out. The static reference wins ties: a displacement is kept only if it lowers the cost.
+// from zero), the lowest cost kept; the soft part is read clamped to its border, as
+// breathing_reference reads it, so every displacement is scored over the same pixels. The static
+// reference wins ties: a displacement is kept only if it lowers the cost.
 BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
                                         const RectI& region, const RectI& exclude,
                                         const std::vector<glm::dvec2>& starts,

@@ -52,9 +52,9 @@ std::size_t untrusted(const std::vector<TrackResult>& results) {
 std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const VolumeU8& label, const CbctGeometry& geometry,
                                                  const BackendChoice& choice, const TrackerOptions& topt) {
     auto s = std::make_unique<TrackerStack>();
-    const bool bone = topt.breathing_reference;  // only the breathing reference reads it
-    s->scene = choice.kind == BackendKind::Cpu ? make_tracking_scene(ct, label, kMuWaterPerMm, bone)
-                                               : make_scene(ct, label, kMuWaterPerMm, bone);
+    const bool breathing = topt.breathing_reference;  // only the breathing reference reads it
+    s->scene = choice.kind == BackendKind::Cpu ? make_tracking_scene(ct, label, kMuWaterPerMm, breathing)
+                                               : make_scene(ct, label, kMuWaterPerMm, breathing);
     s->backend = make_backend(s->scene, choice);
     s->tracker = std::make_unique<Tracker>(*s->backend, s->scene, geometry, topt);
     return s;

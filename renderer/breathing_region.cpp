@@ -62,9 +62,9 @@ void dilate_axis(std::vector<std::uint8_t>& m, const std::array<int, 3>& n, int 
     // Rows of `len` bytes, `count` of them along the axis: y within each slice (slices in
     // parallel), z over whole slices (output slices in parallel).
     const auto or_rows = [&](std::uint8_t* base, const std::uint8_t* in, std::size_t len, int count, int j) {
-        std::uint8_t* out = base + std::size_t(j) * len;
+        std::uint8_t* __restrict out = base + std::size_t(j) * len;
         for (int k = std::max(0, j - r); k <= std::min(count - 1, j + r); ++k) {
-            const std::uint8_t* src = in + std::size_t(k) * len;
+            const std::uint8_t* __restrict src = in + std::size_t(k) * len;  // a copy: never `out`
             for (std::size_t i = 0; i < len; ++i) out[i] |= src[i];
         }
     };
@@ -123,10 +123,12 @@ std::vector<std::uint8_t> breathing_region(const VolumeF& mu, double mu_water_pe
                 for (int j = 0; j < n[1]; ++j) {
                     const float* row = mu.voxels.data() + (std::size_t(k) * std::size_t(n[1]) + std::size_t(j)) * std::size_t(n[0]);
                     const std::size_t crow = std::size_t(j / f[1]) * std::size_t(cn[0]);
-                    for (int i = 0; i < n[0]; ++i) {
-                        const float v = row[i];
-                        sum[crow + std::size_t(i / f[0])] += std::isfinite(v) ? v : mu_water_per_mm;  // NaN: not thin
-                        ++cnt[crow + std::size_t(i / f[0])];
+                    for (int ci = 0; ci < cn[0]; ++ci) {
+                        const int i0 = ci * f[0], i1 = std::min(n[0], i0 + f[0]);
+                        float acc = 0.0f;
+                        for (int i = i0; i < i1; ++i) acc += std::isfinite(row[i]) ? row[i] : float(mu_water_per_mm);  // NaN: not thin
+                        sum[crow + std::size_t(ci)] += acc;
+                        cnt[crow + std::size_t(ci)] += i1 - i0;
                     }
                 }
             std::uint8_t* s = c.data() + std::size_t(ck) * cslice;
@@ -147,7 +149,10 @@ std::vector<std::uint8_t> breathing_region(const VolumeF& mu, double mu_water_pe
             for (int j = 0; j < n[1]; ++j) {
                 std::uint8_t* out = m.data() + (std::size_t(k) * std::size_t(n[1]) + std::size_t(j)) * std::size_t(n[0]);
                 const std::uint8_t* in = c.data() + (std::size_t(k / f[2]) * std::size_t(cn[1]) + std::size_t(j / f[1])) * std::size_t(cn[0]);
-                for (int i = 0; i < n[0]; ++i) out[i] = in[i / f[0]];
+                for (int ci = 0; ci < cn[0]; ++ci) {
+                    const int i0 = ci * f[0], i1 = std::min(n[0], i0 + f[0]);
+                    std::fill(out + i0, out + i1, in[ci]);
+                }
             }
     });
     return m;

@@ -214,14 +214,14 @@ MuVolume convert_box(const VolumeF& hu, const VolumeU8& label, bool keep_label, 
 
 }  // namespace
 
-Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm, bool with_bone) {
+Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm, bool with_breathing) {
     Scene s = scene_without_volumes(hu, label);
     s.full = make_mu_volume(hu_volume_to_mu(hu, mu_water_per_mm));
     s.tumor_free = make_mu_volume(hu_volume_to_mu(make_tumor_free_hu(hu, label), mu_water_per_mm));
     s.tumor_only = make_mu_volume(hu_volume_to_mu(make_tumor_only_hu(hu, label), mu_water_per_mm));
-    if (with_bone) {
+    if (with_breathing) {
         const std::vector<std::uint8_t> region = breathing_region_of(s.tumor_free, label, mu_water_per_mm);
-        s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm, kStaticAnatomyHu, region.empty() ? nullptr : &region);
+        s.breathing = make_breathing_volume(s.tumor_free, mu_water_per_mm, kStaticAnatomyHu, region.empty() ? nullptr : &region);
     }
     return s;
 }
@@ -236,10 +236,10 @@ std::vector<std::uint8_t> breathing_region_of(const MuVolume& tumor_free, const 
     return region;
 }
 
-MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, double min_hu,
-                          const std::vector<std::uint8_t>* breathing) {
-    if (breathing && breathing->size() != tumor_free.mu.voxels.size()) throw std::logic_error("breathing region of another grid");
-    if (!tumor_free.built() || tumor_free.kept_size[0] != 0) throw std::logic_error("bone volume of a partial tumour-free volume");
+MuVolume make_breathing_volume(const MuVolume& tumor_free, double mu_water_per_mm, double min_hu,
+                               const std::vector<std::uint8_t>* region) {
+    if (region && region->size() != tumor_free.mu.voxels.size()) throw std::logic_error("breathing region of another grid");
+    if (!tumor_free.built() || tumor_free.kept_size[0] != 0) throw std::logic_error("breathing volume of a partial tumour-free volume");
     const VolumeF& tf = tumor_free.mu;
     const std::array<int, 3> n = tf.grid.size;
     const float lo = float(mu_water_per_mm * (1.0 + min_hu / 1000.0));
@@ -281,15 +281,16 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, do
         for (std::size_t q = 0; q < front.size(); ++q) fill[front[q]] = value[q], known[front[q]] = 1;
         todo.swap(next);
     }
-    // The bone, in place of the fill (one CT-sized buffer fewer to fault in: issue #15); outside the
-    // breathing region the whole voxel.
+    // What breathes, in place of the fill (one CT-sized buffer fewer to fault in: issue #15): less
+    // the bone's excess (at most the voxel), nothing outside the region. Sparse (the lungs: about 9 %
+    // of a clinical CT's voxels), so its DRR skips the empty blocks.
     for (std::size_t i = 0; i < fill.size(); ++i) {
-        if (breathing && !(*breathing)[i]) {
-            fill[i] = tf.voxels[i];
+        if (region && !(*region)[i]) {
+            fill[i] = 0.0f;
             continue;
         }
         const float soft = known[i] ? fill[i] : float(mu_water_per_mm);
-        fill[i] = tf.voxels[i] >= lo ? std::max(0.0f, tf.voxels[i] - soft) : 0.0f;
+        fill[i] = tf.voxels[i] >= lo ? std::min(tf.voxels[i], soft) : tf.voxels[i];
     }
     VolumeF mu;
     mu.grid = tf.grid;
@@ -297,7 +298,7 @@ MuVolume make_bone_volume(const MuVolume& tumor_free, double mu_water_per_mm, do
     return make_mu_volume(std::move(mu));
 }
 
-Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm, bool with_bone) {
+Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm, bool with_breathing) {
     Scene s = scene_without_volumes(hu, label);
     s.full.mu.grid = hu.grid;  // geometry only: the tracker never projects the full CT
     s.full.kept_size = {0, 0, 0};
@@ -315,9 +316,9 @@ Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_wa
         renderer_read_box(hu.grid.size, only.nz_min, only.nz_max, lo, kept);
     }
     s.tumor_only = convert_box(hu, label, true, 0.0f, lo, kept, mu_water_per_mm);
-    if (with_bone) {
+    if (with_breathing) {
         const std::vector<std::uint8_t> region = breathing_region_of(s.tumor_free, label, mu_water_per_mm);
-        s.bone = make_bone_volume(s.tumor_free, mu_water_per_mm, kStaticAnatomyHu, region.empty() ? nullptr : &region);
+        s.breathing = make_breathing_volume(s.tumor_free, mu_water_per_mm, kStaticAnatomyHu, region.empty() ? nullptr : &region);
     }
     return s;
 }

@@ -19,7 +19,7 @@ public:
     GlBackend(const Scene& scene, GlContext& ctx, const GlBackendOptions& opts, std::unique_ptr<GlContext> owned)
         : owned_(std::move(owned)), ctx_(ctx), opts_(opts), drr_(ctx), ncc_(ctx), ops_(ctx),
           full_(scene.full), tumor_free_(scene.tumor_free), tumor_only_(scene.tumor_only),
-          bone_(scene.bone.built() ? GlVolume(scene.bone) : GlVolume()), bone_built_(scene.bone.built()) {
+          breathing_(scene.breathing.built() ? GlVolume(scene.breathing) : GlVolume()), breathing_built_(scene.breathing.built()) {
         ctx_.check("GL backend: scene upload");
     }
 
@@ -45,11 +45,11 @@ public:
     }
 
     BackendImage render_drr(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
-        if (mode == DrrMode::Bone && !bone_built_) throw std::logic_error("GL backend: the scene has no bone volume");
+        if (mode == DrrMode::Breathing && !breathing_built_) throw std::logic_error("GL backend: the scene has no breathing volume");
         const GlVolume& v = mode == DrrMode::Full        ? full_
                             : mode == DrrMode::TumorFree ? tumor_free_
                             : mode == DrrMode::TumorOnly ? tumor_only_
-                                                         : bone_;
+                                                         : breathing_;
         DrrOptions o;
         o.method = opts_.drr_method;
         o.step_vox = opts_.step_vox;
@@ -173,8 +173,8 @@ private:
     GlDrr drr_;
     GlNcc ncc_;
     GlImageOps ops_;
-    GlVolume full_, tumor_free_, tumor_only_, bone_;
-    bool bone_built_ = false;
+    GlVolume full_, tumor_free_, tumor_only_, breathing_;
+    bool breathing_built_ = false;
     std::map<long, Slot> images_;
     std::vector<Slot> free_;  // released images' buffers, reused by size
     long next_id_ = 0;

@@ -149,7 +149,7 @@ struct Tracker::Frame {
     RectI W;                  // matching window on the DRR
     BackendImage window;      // tumour-free DRR over W
     BackendImage proj;        // the projection
-    ImageF bone_host, soft_host;  // the window's static and breathing parts (breathing_reference)
+    ImageF still_host, soft_host;  // the window's static and breathing parts (breathing_reference)
     RectI corridor;           // where the tumour is expected: T's top-left positions (window pixels)
     RectI allowed;            // T's top-left positions the allowed region holds (window pixels)
     double time_s = 0.0;
@@ -298,30 +298,31 @@ glm::dvec2 Tracker::align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exc
     return s;
 }
 
-// The breathing reference over `region` (window pixels): the tumour-free window's bone still and
-// the rest moved by the displacement the projection at anatomy shift s shows around the tumour
-// (outside `exclude`; Gauss-Newton from zero and from `start`, the tumour's own displacement).
-// Computed on the host from the backend's images.
+// The breathing reference over `region` (window pixels): the tumour-free window's still part kept
+// and its breathing part (the lungs) moved by the displacement the projection at anatomy shift s
+// shows around the tumour (outside `exclude`; Gauss-Newton from zero and from `start`, the
+// tumour's own displacement). Computed on the host from the backend's images.
 BackendImage Tracker::breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, const RectI& region,
                                        const RectI& exclude, glm::dvec2 start) {
-    if (f.bone_host.px.empty()) {
-        // The bone at half resolution (a quarter of a DRR): what it lacks of the bone's detail
-        // stays in the soft part, which is exact where the displacement is zero.
+    if (f.still_host.px.empty()) {
+        // The breathing part at half resolution (a quarter of a DRR, of a sparse volume): what it
+        // lacks of the lungs' finest detail stays in the still part, which is exact where the
+        // displacement is zero.
         const ViewGeometry cv = binned_view(f.view, 2);
         const RectI cw = coarse_rect(f.W, 2).intersect(RectI{0, 0, cv.cols, cv.rows});
-        const ImageF coarse = backend_.download(backend_.render_drr(DrrMode::Bone, cv, cw));
-        f.bone_host = upsample2(coarse, 0.5 * (f.W.x - 0.5) - cw.x, 0.5 * (f.W.y - 0.5) - cw.y, f.ww, f.wh);
-        f.soft_host = backend_.download(f.window);
-        for (std::size_t i = 0; i < f.soft_host.px.size(); ++i) f.soft_host.px[i] -= f.bone_host.px[i];
+        const ImageF coarse = backend_.download(backend_.render_drr(DrrMode::Breathing, cv, cw));
+        f.soft_host = upsample2(coarse, 0.5 * (f.W.x - 0.5) - cw.x, 0.5 * (f.W.y - 0.5) - cw.y, f.ww, f.wh);
+        f.still_host = backend_.download(f.window);
+        for (std::size_t i = 0; i < f.still_host.px.size(); ++i) f.still_host.px[i] -= f.soft_host.px[i];
     }
     const ImageF proj = backend_.download(backend_.crop_bilinear(f.proj, f.W.x + s.x, f.W.y + s.y, f.ww, f.wh));
     BreathingShiftOptions o;
     o.max_shift_px = std::max(f.room_u, f.room_v);
     std::vector<glm::dvec2> starts{start};
     if (r.breathing_shift_px != glm::dvec2(0.0)) starts.push_back(r.breathing_shift_px);  // the last pass's
-    const BreathingShift b = measure_breathing_shift(proj, f.bone_host, f.soft_host, region, exclude, starts, o);
+    const BreathingShift b = measure_breathing_shift(proj, f.still_host, f.soft_host, region, exclude, starts, o);
     r.breathing_shift_px = b.ok ? b.shift_px : glm::dvec2(0.0);
-    const ImageF ref = breathing_reference(f.bone_host, f.soft_host, r.breathing_shift_px);
+    const ImageF ref = breathing_reference(f.still_host, f.soft_host, r.breathing_shift_px);
     return backend_.upload(crop_bilinear(ref, region.x, region.y, region.w, region.h));
 }
 

@@ -54,7 +54,7 @@ TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
     EXPECT_NE(gl->name().find("gl"), std::string::npos);
     const ViewGeometry view = ViewGeometry::make(c.geometry, std::size_t(7));
     const RectI roi{20, 30, 70, 50};
-    for (DrrMode m : {DrrMode::Full, DrrMode::TumorFree, DrrMode::TumorOnly, DrrMode::Bone}) {
+    for (DrrMode m : {DrrMode::Full, DrrMode::TumorFree, DrrMode::TumorOnly, DrrMode::Breathing}) {
         const ImageF a = gl->render_drr_image(m, view, roi), b = cpu.render_drr_image(m, view, roi);
         ASSERT_EQ(a.width, b.width);
         double d2 = 0.0, b2 = 0.0;

@@ -1,7 +1,7 @@
 // Where the anatomy breathes (renderer/breathing_region.h) on an analytic thorax: air around a
 // body, two lungs with a vessel through one, a mediastinum and a spine between them. The lungs,
 // the vessel and a margin are in the region; the chest wall, the mediastinum, the spine and the
-// air around the body are not. The static volume (renderer/scene.h) keeps whole what lies outside.
+// air around the body are not. The breathing volume (renderer/scene.h) holds nothing outside.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -85,7 +85,7 @@ TEST(BreathingRegion, TheLungsWithTheirVesselsBreatheTheWallMediastinumAndSpineD
         EXPECT_EQ(rf[t.at(p.x, p.y, p.z)], r[t.at(p.x, p.y, p.z)]) << p.x << " " << p.y << " " << p.z;
 }
 
-TEST(BreathingRegion, TheStaticVolumeKeepsWhatLiesOutsideWholeAndOnlyTheBoneInside) {
+TEST(BreathingRegion, OnlyWhatLiesInsideBreathesLessItsBone) {
     const Thorax t = make_thorax();
     VolumeU8 label;
     label.grid = t.hu.grid;
@@ -93,17 +93,18 @@ TEST(BreathingRegion, TheStaticVolumeKeepsWhatLiesOutsideWholeAndOnlyTheBoneInsi
     label.voxels[t.at(45, 0, 0)] = 1;  // a tumour in the right lung
     const Scene s = make_scene(t.hu, label, kMuW, true);
     const VolumeF& tf = s.tumor_free.mu;
-    const VolumeF& still = s.bone.mu;
-    // Outside: the whole voxel (wall, mediastinum, spine); inside, lung: none of it.
+    const VolumeF& moving = s.breathing.mu;
+    // Outside: nothing breathes (wall, mediastinum, spine); inside, the lung and its vessel whole.
     for (const glm::dvec3 p : {glm::dvec3(-75, 0, 0), glm::dvec3(0, 0, 0), glm::dvec3(0, -45, 0), glm::dvec3(0, 30, 0)})
-        EXPECT_FLOAT_EQ(still.voxels[t.at(p.x, p.y, p.z)], tf.voxels[t.at(p.x, p.y, p.z)]) << p.x << " " << p.y;
-    EXPECT_FLOAT_EQ(still.voxels[t.at(-45, 0, 0)], 0.0f);
-    EXPECT_FLOAT_EQ(still.voxels[t.at(-45, 5, 0)], 0.0f);  // the vessel breathes with its lung
-    // Without the region (make_bone_volume alone): only the spine's excess, nothing of the wall.
-    const MuVolume bone = make_bone_volume(s.tumor_free, kMuW);
-    EXPECT_FLOAT_EQ(bone.mu.voxels[t.at(-75, 0, 0)], 0.0f);
-    EXPECT_GT(bone.mu.voxels[t.at(0, 30, 0)], 0.0f);
-    EXPECT_LT(bone.mu.voxels[t.at(0, 30, 0)], tf.voxels[t.at(0, 30, 0)]);
+        EXPECT_FLOAT_EQ(moving.voxels[t.at(p.x, p.y, p.z)], 0.0f) << p.x << " " << p.y;
+    for (const glm::dvec3 p : {glm::dvec3(-45, 0, 0), glm::dvec3(-45, 5, 0), glm::dvec3(45, 10, -10)})
+        EXPECT_FLOAT_EQ(moving.voxels[t.at(p.x, p.y, p.z)], tf.voxels[t.at(p.x, p.y, p.z)]) << p.x << " " << p.y;
+    EXPECT_GT(moving.voxels[t.at(-45, 0, 0)], 0.0f);
+    // Without the region (make_breathing_volume alone): all but the spine's excess breathes.
+    const MuVolume all = make_breathing_volume(s.tumor_free, kMuW);
+    EXPECT_FLOAT_EQ(all.mu.voxels[t.at(-75, 0, 0)], tf.voxels[t.at(-75, 0, 0)]);
+    EXPECT_GT(all.mu.voxels[t.at(0, 30, 0)], 0.0f);
+    EXPECT_LT(all.mu.voxels[t.at(0, 30, 0)], tf.voxels[t.at(0, 30, 0)]);
 }
 
 TEST(BreathingRegion, ACtCroppedThroughTheLungsFallsBackToMovingAllButTheBone) {
@@ -115,8 +116,9 @@ TEST(BreathingRegion, ACtCroppedThroughTheLungsFallsBackToMovingAllButTheBone) {
     label.voxels[t.at(45, 0, 0)] = 1;
     const Scene s = make_scene(t.hu, label, kMuW, true);
     EXPECT_TRUE(breathing_region_of(s.tumor_free, label, kMuW).empty());
-    EXPECT_FLOAT_EQ(s.bone.mu.voxels[t.at(0, 0, 0)], 0.0f);  // the mediastinum moves, as before
-    EXPECT_GT(s.bone.mu.voxels[t.at(0, 30, 0)], 0.0f);
+    // The mediastinum breathes, as before the region; the spine's excess does not.
+    EXPECT_FLOAT_EQ(s.breathing.mu.voxels[t.at(0, 0, 0)], s.tumor_free.mu.voxels[t.at(0, 0, 0)]);
+    EXPECT_LT(s.breathing.mu.voxels[t.at(0, 30, 0)], s.tumor_free.mu.voxels[t.at(0, 30, 0)]);
 }
 
 }  // namespace

@@ -127,9 +127,9 @@ TEST(BreathingReference, ZeroShiftIsBonePlusSoftAndAnIntegerShiftMovesOnlyTheSof
         }
 }
 
-// The bone volume: a rib (1000 HU) in lung (-800 HU) beside soft tissue. Bone keeps its excess over
-// what surrounds it, so the rest (what breathes) is lung at the rib and has no hole there.
-TEST(BreathingReference, TheBoneVolumeIsTheExcessOverItsSurroundings) {
+// The breathing volume: a rib (1000 HU) in lung (-800 HU) beside soft tissue. The bone keeps its
+// excess over what surrounds it out of what breathes, so what breathes is lung at the rib, no hole.
+TEST(BreathingReference, TheBreathingVolumeIsLessTheBonesExcessOverItsSurroundings) {
     const double mu_w = 0.0193;
     auto mu = [&](double hu) { return float(mu_w * (1.0 + hu / 1000.0)); };
     VolumeF v;
@@ -142,13 +142,14 @@ TEST(BreathingReference, TheBoneVolumeIsTheExcessOverItsSurroundings) {
             at(5, j, k) = at(6, j, k) = mu(1000);  // the rib: a slab two voxels thick, in lung
         }
     const MuVolume tf = make_mu_volume(v);
-    const MuVolume bone = make_bone_volume(tf, mu_w);
-    ASSERT_TRUE(bone.built());
+    const MuVolume breathing = make_breathing_volume(tf, mu_w);
+    ASSERT_TRUE(breathing.built());
     for (int k = 0; k < 8; ++k)
         for (int j = 0; j < 10; ++j)
             for (int i = 0; i < 12; ++i) {
-                const float b = bone.mu.voxels[(std::size_t(k) * 10 + j) * 12 + i];
-                const float expect = (i == 5 || i == 6) ? mu(1000) - mu(-800) : 0.0f;
+                const std::size_t q = (std::size_t(k) * 10 + j) * 12 + i;
+                const float b = breathing.mu.voxels[q];
+                const float expect = (i == 5 || i == 6) ? mu(-800) : v.voxels[q];
                 ASSERT_NEAR(b, expect, 1e-7) << i << "," << j << "," << k;
             }
 }

@@ -66,9 +66,13 @@ protected:
                 glm::dvec2 cr;
                 fine.project(view.pixel_to_world(roi.x + x, roi.y + y), cr);
                 double v = 0.0;
-                // The analytic anatomy is all bone (nothing breathes); Bone has no tumour.
+                // The analytic anatomy is all bone: nothing breathes.
+                if (mode == DrrMode::Breathing) {
+                    out.at(x, y) = 0.0f;
+                    continue;
+                }
                 if (mode != DrrMode::TumorOnly) v += free_(cr.x, cr.y);
-                if (mode != DrrMode::TumorFree && mode != DrrMode::Bone) v += only_(cr.x, cr.y);
+                if (mode != DrrMode::TumorFree) v += only_(cr.x, cr.y);
                 out.at(x, y) = float(v);
             }
         ++renders;

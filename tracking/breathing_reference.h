@@ -1,12 +1,13 @@
 // A tumour-free reference that follows the breathing (issue #12): the planning CT's static
 // anatomy (bone: spine, ribs, and everything else dense; and all that lies outside the lungs:
-// chest wall, mediastinum, back, renderer/breathing_region.h) stays where the bony first search
-// put it, the rest (the lungs with their vessels, the pleura and the diaphragm's dome beside them)
+// chest wall, mediastinum, heart, back; renderer/breathing_region.h) stays where the bony first
+// search put it, the rest (the lungs with their vessels, the pleura and the diaphragm's dome beside them)
 // is shifted by one 2D breathing displacement measured on the projection itself, around the tumour
 // (never on it). Moving the static soft tissue too was the largest error left on the clinical
-// realistic series: a lateral ray crosses the still mediastinum as well as both breathing lungs. The subtraction then cancels the moved heart border, diaphragm and vessels that a
-// static reference leaves as arcs beside the tumour, without doubling the bone's edges (which
-// moving the whole reference with the tumour did). Nothing here knows how the patient breathes:
+// realistic series: a lateral ray crosses the still mediastinum as well as both breathing lungs.
+// The subtraction then cancels the moved vessels and diaphragm that a static reference leaves as
+// arcs beside the tumour, without doubling the bone's edges (which moving the whole reference
+// with the tumour did). Nothing here knows how the patient breathes:
 // the displacement is what the projection shows, fitted by least squares.
 #pragma once
 #include <vector>

@@ -93,6 +93,7 @@ nlohmann::json tracker_settings(const TrackerOptions& o) {
             {"refine_alignment", o.refine_alignment},
             {"passes", o.passes},
             {"local_fit", o.local_fit},
+            {"local_anatomy", o.local_anatomy},
             {"follow_tumor", o.follow_tumor},
             {"breathing_reference", o.breathing_reference},
             {"breathing_choose", o.breathing_choose}};

@@ -152,6 +152,8 @@ struct Tracker::Frame {
     ImageF still_host, soft_host;  // the window's static and breathing parts (breathing_reference)
     RectI corridor;           // where the tumour is expected: T's top-left positions (window pixels)
     RectI allowed;            // T's top-left positions the allowed region holds (window pixels)
+    bool local = false;       // the anatomy shift is the region's (local_anatomy), not the window's ...
+    glm::dvec2 window_shift{0.0};  // ... which is this (the first search's), what the anatomy prediction follows
     double time_s = 0.0;
 };
 
@@ -287,10 +289,34 @@ NccPeak Tracker::first_search(Frame& f, TrackResult& r) {
     return peak;
 }
 
-// Gauss-Newton anatomy alignment: pass 1 leaves out everything the tumour may cover (when
-// enough remains), later passes only the box where it was found.
-glm::dvec2 Tracker::align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass) {
+// The anatomy shift of the second search's region (the tumour's neighbourhood, window pixels)
+// where it is smaller than the matching window: the region's tumour-free DRR searched within the
+// search radius of the window's shift. A window larger than the neighbourhood (window scale 3-4)
+// is matched mostly by anatomy that moves otherwise (diaphragm, heart, body outline): on the
+// realistic small phantom its shift was up to 10 px off the tumour's surroundings.
+glm::dvec2 Tracker::local_anatomy_shift(const Frame& f, glm::dvec2 s, const RectI& region, const BackendImage& region_drr) {
+    const int R = opts_.search_radius_px;
+    const RectI all{0, 0, f.view.cols - region.w + 1, f.view.rows - region.h + 1};
+    const int x = f.W.x + region.x + int(std::lround(s.x)), y = f.W.y + region.y + int(std::lround(s.y));
+    const RectI cand = RectI{x - R, y - R, 2 * R + 1, 2 * R + 1}.intersect(all);
+    if (cand.empty()) return s;
+    const NccPeak p = backend_.search(region_drr, f.proj, cand, std::max(3.0, 0.2 * std::min(region.w, region.h)));
+    return p.valid ? p.subpixel - glm::dvec2(f.W.x + region.x, f.W.y + region.y) : s;
+}
+
+// Gauss-Newton anatomy alignment. Over the whole window, pass 1 leaves out everything the tumour
+// may cover (when enough remains), later passes only the box where it was found. With
+// `local`, over the region alone (region_drr: the window's DRR there), leaving out the found box,
+// and only after pass 1 (the region is what the tumour may cover).
+glm::dvec2 Tracker::align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass, bool local,
+                                  const RectI& region, const BackendImage& region_drr) {
     if (!opts_.refine_alignment) return s;
+    if (local) {
+        if (pass == 0) return s;
+        const RectI Wr{f.W.x + region.x, f.W.y + region.y, region.w, region.h};
+        return refine_alignment(backend_, f.proj, Wr, region_drr, s,
+                                RectI{exclude.x - region.x, exclude.y - region.y, exclude.w, exclude.h}, 4);
+    }
     const RectI& c = f.corridor;
     const RectI reach{c.x, c.y, c.w + f.T.w - 1, c.h + f.T.h - 1};
     const bool enough = double(f.ww) * f.wh - double(reach.w) * reach.h >= 0.3 * double(f.ww) * f.wh;
@@ -410,7 +436,8 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
     const Ray ray = v.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
     e.model_distance = guard_.model_distance(ray.origin_mm, ray.dir);
     e.model = !(e.model_distance > opts_.guard.model_sigmas);
-    e.anatomy = r.full_search || !(glm::length(s - anatomy_.predicted_px()) * mm_per_px > opts_.anatomy_tolerance_mm);
+    const glm::dvec2 window_shift = f.local ? f.window_shift : s;  // what the prediction is of
+    e.anatomy = r.full_search || !(glm::length(window_shift - anatomy_.predicted_px()) * mm_per_px > opts_.anatomy_tolerance_mm);
     // The peak's own disc: the second search's exclusion (half the template's side), or where the
     // corridor is too narrow to leave a background beyond it (a 10 mm margin), the peak's half
     // width (a quarter of the side).
@@ -432,7 +459,7 @@ void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool f
     lost_ = first_weak;
     if (!first_weak && e.anatomy) {
         if (r.full_search) anatomy_.restart();  // a recovery starts a new history
-        anatomy_.add(s);
+        anatomy_.add(f.local ? f.window_shift : s);  // the window's shift: what the first search looks for
     }
     untrusted_run_ = trusted ? 0 : untrusted_run_ + 1;
     if (trusted) {
@@ -477,9 +504,13 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
     glm::dvec2 tumor_rel = predicted_tumor_px;  // where the tumour is, relative to the anatomy
     // The static reference: the tumour-free window over the region, the same on every pass.
     const BackendImage still_ref = backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
+    const bool local = opts_.local_anatomy && (region.w < f.ww || region.h < f.wh);
+    f.local = local;
+    f.window_shift = s;
+    if (local) s = local_anatomy_shift(f, s, region, still_ref);
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
         auto t0 = Clock::now();
-        s = align_anatomy(f, s, excluded, pass);
+        s = align_anatomy(f, s, excluded, pass, local, region, still_ref);
         const bool last = pass + 1 == std::max(1, opts_.passes);
         // The breathing reference on the last pass (or every one), where the tumour's place is known best.
         const BackendImage ref = opts_.breathing_reference && (last || opts_.breathing_every_pass)

@@ -53,6 +53,9 @@ struct TrackerOptions {
     bool refine_alignment = true;    // Gauss-Newton anatomy alignment outside the tumour box
     int passes = 2;                  // intensify + second search, re-excluding the found tumour
     bool local_fit = true;           // intensify only the second search's region (corridor + template)
+    bool local_anatomy = true;       // ... and take the anatomy shift there, where that region is smaller
+                                     // than the matching window (window scale 3-4): the window finds the
+                                     // anatomy, the tumour's neighbourhood says how it moved
     bool breathing_reference = true; // subtract a reference whose soft anatomy follows the breathing seen in
                                      // the projection, the bone kept still (tracking/breathing_reference.h);
                                      // needs the scene's bone volume
@@ -136,7 +139,9 @@ private:
     std::size_t choose_placement(const Frame& f, TrackResult& r, const std::vector<int>& xs, const std::vector<int>& ys);
     NccPeak first_search(Frame& f, TrackResult& r);
     RectI full_search_candidates(const Frame& f, const RectI& all) const;
-    glm::dvec2 align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass);
+    glm::dvec2 local_anatomy_shift(const Frame& f, glm::dvec2 s, const RectI& region, const BackendImage& region_drr);
+    glm::dvec2 align_anatomy(const Frame& f, glm::dvec2 s, const RectI& exclude, int pass, bool local,
+                             const RectI& region, const BackendImage& region_drr);
     BackendImage breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, const RectI& region, const RectI& exclude,
                                   glm::dvec2 start);
     BackendImage intensify_region(const Frame& f, glm::dvec2 s, const RectI& region, const RectI& exclude,

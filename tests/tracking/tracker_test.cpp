@@ -197,6 +197,44 @@ TEST(Tracker, TumourDriftBeyondTheMotionMarginIsRejectedNotFollowed) {
     EXPECT_EQ(back_trusted, 5) << "trusted again once back";
 }
 
+// A matching window four times the tumour box reaches anatomy that moves otherwise than the
+// tumour's surroundings (the diaphragm, the heart): here everything more than 40 px from the
+// tumour is 8 px lower. The tumour's anatomy shift is taken on the second search's region
+// (local_anatomy), so the far anatomy must not carry the tumour with it.
+TEST(Tracker, AWindowLargerThanTheTumoursNeighbourhoodTakesTheNeighbourhoodsShift) {
+    Rig rig(test::small_geometry(4), glm::dvec3(0.0));
+    const glm::dvec2 near_shift(1.3, -0.7), far_shift = near_shift + glm::dvec2(0.0, 8.0);
+    const auto projection = [&](glm::dvec2 tumor_shift) {
+        ImageF img(rig.g.detector.cols, rig.g.detector.rows);
+        for (int r = 0; r < img.height; ++r)
+            for (int c = 0; c < img.width; ++c) {
+                const bool near = std::abs(c - rig.c0.x) <= 40.0 && std::abs(r - rig.c0.y) <= 40.0;
+                const glm::dvec2 a = near ? near_shift : far_shift;
+                const double ac = c - a.x, ar = r - a.y;
+                img.at(c, r) = float(anatomy(ac, ar) + bump(ac - tumor_shift.x, ar - tumor_shift.y, rig.c0.x, rig.c0.y,
+                                                            kTumorRadiusPx, kTumorAmp));
+            }
+        return img;
+    };
+    double worst[2] = {0.0, 0.0};
+    for (int local = 0; local < 2; ++local) {
+        TrackerOptions o;
+        o.window_scale = 4.0;
+        o.motion_margin_mm = 8.0;  // the region (corridor + box) is about half the window's side
+        o.local_anatomy = local == 1;
+        Tracker tracker(rig.backend, rig.scene, rig.g, o);
+        for (int i = 0; i < 4; ++i) {
+            const glm::dvec2 t(2.0 - i, 1.5 * i - 2.0);
+            const TrackResult r = tracker.track(i, projection(t));
+            ASSERT_GE(r.first.w, 2 * (r.second.w + 2 * r.motion_room_px[0])) << "the window is not larger than the region";
+            worst[local] = std::max(worst[local], glm::length(glm::dvec2(r.u_px, r.v_px) - (rig.c0 + near_shift + t)));
+        }
+    }
+    if (!(worst[1] < 0.3)) ADD_FAILURE() << "with the neighbourhood's shift: worst error " << worst[1] << " px";
+    // The case is one the window's own shift gets wrong (else this test would not test it).
+    if (!(worst[0] > 1.0)) ADD_FAILURE() << "with the window's shift: worst error " << worst[0] << " px";
+}
+
 TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
     // One angle (0 deg: u along +x); tumour 57 mm to the right of the isocentre -> column ~18.
     const CbctGeometry g = test::small_geometry(5, 0.0, 0.0);

@@ -51,10 +51,16 @@ std::size_t untrusted(const std::vector<TrackResult>& results) {
 
 std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const VolumeU8& label, const CbctGeometry& geometry,
                                                  const BackendChoice& choice, const TrackerOptions& topt) {
-    auto s = std::make_unique<TrackerStack>();
     const bool breathing = topt.breathing_reference;  // only the breathing reference reads it
-    s->scene = choice.kind == BackendKind::Cpu ? make_tracking_scene(ct, label, kMuWaterPerMm, breathing)
-                                               : make_scene(ct, label, kMuWaterPerMm, breathing);
+    return make_tracker_stack(choice.kind == BackendKind::Cpu ? make_tracking_scene(ct, label, kMuWaterPerMm, breathing)
+                                                              : make_scene(ct, label, kMuWaterPerMm, breathing),
+                              geometry, choice, topt);
+}
+
+std::unique_ptr<TrackerStack> make_tracker_stack(Scene scene, const CbctGeometry& geometry, const BackendChoice& choice,
+                                                 const TrackerOptions& topt) {
+    auto s = std::make_unique<TrackerStack>();
+    s->scene = std::move(scene);
     s->backend = make_backend(s->scene, choice);
     s->tracker = std::make_unique<Tracker>(*s->backend, s->scene, geometry, topt);
     return s;
@@ -162,8 +168,11 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
         pending = false;
         if (r.applied) {
             apply_setup_pose(r.pose, plan.ct, plan.label);
-            stack.reset();  // one scene in memory at a time
-            stack = make_tracker_stack(plan.ct, plan.label, g, plan.choice, plan.topt);
+            // The pose moves the grid, not the voxels: the scene's volumes (the breathing region
+            // among them, 0.7-1.2 s to make) are kept, on the moved grid.
+            Scene scene = std::move(stack->scene);
+            stack.reset();  // the backend's images of the old placement go first
+            stack = make_tracker_stack(placed_scene(std::move(scene), plan.ct, plan.label), g, plan.choice, plan.topt);
             run.results.clear();
             for (const FedFrame& f : kept) keep(stack->tracker->track(f.index, f.image));
             run.retracked = kept.size();

@@ -37,6 +37,9 @@ struct TrackerStack {
 // On the CPU only the volumes the tracker reads (make_tracking_scene); GL uploads all three.
 std::unique_ptr<TrackerStack> make_tracker_stack(const VolumeF& ct, const VolumeU8& label, const CbctGeometry& geometry,
                                                  const BackendChoice& choice, const TrackerOptions& topt);
+// ... on a scene made already (renderer/scene.h placed_scene).
+std::unique_ptr<TrackerStack> make_tracker_stack(Scene scene, const CbctGeometry& geometry, const BackendChoice& choice,
+                                                 const TrackerOptions& topt);
 
 // The registration running beside the tracker: `ready` says whether its outcome is known (asked
 // before each provisional frame), `get` waits for it and returns it (called once). Empty: none runs.

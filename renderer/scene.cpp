@@ -323,4 +323,16 @@ Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_wa
     return s;
 }
 
+Scene placed_scene(Scene s, const VolumeF& hu, const VolumeU8& label) {
+    const GridGeometry& was = s.tumor_free.mu.grid;
+    if (hu.grid.size != was.size || glm::length(hu.grid.spacing_mm - was.spacing_mm) > 1e-9)
+        throw std::logic_error("placed_scene: the CT's voxels are not the scene's");
+    Scene placed = scene_without_volumes(hu, label);
+    if (placed.tumor_min != s.tumor_min || placed.tumor_max != s.tumor_max)
+        throw std::logic_error("placed_scene: the label is not the scene's");
+    for (MuVolume* v : {&s.full, &s.tumor_free, &s.tumor_only, &s.breathing}) v->mu.grid = hu.grid;
+    s.tumor_centroid_mm = placed.tumor_centroid_mm;
+    return s;
+}
+
 }  // namespace lt

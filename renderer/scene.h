@@ -58,4 +58,9 @@ Scene make_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_m
 // logic_error), the tumour-free volume in one pass, the tumour-only one kept over its box.
 Scene make_tracking_scene(const VolumeF& hu, const VolumeU8& label, double mu_water_per_mm = 0.0193, bool with_breathing = true);
 
+// The scene of a CT that was only re-placed (a setup pose: the same voxels on a moved grid,
+// tracking/pose_registration.h apply_setup_pose): its volumes kept, their grid and the tumour's
+// centroid those of `hu` and `label`. A logic_error when the grid's voxels differ in size or spacing.
+Scene placed_scene(Scene s, const VolumeF& hu, const VolumeU8& label);
+
 }  // namespace lt

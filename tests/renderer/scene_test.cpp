@@ -9,6 +9,7 @@
 #include "renderer/attenuation.h"
 #include "renderer/drr_cpu.h"
 #include "renderer/scene.h"
+#include "core/rigid_pose.h"
 #include "tests/renderer/drr_test_util.h"
 
 namespace lt {
@@ -216,6 +217,36 @@ void expect_lean_scene_matches(const VolumeF& hu, const VolumeU8& label) {
     const CbctGeometry g = test::small_cbct(48, 40, 2.0);
     EXPECT_THROW(render_drr_cpu(lean.full, ViewGeometry::make(g, 0.0), {}), std::logic_error);
     expect_same_drrs(whole, lean, g);
+}
+
+// A setup pose moves the CT's grid, not its voxels (core/rigid_pose.h): the scene made before it,
+// placed on the moved grid, is the scene made after it (the tracker keeps its volumes, issue #15).
+TEST(Scene, APlacedSceneIsTheSceneOfThePosedCt) {
+    const Phantom p = make_phantom();
+    RigidPose pose;
+    pose.shift_mm = {3.0, -2.0, 1.5};
+    pose.rotation_deg = {2.0, -1.0, 3.0};
+    pose.isocenter_mm = {1.0, 0.5, -2.0};
+    VolumeF hu = p.hu;
+    VolumeU8 label = p.label;
+    hu.grid = label.grid = posed_grid(p.hu.grid, pose);
+    const Scene direct = make_tracking_scene(hu, label, 0.02);
+    const Scene placed = placed_scene(make_tracking_scene(p.hu, p.label, 0.02), hu, label);
+    EXPECT_LT(glm::length(placed.tumor_centroid_mm - direct.tumor_centroid_mm), 1e-9);
+    EXPECT_GT(glm::length(placed.tumor_centroid_mm - make_scene(p.hu, p.label, 0.02).tumor_centroid_mm), 1.0);
+    const CbctGeometry g = test::small_cbct(48, 40, 2.0);
+    for (DrrMode mode : {DrrMode::TumorFree, DrrMode::TumorOnly, DrrMode::Breathing}) {
+        ASSERT_TRUE(placed.volume(mode).built());
+        EXPECT_TRUE(placed.volume(mode).mu.grid.same_grid(direct.volume(mode).mu.grid, 1e-9));
+        for (double angle : {0.0, 75.0}) {
+            const ImageF a = render_drr_cpu(direct.volume(mode), ViewGeometry::make(g, angle), {});
+            const ImageF b = render_drr_cpu(placed.volume(mode), ViewGeometry::make(g, angle), {});
+            EXPECT_EQ(a.px, b.px) << "mode " << int(mode) << " angle " << angle;
+        }
+    }
+    VolumeF other = hu;
+    other.grid.spacing_mm *= 1.5;
+    EXPECT_THROW(placed_scene(make_tracking_scene(p.hu, p.label, 0.02), other, label), std::logic_error);
 }
 
 TEST(Scene, TrackingSceneHoldsTheSameValuesInLessMemory) {

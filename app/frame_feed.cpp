@@ -96,7 +96,13 @@ bool FrameWait::later_frame_there() const {
 FrameWait::State FrameWait::poll() {
     if ((frame_ = try_frame(g_, i_, &why_))) return State::Ready;
     if (seconds_since(since_) > opts_.timeout_s) return State::TimedOut;
-    if (!later_since_ && later_frame_there()) later_since_ = Clock::now();
+    // The later frames are looked for at most every kLaterLook_s: up to eight stats on each 2 ms
+    // poll would be ~270 per 67 ms frame interval, and the skip waits seconds anyway.
+    constexpr double kLaterLook_s = 0.05;
+    if (!later_since_ && (!last_later_look_ || seconds_since(*last_later_look_) >= kLaterLook_s)) {
+        last_later_look_ = Clock::now();
+        if (later_frame_there()) later_since_ = *last_later_look_;
+    }
     if (later_since_ && seconds_since(*later_since_) > opts_.skip_after_s) return State::Skipped;
     return State::Waiting;
 }

@@ -82,6 +82,7 @@ private:
     FollowOptions opts_;
     std::chrono::steady_clock::time_point since_;
     std::optional<std::chrono::steady_clock::time_point> later_since_;  // when a later frame's file was first seen
+    std::optional<std::chrono::steady_clock::time_point> last_later_look_;  // when the later frames were last looked for
     std::optional<FedFrame> frame_;
     std::string why_;
 };

@@ -232,6 +232,10 @@ nlohmann::json track_summary(const CommandArgs& argv, const Args& a, const Track
     s["projections"] = run.results.size();
     s["status_counts"] = run.status_counts;
     s["untrusted_runs"] = untrusted_runs(run.results);
+    // Frames with no position in track.csv (nothing found, or rejected: the evidence was against it).
+    s["frames_without_position"] = std::count_if(run.results.begin(), run.results.end(), [](const TrackResult& r) {
+        return !(std::isfinite(r.u_px) && std::isfinite(r.v_px));
+    });
     s["full_searches"] = run.full_searches;
     s["setup_pose"] = c.setup_pose;
     const TrackerOptions& t = q.topt;
@@ -288,6 +292,7 @@ void print_track_console(const nlohmann::json& s, const TrackRun& run, const Tra
                      k.index, q.follow.skip_after_s, printable(k.reason).c_str());
     if (!run.ended_early.empty()) std::fprintf(stderr, "lungtrack track: %s\n", run.ended_early.c_str());
     for (const auto& [k, v] : run.status_counts) std::printf("  %s: %d\n", k.c_str(), v);
+    std::printf("  without a position: %d\n", s["frames_without_position"].get<int>());
     if (s.contains("groundtruth")) {
         const auto& gt = s["groundtruth"];
         std::printf("  within 1/2/3 mm: %.1f%% / %.1f%% / %.1f%%, median %.2f mm, p95 %.2f mm, misses %zu\n",

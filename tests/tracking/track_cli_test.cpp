@@ -150,7 +150,7 @@ void expect_realistic_level(const RealisticLevel& lv) {
     std::istringstream csv(read_text(out + "/track.csv"));
     std::string line;
     std::getline(csv, line);
-    int ok = 0, ok_within2 = 0;
+    int ok = 0, ok_within2 = 0, no_position = 0;
     double worst_trusted = 0.0;
     while (std::getline(csv, line)) {
         std::vector<std::string> f;
@@ -159,6 +159,7 @@ void expect_realistic_level(const RealisticLevel& lv) {
         ASSERT_GE(f.size(), 34u) << line;
         const std::string& status = f[6];
         const double e = f.back() == "inf" ? INFINITY : std::stod(f.back());
+        no_position += f[2] == "nan" || f[3] == "nan";
         if (status == "ok" || status == "recovered") worst_trusted = std::max(worst_trusted, std::isfinite(e) ? e : 1e9);
         if (status == "ok") {
             ++ok;
@@ -170,6 +171,7 @@ void expect_realistic_level(const RealisticLevel& lv) {
     if (!(double(ok_within2) / ok >= lv.ok_within2_min))
         ADD_FAILURE() << "seed " << lv.seed << ": ok frames within 2 mm " << ok_within2 << "/" << ok;
     EXPECT_EQ(sum["status_counts"].value("ok", 0), ok);
+    EXPECT_EQ(sum["frames_without_position"].get<int>(), no_position);
 }
 
 // Measured with the setup registration and the breathing reference (the defaults): 86.1 % and

@@ -128,3 +128,33 @@ TEST(GlBackend, TrackedPositionsWithinQuarterPixelOfCpu) {
     EXPECT_GT(both_found, int(c.geometry.projections.size()) / 2);
     EXPECT_EQ(status_diff, 0);
 }
+
+// Window scale 4: the matching window is larger than the tumour's neighbourhood, whose own anatomy
+// shift (TrackerOptions::local_anatomy, a search of the region's DRR) the GL backend computes as the CPU's.
+TEST(GlBackend, TheNeighbourhoodsAnatomyShiftAgreesWithCpu) {
+    SmallCase& c = small_case();
+    CpuBackend cpu(c.scene, CpuBackendOptions{});
+    auto gl = make_gl_backend(c.scene, test::gl());
+    TrackerOptions o;
+    o.window_scale = 4.0;
+    Tracker tc(cpu, c.scene, c.geometry, o), tg(*gl, c.scene, c.geometry, o);
+    int larger = 0, both_found = 0;
+    for (std::size_t i = 0; i < c.geometry.projections.size(); ++i) {
+        const ImageF proj = load_projection(c.geometry, i);
+        const TrackResult a = tc.track(i, proj), b = tg.track(i, proj);
+        larger += a.first.w > a.tumor_box.w + 2 * a.motion_room_px[0] + 2;
+        EXPECT_EQ(a.status, b.status) << "projection " << i;
+        if (std::isnan(a.u_px) != std::isnan(b.u_px)) {
+            ADD_FAILURE() << "projection " << i << ": found by one backend only";
+            continue;
+        }
+        if (std::isnan(a.u_px)) continue;
+        ++both_found;
+        const double d = std::hypot(a.u_px - b.u_px, a.v_px - b.v_px);
+        if (!(d <= 0.25)) ADD_FAILURE() << "projection " << i << ": GL and CPU differ by " << d << " px";
+        const double ds = glm::length(a.anatomy_shift_px - b.anatomy_shift_px);
+        if (!(ds <= 0.25)) ADD_FAILURE() << "projection " << i << ": anatomy shifts differ by " << ds << " px";
+    }
+    EXPECT_GT(larger, int(c.geometry.projections.size()) / 2) << "the window is not larger than the neighbourhood";
+    EXPECT_GT(both_found, int(c.geometry.projections.size()) / 2);
+}

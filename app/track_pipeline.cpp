@@ -105,6 +105,15 @@ void run_at_lowest_priority(Work& work) {
     if (error) std::rethrow_exception(error);
 }
 
+// The plan posed, and the tracker made again on its scene placed on the moved grid: the pose moves
+// the grid, not the voxels, so the volumes (the breathing region among them, 0.7-1.2 s to make) are kept.
+void pose_plan(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const RigidPose& pose) {
+    apply_setup_pose(pose, plan.ct, plan.label);
+    Scene scene = std::move(stack->scene);
+    stack.reset();  // the backend's images of the old placement go first
+    stack = make_tracker_stack(placed_scene(std::move(scene), plan.ct, plan.label), *plan.geometry, plan.choice, plan.topt);
+}
+
 }  // namespace
 
 TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, const PoseSource& pose,
@@ -167,12 +176,7 @@ TrackRun run_tracking(TrackPlan& plan, std::unique_ptr<TrackerStack>& stack, con
         run.pose_wait_s = seconds_since(t0);
         pending = false;
         if (r.applied) {
-            apply_setup_pose(r.pose, plan.ct, plan.label);
-            // The pose moves the grid, not the voxels: the scene's volumes (the breathing region
-            // among them, 0.7-1.2 s to make) are kept, on the moved grid.
-            Scene scene = std::move(stack->scene);
-            stack.reset();  // the backend's images of the old placement go first
-            stack = make_tracker_stack(placed_scene(std::move(scene), plan.ct, plan.label), g, plan.choice, plan.topt);
+            pose_plan(plan, stack, r.pose);
             run.results.clear();
             for (const FedFrame& f : kept) keep(stack->tracker->track(f.index, f.image));
             run.retracked = kept.size();

@@ -40,6 +40,16 @@ SmallCase& small_case() {
     return c;
 }
 
+// How far apart two backends put projection i's tumour (px); NaN when neither has a position, and a
+// failure when only one has.
+double position_difference(const TrackResult& a, const TrackResult& b, std::size_t i, const char* which) {
+    if (std::isnan(a.u_px) != std::isnan(b.u_px)) {
+        ADD_FAILURE() << "projection " << i << ": found by one " << which << " only";
+        return NAN;
+    }
+    return std::isnan(a.u_px) ? NAN : std::hypot(a.u_px - b.u_px, a.v_px - b.v_px);
+}
+
 }  // namespace
 
 TEST(GlBackend, DrrAndSearchAgreeWithCpuBackend) {
@@ -104,20 +114,14 @@ TEST(GlBackend, TrackedPositionsWithinQuarterPixelOfCpu) {
         const ImageF proj = load_projection(c.geometry, i);
         const TrackResult a = tc.track(i, proj), b = tg.track(i, proj), e = te.track(i, proj), ge = tge.track(i, proj);
         if (a.status != b.status || e.status != ge.status) ++status_diff;
-        if (std::isnan(e.u_px) != std::isnan(ge.u_px)) {
-            ADD_FAILURE() << "projection " << i << ": found by one exact backend only";
-        } else if (!std::isnan(e.u_px)) {
-            const double de = std::hypot(e.u_px - ge.u_px, e.v_px - ge.v_px);
+        const double de = position_difference(e, ge, i, "exact backend");
+        if (!std::isnan(de)) {
             worst_exact = std::max(worst_exact, de);
             if (!(de <= 0.25)) ADD_FAILURE() << "projection " << i << ": GL exact and CPU exact differ by " << de << " px";
         }
-        if (std::isnan(a.u_px) != std::isnan(b.u_px)) {
-            ADD_FAILURE() << "projection " << i << ": found by one backend only";
-            continue;
-        }
-        if (std::isnan(a.u_px)) continue;
+        const double d = position_difference(a, b, i, "backend");
+        if (std::isnan(d)) continue;
         ++both_found;
-        const double d = std::hypot(a.u_px - b.u_px, a.v_px - b.v_px);
         if (!(d <= worst)) worst = d;
         if (!std::isnan(e.u_px)) worst_cross = std::max(worst_cross, std::hypot(e.u_px - b.u_px, e.v_px - b.v_px));
         if (!(d <= 0.25)) ADD_FAILURE() << "projection " << i << ": GL and CPU differ by " << d << " px";
@@ -144,13 +148,9 @@ TEST(GlBackend, TheNeighbourhoodsAnatomyShiftAgreesWithCpu) {
         const TrackResult a = tc.track(i, proj), b = tg.track(i, proj);
         larger += a.first.w > a.tumor_box.w + 2 * a.motion_room_px[0] + 2;
         EXPECT_EQ(a.status, b.status) << "projection " << i;
-        if (std::isnan(a.u_px) != std::isnan(b.u_px)) {
-            ADD_FAILURE() << "projection " << i << ": found by one backend only";
-            continue;
-        }
-        if (std::isnan(a.u_px)) continue;
+        const double d = position_difference(a, b, i, "backend");
+        if (std::isnan(d)) continue;
         ++both_found;
-        const double d = std::hypot(a.u_px - b.u_px, a.v_px - b.v_px);
         if (!(d <= 0.25)) ADD_FAILURE() << "projection " << i << ": GL and CPU differ by " << d << " px";
         const double ds = glm::length(a.anatomy_shift_px - b.anatomy_shift_px);
         if (!(ds <= 0.25)) ADD_FAILURE() << "projection " << i << ": anatomy shifts differ by " << ds << " px";

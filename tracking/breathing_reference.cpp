@@ -33,7 +33,7 @@ struct Fit {
     bool ok = false;
 };
 
-Fit fit_at(const ImageF& proj, const ImageF& bone, const ImageF& soft, const RectI& region, const RectI& exclude,
+Fit fit_at(const ImageF& proj, const ImageF& still, const ImageF& soft, const RectI& region, const RectI& exclude,
            glm::dvec2 d) {
     const int n = region.w * region.h;
     std::vector<double> ref(std::size_t(n), 0.0);
@@ -54,7 +54,7 @@ Fit fit_at(const ImageF& proj, const ImageF& bone, const ImageF& soft, const Rec
             if (cx != sx) g.x = 0.0;
             if (cy != sy) g.y = 0.0;
             const std::size_t i = std::size_t(y) * region.w + x;
-            ref[i] = bone.at(px, py) + v;
+            ref[i] = still.at(px, py) + v;
             grad[i] = g;
             used[i] = 1;
         }
@@ -89,7 +89,7 @@ Fit fit_at(const ImageF& proj, const ImageF& bone, const ImageF& soft, const Rec
 
 // Gauss-Newton from d (whose fit is f) until the step is small, the cost stops falling or the
 // iterations run out; d and f end at the last accepted displacement.
-void descend(const ImageF& proj, const ImageF& bone, const ImageF& soft, const RectI& reg, const RectI& exclude,
+void descend(const ImageF& proj, const ImageF& still, const ImageF& soft, const RectI& reg, const RectI& exclude,
              const BreathingShiftOptions& opts, glm::dvec2& d, Fit& f) {
     for (int it = 0; it < opts.iterations && f.ok; ++it) {
         const double det = f.hxx * f.hyy - f.hxy * f.hxy;
@@ -103,7 +103,7 @@ void descend(const ImageF& proj, const ImageF& bone, const ImageF& soft, const R
         for (int h = 0; h < 4; ++h, step *= 0.5) {
             nd = d + step;
             if (glm::length(nd) > opts.max_shift_px) continue;
-            next = fit_at(proj, bone, soft, reg, exclude, nd);
+            next = fit_at(proj, still, soft, reg, exclude, nd);
             if (next.ok && next.cost < f.cost) break;
             next.ok = false;
         }
@@ -116,33 +116,33 @@ void descend(const ImageF& proj, const ImageF& bone, const ImageF& soft, const R
 
 }  // namespace
 
-ImageF breathing_reference(const ImageF& bone, const ImageF& soft, glm::dvec2 shift) {
-    if (bone.width != soft.width || bone.height != soft.height)
+ImageF breathing_reference(const ImageF& still, const ImageF& soft, glm::dvec2 shift) {
+    if (still.width != soft.width || still.height != soft.height)
         throw std::invalid_argument("breathing_reference: image sizes differ");
-    ImageF out(bone.width, bone.height);
-    for (int y = 0; y < bone.height; ++y)
-        for (int x = 0; x < bone.width; ++x) {
-            const double sx = std::clamp(x - shift.x, 0.0, bone.width - 1.0);
-            const double sy = std::clamp(y - shift.y, 0.0, bone.height - 1.0);
+    ImageF out(still.width, still.height);
+    for (int y = 0; y < still.height; ++y)
+        for (int x = 0; x < still.width; ++x) {
+            const double sx = std::clamp(x - shift.x, 0.0, still.width - 1.0);
+            const double sy = std::clamp(y - shift.y, 0.0, still.height - 1.0);
             double v;
             glm::dvec2 g;
             sample(soft, sx, sy, v, g);
-            out.at(x, y) = float(bone.at(x, y) + v);
+            out.at(x, y) = float(still.at(x, y) + v);
         }
     return out;
 }
 
-BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
+BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& still, const ImageF& soft,
                                         const RectI& region, const RectI& exclude,
                                         const std::vector<glm::dvec2>& starts, const BreathingShiftOptions& opts) {
-    if (proj.width != bone.width || proj.height != bone.height || soft.width != bone.width || soft.height != bone.height)
+    if (proj.width != still.width || proj.height != still.height || soft.width != still.width || soft.height != still.height)
         throw std::invalid_argument("estimate_breathing_shift: image sizes differ");
     const RectI reg = region.intersect(RectI{0, 0, proj.width, proj.height});
     BreathingShift out;
-    const Fit still = fit_at(proj, bone, soft, reg, exclude, glm::dvec2(0.0));
-    if (!still.ok) return out;
+    const Fit at_zero = fit_at(proj, still, soft, reg, exclude, glm::dvec2(0.0));
+    if (!at_zero.ok) return out;
     out.ok = true;
-    out.cost = out.cost_static = still.cost;
+    out.cost = out.cost_static = at_zero.cost;
     std::vector<glm::dvec2> from;
     if (opts.from_static) from.push_back(glm::dvec2(0.0));
     for (const glm::dvec2& s0 : starts)
@@ -154,8 +154,8 @@ BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, 
     parallel_for(int(from.size()), [&](int b, int e) {
         for (int i = b; i < e; ++i) {
             at[std::size_t(i)] = from[std::size_t(i)];
-            fits[std::size_t(i)] = from[std::size_t(i)] == glm::dvec2(0.0) ? still : fit_at(proj, bone, soft, reg, exclude, from[std::size_t(i)]);
-            descend(proj, bone, soft, reg, exclude, opts, at[std::size_t(i)], fits[std::size_t(i)]);
+            fits[std::size_t(i)] = from[std::size_t(i)] == glm::dvec2(0.0) ? at_zero : fit_at(proj, still, soft, reg, exclude, from[std::size_t(i)]);
+            descend(proj, still, soft, reg, exclude, opts, at[std::size_t(i)], fits[std::size_t(i)]);
         }
     }, 1);
     for (std::size_t i = 0; i < from.size(); ++i)
@@ -179,7 +179,7 @@ ImageF upsample2(const ImageF& coarse, double x0, double y0, int w, int h) {
     return out;
 }
 
-BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
+BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& still, const ImageF& soft,
                                        const RectI& region, const RectI& exclude,
                                        const std::vector<glm::dvec2>& starts, const BreathingShiftOptions& opts) {
     // Coarse pixel c covers fine pixels 2c, 2c + 1: rects halve (the exclusion grows to cover).
@@ -193,12 +193,12 @@ BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& bone, c
     co.max_shift_px = 0.5 * opts.max_shift_px;
     co.iterations = 6;
     const BreathingShift coarse =
-        estimate_breathing_shift(downsample2(proj), downsample2(bone), downsample2(soft), creg, cex, cstarts, co);
+        estimate_breathing_shift(downsample2(proj), downsample2(still), downsample2(soft), creg, cex, cstarts, co);
     if (!coarse.ok) return coarse;
     BreathingShiftOptions fo = opts;
     fo.iterations = 2;
     fo.from_static = false;  // the static reference's cost is still measured: a displacement must earn its place
-    BreathingShift fine = estimate_breathing_shift(proj, bone, soft, region, exclude, {2.0 * coarse.shift_px}, fo);
+    BreathingShift fine = estimate_breathing_shift(proj, still, soft, region, exclude, {2.0 * coarse.shift_px}, fo);
     return fine;
 }
 

@@ -30,17 +30,17 @@ struct BreathingShift {
     bool ok = false;             // fitted (enough pixels, a non-flat reference)
 };
 
-// bone + soft shifted by `shift` (bilinear; the soft part read at x - shift, clamped to its
-// border): the reference for one displacement. bone and soft have the same size.
-ImageF breathing_reference(const ImageF& bone, const ImageF& soft, glm::dvec2 shift);
+// still + soft shifted by `shift` (bilinear; the soft part read at x - shift, clamped to its
+// border): the reference for one displacement. still and soft have the same size.
+ImageF breathing_reference(const ImageF& still, const ImageF& soft, glm::dvec2 shift);
 
-// The displacement of `soft` that makes bone + soft(x - d) explain `proj` best over `region`
+// The displacement of `soft` that makes still + soft(x - d) explain `proj` best over `region`
 // less `exclude` (all images the same size, rects in their pixels), up to a per-frame intensity
 // model (tracking/intensify.h's quadratic + plane). Gauss-Newton from each of `starts` (and
 // from zero), the lowest cost kept; the soft part is read clamped to its border, as
 // breathing_reference reads it, so every displacement is scored over the same pixels. The static
 // reference wins ties: a displacement is kept only if it lowers the cost.
-BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
+BreathingShift estimate_breathing_shift(const ImageF& proj, const ImageF& still, const ImageF& soft,
                                         const RectI& region, const RectI& exclude,
                                         const std::vector<glm::dvec2>& starts,
                                         const BreathingShiftOptions& opts = {});
@@ -51,7 +51,7 @@ ImageF upsample2(const ImageF& coarse, double x0, double y0, int w, int h);
 
 // estimate_breathing_shift at half resolution (2x2 means), then a few iterations at full
 // resolution from there: what the tracker runs per pass (a clinical region is ~150² pixels).
-BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& bone, const ImageF& soft,
+BreathingShift measure_breathing_shift(const ImageF& proj, const ImageF& still, const ImageF& soft,
                                        const RectI& region, const RectI& exclude,
                                        const std::vector<glm::dvec2>& starts, const BreathingShiftOptions& opts = {});
 

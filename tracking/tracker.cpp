@@ -84,6 +84,9 @@ glm::ivec2 map_origin(const RectI& cand, const BackendImage& target, const Backe
     return {c.x, c.y};
 }
 
+// A first-stage search's exclusion radius around a peak (for its rival), for a w x h template.
+double first_exclusion_px(int w, int h) { return std::max(3.0, 0.2 * std::min(w, h)); }
+
 // The second search's exclusion radius around a peak (for its rival): half the template's side.
 double second_exclusion_px(const RectI& T) { return std::max(2.0, 0.5 * std::min(T.w, T.h)); }
 
@@ -152,8 +155,8 @@ struct Tracker::Frame {
     ImageF still_host, soft_host;  // the window's static and breathing parts (breathing_reference)
     RectI corridor;           // where the tumour is expected: T's top-left positions (window pixels)
     RectI allowed;            // T's top-left positions the allowed region holds (window pixels)
-    bool local = false;       // the anatomy shift is the region's (local_anatomy), not the window's ...
-    glm::dvec2 window_shift{0.0};  // ... which is this (the first search's), what the anatomy prediction follows
+    glm::dvec2 window_shift{0.0};  // the window's anatomy shift, what the anatomy prediction follows (with
+                                   // local_anatomy the first search's; else the refined one)
     double time_s = 0.0;
 };
 
@@ -269,7 +272,7 @@ RectI Tracker::full_search_candidates(const Frame& f, const RectI& all) const {
 // full search at the start, as recovery, and when the constrained peak is weak, ambiguous or
 // on the border of its candidates.
 NccPeak Tracker::first_search(Frame& f, TrackResult& r) {
-    const double excl1 = std::max(3.0, 0.2 * std::min(f.ww, f.wh));
+    const double excl1 = first_exclusion_px(f.ww, f.wh);
     const RectI all{0, 0, f.view.cols - f.ww + 1, f.view.rows - f.wh + 1};
     bool full = lost_;
     NccPeak peak;
@@ -300,7 +303,7 @@ glm::dvec2 Tracker::local_anatomy_shift(const Frame& f, glm::dvec2 s, const Rect
     const int x = f.W.x + region.x + int(std::lround(s.x)), y = f.W.y + region.y + int(std::lround(s.y));
     const RectI cand = RectI{x - R, y - R, 2 * R + 1, 2 * R + 1}.intersect(all);
     if (cand.empty()) return s;
-    const NccPeak p = backend_.search(region_drr, f.proj, cand, std::max(3.0, 0.2 * std::min(region.w, region.h)));
+    const NccPeak p = backend_.search(region_drr, f.proj, cand, first_exclusion_px(region.w, region.h));
     return p.valid ? p.subpixel - glm::dvec2(f.W.x + region.x, f.W.y + region.y) : s;
 }
 
@@ -436,8 +439,7 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
     const Ray ray = v.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
     e.model_distance = guard_.model_distance(ray.origin_mm, ray.dir);
     e.model = !(e.model_distance > opts_.guard.model_sigmas);
-    const glm::dvec2 window_shift = f.local ? f.window_shift : s;  // what the prediction is of
-    e.anatomy = r.full_search || !(glm::length(window_shift - anatomy_.predicted_px()) * mm_per_px > opts_.anatomy_tolerance_mm);
+    e.anatomy = r.full_search || !(glm::length(f.window_shift - anatomy_.predicted_px()) * mm_per_px > opts_.anatomy_tolerance_mm);
     // The peak's own disc: the second search's exclusion (half the template's side), or where the
     // corridor is too narrow to leave a background beyond it (a 10 mm margin), the peak's half
     // width (a quarter of the side).
@@ -459,7 +461,7 @@ void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool f
     lost_ = first_weak;
     if (!first_weak && e.anatomy) {
         if (r.full_search) anatomy_.restart();  // a recovery starts a new history
-        anatomy_.add(f.local ? f.window_shift : s);  // the window's shift: what the first search looks for
+        anatomy_.add(f.window_shift);  // the window's shift: what the first search looks for
     }
     untrusted_run_ = trusted ? 0 : untrusted_run_ + 1;
     if (trusted) {
@@ -505,7 +507,6 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
     // The static reference: the tumour-free window over the region, the same on every pass.
     const BackendImage still_ref = backend_.crop_bilinear(f.window, region.x, region.y, region.w, region.h);
     const bool local = opts_.local_anatomy && (region.w < f.ww || region.h < f.wh);
-    f.local = local;
     f.window_shift = s;
     if (local) s = local_anatomy_shift(f, s, region, still_ref);
     for (int pass = 0; pass < std::max(1, opts_.passes); ++pass) {
@@ -542,6 +543,7 @@ Tracker::TumorPeak Tracker::find_tumor(Frame& f, TrackResult& r, glm::dvec2& s) 
         excluded = expand(RectI{found.peak.x, found.peak.y, T.w, T.h}, opts_.box_margin_px);
         tumor_rel = glm::dvec2(f.W.x - T.x, f.W.y - T.y) + found.peak.subpixel;
     }
+    if (!local) f.window_shift = s;
     return found;
 }
 

@@ -57,8 +57,8 @@ struct TrackerOptions {
                                      // than the matching window (window scale 3-4): the window finds the
                                      // anatomy, the tumour's neighbourhood says how it moved
     bool breathing_reference = true; // subtract a reference whose soft anatomy follows the breathing seen in
-                                     // the projection, the bone kept still (tracking/breathing_reference.h);
-                                     // needs the scene's bone volume
+                                     // the projection, the rest kept still (tracking/breathing_reference.h);
+                                     // needs the scene's breathing volume
     bool breathing_choose = true;    // ... and keep the static reference where its second-search peak is higher
     bool breathing_every_pass = false;  // ... on every pass, not only the last
     bool follow_tumor = true;        // centre window and corridor on the last trusted tumour position,

@@ -213,8 +213,13 @@ bool BackgroundTracker::all_results(std::vector<TrackResult>& out) const {
     out.clear();
     for (std::size_t i = 0; i < total(); ++i) {
         const auto it = results_.find(int(i));
-        if (it == results_.end()) return false;
-        out.push_back(it->second);
+        if (it != results_.end()) {
+            out.push_back(it->second);
+            continue;
+        }
+        // A frame the followed scan went on without has no row, as in `track`'s track.csv.
+        const bool skipped = std::any_of(skipped_.begin(), skipped_.end(), [i](const SkippedFrame& k) { return k.index == i; });
+        if (!skipped) return false;
     }
     return true;
 }

@@ -63,7 +63,8 @@ public:
     // The images of projection `index` from the latest run that reached it (null when none).
     std::shared_ptr<const TrackImages> images(int index) const;
     // Every projection's full result (latest run wins), in index order, when each projection
-    // has one; false when some have none (rows read from an earlier track.csv).
+    // has one or was skipped (follow: no row for it, as `track` writes); false when some have
+    // none (rows read from an earlier track.csv).
     bool all_results(std::vector<TrackResult>& out) const;
     // Follow: the planned frames the scan went on without (dropped or unreadable), in order.
     std::vector<SkippedFrame> skipped() const;

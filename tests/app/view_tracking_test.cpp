@@ -24,6 +24,12 @@
 namespace lt {
 namespace {
 
+std::string file_text(const std::string& path) {
+    std::ostringstream o;
+    o << std::ifstream(path).rdbuf();
+    return o.str();
+}
+
 class ViewTracking : public ::testing::Test {
 public:
     // A phantom per test (not per suite): ctest runs each test in its own process, in parallel.
@@ -112,12 +118,7 @@ TEST_F(ViewTracking, CpuViewWritesTheTrackCsvOfTrack) {
     ASSERT_EQ(v.exit_status, 0) << v.output;
     const auto t = test::run_lungtrack("track " + inputs() + gt + " --out " + ref + " --quiet");
     ASSERT_EQ(t.exit_status, 0) << t.output;
-    auto text = [](const std::string& path) {
-        std::ostringstream o;
-        o << std::ifstream(path).rdbuf();
-        return o.str();
-    };
-    const std::string a = text(out + "/track.csv"), b = text(ref + "/track.csv");
+    const std::string a = file_text(out + "/track.csv"), b = file_text(ref + "/track.csv");
     EXPECT_NE(a.find(",truth_u_px,truth_v_px,error_mm\n"), std::string::npos);
     EXPECT_EQ(a, b);
 }
@@ -139,12 +140,7 @@ TEST_F(ViewTracking, FollowShowsAReplayedScanAsItIsWritten) {
     // Following registers no setup pose (the frames are not there yet): neither does the reference.
     const auto t = test::run_lungtrack("track " + inputs() + " --register-pose off --out " + ref + " --quiet");
     ASSERT_EQ(t.exit_status, 0) << t.output;
-    auto text = [](const std::string& path) {
-        std::ostringstream o;
-        o << std::ifstream(path).rdbuf();
-        return o.str();
-    };
-    EXPECT_EQ(text(out + "/track.csv"), text(ref + "/track.csv"));
+    EXPECT_EQ(file_text(out + "/track.csv"), file_text(ref + "/track.csv"));
     const auto bad = view("--geometry " + live + "/geometry.json --follow --out " + out + "/none");
     EXPECT_EQ(bad.exit_status, 2) << bad.output;
     EXPECT_NE(bad.output.find("give --ct and --tumor"), std::string::npos) << bad.output;
@@ -173,13 +169,19 @@ TEST_F(ViewTracking, FollowGoesOnWithoutADroppedFrame) {
     ASSERT_EQ(v.exit_status, 0) << v.output;
     EXPECT_NE(v.output.find("tracked 71 projections (from 0)"), std::string::npos) << v.output;
     EXPECT_NE(v.output.find("frame 30 skipped"), std::string::npos) << v.output;
-    // The view's track.csv lists every planned frame; the dropped one as not tracked, no position.
+    // The view's track.csv is the one `track --follow` writes of the same scan: no row for the
+    // dropped frame (before, the view kept it as "pending"), every column of the others.
     const std::vector<TrackRow> rows = read_track_csv(out + "/track.csv");
-    ASSERT_EQ(rows.size(), 72u);
+    ASSERT_EQ(rows.size(), 71u);
     for (const TrackRow& r : rows) {
-        EXPECT_EQ(r.status == "pending", r.index == 30) << r.index << " " << r.status;
-        EXPECT_EQ(std::isfinite(r.u_px), r.index != 30) << r.index;
+        EXPECT_NE(r.index, 30);
+        EXPECT_NE(r.status, "pending") << r.index;
     }
+    const std::string ref = test::scratch_dir("view_tracking_drop_track");
+    const auto t = test::run_lungtrack("track --ct " + phantom_ + "/ct.mha --tumor " + phantom_ + "/tumor.mha --geometry " +
+                                       live + "/geometry.json --follow --timeout-s 30 --backend cpu --out " + ref + " --quiet");
+    ASSERT_EQ(t.exit_status, 0) << t.output;
+    EXPECT_EQ(file_text(out + "/track.csv"), file_text(ref + "/track.csv"));
 }
 
 TEST_F(ViewTracking, RetrackFromAProjectionRestartsThere) {

@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include "io/geometry_json.h"
+#include "io/groundtruth.h"
 #include "io/metaimage.h"
 #include "support/test_support.h"
 #include "tracking/motion3d_cli_check.h"
@@ -131,16 +133,57 @@ struct RealisticLevel {
     int seed;
     double within2_min, ok_within2_min;
     bool breathing_reference = true;  // false: --breathing-reference off
+    std::string synth_args = "", track_args = "";
+    bool turned_down = false;         // the scan as a scanner turning downwards writes it (below)
 };
 
+// The scan in `d` as a gantry turning the other way writes it, in `to`: the frames last to first,
+// the clock running from the last frame, angles in [0, 360) (so an arc that passed 360 wraps past
+// 0 going down), the truth renumbered with them. The frames stay where they are.
+void write_turned_down(const std::string& d, const std::string& to) {
+    const CbctGeometry g = read_geometry_json(d + "/geometry.json");
+    const std::vector<GroundTruthRow> truth = read_groundtruth_csv(d + "/groundtruth.csv");
+    ASSERT_EQ(truth.size(), g.projections.size());
+    CbctGeometry down = g;
+    const std::size_t n = g.projections.size();
+    const double t_end = g.projections.back().time_s;
+    std::ostringstream csv;
+    csv.precision(17);
+    csv << "index,angle_deg,time_s,u_px,v_px,x_mm,y_mm,z_mm,dx_mm,dy_mm,dz_mm\n";
+    for (std::size_t k = 0; k < n; ++k) {
+        ProjectionEntry& e = down.projections[k];
+        e = g.projections[n - 1 - k];
+        e.file = (std::filesystem::path(d) / e.file).string();
+        e.angle_deg = std::fmod(e.angle_deg, 360.0);
+        e.time_s = t_end - e.time_s;
+        const GroundTruthRow& t = truth[n - 1 - k];
+        csv << k << ',' << e.angle_deg << ',' << e.time_s << ',' << t.u_px << ',' << t.v_px << ',' << t.tumor_mm.x << ','
+            << t.tumor_mm.y << ',' << t.tumor_mm.z << ',' << t.displacement_mm.x << ',' << t.displacement_mm.y << ','
+            << t.displacement_mm.z << '\n';
+    }
+    int wraps = 0;  // steps upwards: the one past 0 degrees
+    for (std::size_t k = 1; k < n; ++k) wraps += down.projections[k].angle_deg > down.projections[k - 1].angle_deg;
+    ASSERT_EQ(wraps, 1) << "the arc does not pass 0 degrees going down";
+    std::filesystem::create_directories(to);
+    write_geometry_json(to + "/geometry.json", down);
+    std::ofstream(to + "/groundtruth.csv") << csv.str();
+    for (const char* f : {"ct.mha", "tumor.mha"}) std::filesystem::copy_file(d + "/" + f, to + "/" + f);
+}
+
 void expect_realistic_level(const RealisticLevel& lv) {
-    const std::string d = test::scratch_dir("track_cli_realistic_" + std::to_string(lv.seed) + "_" + std::to_string(getpid()));
+    const std::string made = test::scratch_dir("track_cli_realistic_" + std::to_string(lv.seed) + "_" + std::to_string(getpid()) +
+                                               (lv.turned_down ? "_down" : ""));
     const test::RunResult s = test::run_lungtrack("synth --preset small --variant realistic --seed " + std::to_string(lv.seed) +
-                                                  " --out " + d);
+                                                  " " + lv.synth_args + " --out " + made);
     ASSERT_EQ(s.exit_status, 0) << s.output;
+    const std::string d = lv.turned_down ? made + "/down" : made;
+    if (lv.turned_down) {
+        ASSERT_NO_FATAL_FAILURE(write_turned_down(made, d));
+    }
     const std::string out = d + "/track";
     const test::RunResult r = test::run_lungtrack("track " + inputs(d) + " --groundtruth " + d + "/groundtruth.csv --quiet --out " +
-                                                  out + (lv.breathing_reference ? "" : " --breathing-reference off"));
+                                                  out + (lv.breathing_reference ? "" : " --breathing-reference off") + " " +
+                                                  lv.track_args);
     ASSERT_EQ(r.exit_status, 0) << r.output;
     const nlohmann::json sum = nlohmann::json::parse(read_text(out + "/summary.json"));
     EXPECT_EQ(sum["options"]["breathing_reference"].get<bool>(), lv.breathing_reference);
@@ -181,6 +224,15 @@ void expect_realistic_level(const RealisticLevel& lv) {
 TEST(TrackCli, RealisticSmallSeed1HoldsItsMeasuredLevel) { expect_realistic_level({1, 0.80, 0.80}); }
 TEST(TrackCli, RealisticSmallSeed2HoldsItsMeasuredLevel) { expect_realistic_level({2, 0.78, 0.80}); }
 TEST(TrackCli, RealisticSmallSeed1WithTheStaticReferenceHoldsItsLevel) { expect_realistic_level({1, 0.72, 0.80, false}); }
+
+// The awkward scan (docs/benchmarks.md "Session 9"): an offset detector (40 mm, the tumour 25 px
+// from the left edge of 128), the gantry turning downwards and wrapping past 0 degrees, at window
+// scale 3, where the matching window is larger than the second search's region and the anatomy
+// shift is the region's own (TrackerOptions::local_anatomy). Measured 64 of 72 within 2 mm (the
+// same scan turning upwards: 62), every ok frame within 2 mm.
+TEST(TrackCli, RealisticSmallSeed1TurningDownPastZeroOnAnOffsetDetectorHoldsItsLevel) {
+    expect_realistic_level({1, 0.80, 0.95, true, "--start-deg 300 --detector-offset-mm 40,0", "--window-scale 3", true});
+}
 
 // A pure setup rotation (1.5 deg about each axis) cost 18-22 % of the frames before the setup
 // registration (docs/benchmarks.md "Pure setup errors"): registered, it is tracked as the plain

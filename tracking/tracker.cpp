@@ -455,7 +455,7 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
 }
 
 // The next frame's expectations, from trusted results only; after a run of untrusted frames,
-// re-acquisition: a full search, the corridor over the whole allowed region, no neighbour.
+// re-acquisition of the tumour: the corridor over the whole allowed region, no neighbour.
 void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool first_weak, const Evidence& e,
                       bool trusted) {
     lost_ = first_weak;
@@ -464,6 +464,7 @@ void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool f
         anatomy_.add(f.window_shift);  // the window's shift: what the first search looks for
     }
     untrusted_run_ = trusted ? 0 : untrusted_run_ + 1;
+    if (trusted) reacquiring_ = false;
     if (trusted) {
         predicted_tumor_px = r.tumor_shift_px - s;
         const glm::dvec2 rel = predicted_tumor_px;
@@ -479,8 +480,13 @@ void Tracker::miss(bool search_all) {
     if (++untrusted_run_ >= opts_.reacquire_after) reacquire();
 }
 
+// The tumour is searched for again from the plan. The anatomy is not: its first search stays
+// constrained unless its own peak fails (first_search), since losing the tumour says nothing
+// about the anatomy, and a full first search finds the window's best match anywhere within
+// full_search_mm, which next to a heart or diaphragm breathing in the window can be a shifted one
+// (clinical realistic seed 1, frame 31: 9.5 px along v; docs/benchmarks.md "Session 9").
 void Tracker::reacquire() {
-    lost_ = true;
+    reacquiring_ = true;
     predicted_tumor_px = glm::dvec2(0.0);
     guard_.forget_neighbour();
 }
@@ -614,7 +620,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     if (r.rejected) r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();  // rejected, not followed
     const bool trusted = !first_weak && tumor_trusted && e.all() && !r.rejected;  // a trusted frame always has a position
     if (trusted)  // the very first search is full by design
-        r.status = r.full_search && started_ ? TrackStatus::Recovered : TrackStatus::Ok;
+        r.status = (r.full_search || reacquiring_) && started_ ? TrackStatus::Recovered : TrackStatus::Ok;
     else
         r.status = untrusted_status();
     started_ = true;

@@ -27,7 +27,7 @@ namespace lt {
 // where track.csv is written and read (app/track_csv.h).
 enum class TrackStatus {
     Ok,         // found, and trusted
-    Recovered,  // found by a full search after a miss, and trusted
+    Recovered,  // trusted, after a full first search or a re-acquisition of the tumour
     Weak,       // a position (or none) the tracker does not vouch for
     Lost,       // the track is lost: no trusted position
     NoTumor,    // the tumour does not project onto the detector (or its DRR is empty)
@@ -167,7 +167,8 @@ private:
     const Scene& scene_;
     const CbctGeometry& geometry_;
     TrackerOptions opts_;
-    bool lost_ = true;                     // no trusted previous result: search everything
+    bool lost_ = true;                     // the anatomy is not known: the first search searches everything
+    bool reacquiring_ = false;             // the tumour is searched for from the plan, no trusted frame since
     bool started_ = false;                 // a first projection has been tracked
     AnatomyPredictor anatomy_;
     glm::dvec2 predicted_tumor_px{0.0};    // tumour shift relative to the anatomy

@@ -40,8 +40,12 @@ public:
         // Fault injection: a wrong answer where the search of that template would give one.
         const bool window = templ.width == window_size.x && templ.height == window_size.y;
         const bool tumor = templ.width == tumor_size.x && templ.height == tumor_size.y;
-        if (p.valid && ((window && first_fault) || (tumor && second_fault))) {
-            const glm::dvec2 off = window ? *first_fault : *second_fault;
+        // A full first search (candidates wider than a constrained one's 2 x 10 + 1) that finds a
+        // look-alike of the window elsewhere.
+        const bool full = window && cand.w > 21;
+        const std::optional<glm::dvec2> first = full && full_first_fault ? full_first_fault : first_fault;
+        if (p.valid && ((window && first) || (tumor && second_fault))) {
+            const glm::dvec2 off = window ? *first : *second_fault;
             const glm::ivec2 io(int(std::lround(off.x)), int(std::lround(off.y)));
             p.x += io.x;
             p.y += io.y;
@@ -55,6 +59,7 @@ public:
     // Offsets (template top-left, target pixels) added to the peaks of the first search (the
     // matching window) or of the second (the full-resolution tumour template) while set.
     std::optional<glm::dvec2> first_fault, second_fault;
+    std::optional<glm::dvec2> full_first_fault;  // ... of a full first search only (wins over first_fault)
 
 protected:
     ImageF render(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {

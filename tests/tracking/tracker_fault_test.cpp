@@ -131,6 +131,41 @@ TEST(TrackerFaults, AWrongAnatomyMatchCarryingTheTumourWithItIsNeverReportedOuts
     }
 }
 
+// Losing the tumour is not losing the anatomy: a decoy of the second search for 5 frames makes
+// the tracker re-acquire the tumour from the plan, while the first search's constrained match
+// stays right. A full first search here would find a look-alike of the window 5 mm lower (as a
+// heart or diaphragm breathing in the window did on the clinical realistic series), which the
+// guard cannot tell from the anatomy; so the re-acquisition keeps the anatomy's constrained
+// search, and its first trusted frame says `recovered`. Before, every re-acquisition was a full
+// first search.
+TEST(TrackerFaults, ReacquiringTheTumourKeepsTheAnatomysConstrainedSearch) {
+    constexpr int kRun = kFaultStart + 5 + 10;
+    Rig rig(test::small_geometry(kRun), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g, TrackerOptions{});
+    int full_after_start = 0, recovered = 0, first_recovered = -1;
+    double worst_anatomy_px = 0.0;
+    for (int i = 0; i < kRun; ++i) {
+        const bool inject = i >= kFaultStart && i < kFaultStart + 5;
+        rig.backend.second_fault = inject ? std::optional<glm::dvec2>(glm::dvec2(0.0, 30.0 * kPxPerMm)) : std::nullopt;
+        rig.backend.full_first_fault = i > 0 ? std::optional<glm::dvec2>(glm::dvec2(0.0, 5.0 * kPxPerMm)) : std::nullopt;
+        const Frame f = breathing_frame(i);
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        full_after_start += i > 0 && r.full_search;
+        worst_anatomy_px = std::max(worst_anatomy_px, glm::length(r.anatomy_shift_px - f.anatomy_shift));
+        if (r.status == TrackStatus::Recovered && recovered++ == 0) first_recovered = i;
+        if (inject) {
+            EXPECT_NE(r.status, TrackStatus::Ok) << "injected frame " << i;
+        }
+        if (i >= kFaultStart + 5 + 4 && !(trusted(r) && error_px(r, rig.c0, f) < 1.0))
+            ADD_FAILURE() << "frame " << i << " after the fault: status " << int(r.status) << ", error " << error_px(r, rig.c0, f);
+    }
+    EXPECT_EQ(full_after_start, 0) << "a re-acquisition searched the anatomy everywhere";
+    if (!(worst_anatomy_px < 0.5)) ADD_FAILURE() << "anatomy shift off by " << worst_anatomy_px << " px";
+    EXPECT_EQ(recovered, 1);
+    EXPECT_GE(first_recovered, kFaultStart + 5) << "recovered during the fault";
+    EXPECT_LE(first_recovered, kFaultStart + 5 + 4) << "the tumour was not re-acquired within 4 frames";
+}
+
 // A second-search answer that creeps away from the tumour, 0.3 px (0.16 mm) more each frame for
 // 30 frames (to 9 px, 4.7 mm): slow enough for the neighbour check (5 mm) and, for most of the
 // way, the 3D model. The search's map is the image's (only its answer is wrong), so the answer is

@@ -349,8 +349,12 @@ BackendImage Tracker::breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, c
     o.max_shift_px = std::max(f.room_u, f.room_v);
     std::vector<glm::dvec2> starts{start};
     if (r.breathing_shift_px != glm::dvec2(0.0)) starts.push_back(r.breathing_shift_px);  // the last pass's
+    // The previous frame's: the lungs move smoothly from frame to frame, while the tumour's own
+    // displacement is a poor start where the tumour was not found.
+    if (last_breathing_px_ != glm::dvec2(0.0)) starts.push_back(last_breathing_px_);
     const BreathingShift b = measure_breathing_shift(proj, f.still_host, f.soft_host, region, exclude, starts, o);
     r.breathing_shift_px = b.ok ? b.shift_px : glm::dvec2(0.0);
+    last_breathing_px_ = r.breathing_shift_px;
     const ImageF ref = breathing_reference(f.still_host, f.soft_host, r.breathing_shift_px);
     return backend_.upload(crop_bilinear(ref, region.x, region.y, region.w, region.h));
 }

@@ -174,6 +174,7 @@ private:
     glm::dvec2 predicted_tumor_px{0.0};    // tumour shift relative to the anatomy
     TrackGuard guard_;
     int untrusted_run_ = 0;                // frames since the last trusted one
+    glm::dvec2 last_breathing_px_{0.0};    // the last frame's fitted lung displacement (a start for the next fit)
 };
 
 }  // namespace lt

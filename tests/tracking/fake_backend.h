@@ -60,6 +60,7 @@ public:
     // matching window) or of the second (the full-resolution tumour template) while set.
     std::optional<glm::dvec2> first_fault, second_fault;
     std::optional<glm::dvec2> full_first_fault;  // ... of a full first search only (wins over first_fault)
+    Field breathing;  // the planning position's breathing part, when set (DrrMode::Breathing)
 
 protected:
     ImageF render(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {
@@ -71,12 +72,14 @@ protected:
                 glm::dvec2 cr;
                 fine.project(view.pixel_to_world(roi.x + x, roi.y + y), cr);
                 double v = 0.0;
-                // The analytic anatomy is all bone: nothing breathes.
+                // The breathing part (the lungs): none unless a test gives one (then it is part
+                // of the tumour-free DRR too).
+                const double lungs = breathing ? breathing(cr.x, cr.y) : 0.0;
                 if (mode == DrrMode::Breathing) {
-                    out.at(x, y) = 0.0f;
+                    out.at(x, y) = float(lungs);
                     continue;
                 }
-                if (mode != DrrMode::TumorOnly) v += free_(cr.x, cr.y);
+                if (mode != DrrMode::TumorOnly) v += free_(cr.x, cr.y) + lungs;
                 if (mode != DrrMode::TumorFree) v += only_(cr.x, cr.y);
                 out.at(x, y) = float(v);
             }

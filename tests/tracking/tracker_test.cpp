@@ -235,6 +235,37 @@ TEST(Tracker, AWindowLargerThanTheTumoursNeighbourhoodTakesTheNeighbourhoodsShif
     if (!(worst[0] > 1.0)) ADD_FAILURE() << "with the window's shift: worst error " << worst[0] << " px";
 }
 
+// The lungs' displacement is fitted per frame from starts (breathing_reference.h); where the
+// lungs move far (here 16 px along v, beyond half the 20 px period of their texture) while the
+// tumour stays, neither zero nor the tumour's own displacement starts the fit in the right
+// basin: the previous frame's displacement does, since the lungs move smoothly in time (clinical
+// realistic seed 1, frames 518-519: the fit fell from 12.9 px to -0.8 px, the tumour 9 mm off).
+TEST(Tracker, TheLungsDisplacementFollowsFromFrameToFrame) {
+    Rig rig(test::small_geometry(24), glm::dvec3(0.0));
+    const auto lungs = [](double c, double r) {
+        // Vessels about 20 px apart along v (local minima of the fit 20 px apart), not periodic.
+        return 0.3 * std::sin(2.0 * M_PI * r / 20.0) * (1.0 + 0.6 * std::sin(2.0 * M_PI * r / 130.0 + 1.0)) +
+               0.2 * std::sin(2.0 * M_PI * c / 17.0) * std::cos(2.0 * M_PI * r / 23.0);
+    };
+    rig.backend.breathing = lungs;
+    Tracker tracker(rig.backend, rig.scene, rig.g);
+    double worst = 0.0;
+    for (int i = 0; i < 24; ++i) {
+        const double d = std::min(16.0, 1.0 * i);  // the lungs' displacement along v, px
+        ImageF img(rig.g.detector.cols, rig.g.detector.rows);
+        for (int r = 0; r < img.height; ++r)
+            for (int c = 0; c < img.width; ++c)
+                img.at(c, r) = float(anatomy(c, r) + lungs(c, r - d) + bump(c, r, rig.c0.x, rig.c0.y, kTumorRadiusPx, kTumorAmp));
+        const TrackResult r = tracker.track(i, img);
+        // The fit is relative to the anatomy shift (which the lungs pull a little).
+        const double e = glm::length(r.breathing_shift_px + r.anatomy_shift_px - glm::dvec2(0.0, d));
+        if (d > 0.0) worst = std::max(worst, e);
+        if (!(e < 1.0) && d > 0.0) ADD_FAILURE() << "frame " << i << ": lungs at " << d << " px, fitted " << r.breathing_shift_px.x << ", " << r.breathing_shift_px.y
+                                                 << " (anatomy " << r.anatomy_shift_px.x << ", " << r.anatomy_shift_px.y << ")";
+    }
+    if (!(worst < 1.0)) ADD_FAILURE() << "worst " << worst << " px (the fit's basins are 20 px apart)";
+}
+
 TEST(Tracker, TumourAtTheImageEdgeUsesAClippedWindow) {
     // One angle (0 deg: u along +x); tumour 57 mm to the right of the isocentre -> column ~18.
     const CbctGeometry g = test::small_geometry(5, 0.0, 0.0);

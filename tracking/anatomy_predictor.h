@@ -12,7 +12,7 @@ namespace lt {
 class AnatomyPredictor {
 public:
     explicit AnatomyPredictor(int history) : history_(std::size_t(history < 1 ? 1 : history)) {}
-    // Forgets the history (a full search starts a new one); the prediction stays until the next add.
+    // Forgets the history (a trusted full search starts a new one); the prediction stays until the next add.
     void restart() { recent_.clear(); }
     void add(glm::dvec2 shift_px);
     glm::dvec2 predicted_px() const { return predicted_; }

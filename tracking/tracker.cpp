@@ -463,9 +463,14 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
 void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool first_weak, const Evidence& e,
                       bool trusted) {
     lost_ = first_weak;
+    // The window's shift: what the first search looks for. A full search starts a new history
+    // only where the tumour was then found and trusted (a real shift of the patient): a far
+    // look-alike of the window (clinical realistic seed 1 at window scale 3: 25 mm off, found by
+    // five full searches in a row, the tumour never) must not carry the constrained searches
+    // after it; it joins the recent shifts, whose median it does not move.
     if (!first_weak && e.anatomy) {
-        if (r.full_search) anatomy_.restart();  // a recovery starts a new history
-        anatomy_.add(f.window_shift);  // the window's shift: what the first search looks for
+        if (r.full_search && trusted) anatomy_.restart();
+        anatomy_.add(f.window_shift);
     }
     untrusted_run_ = trusted ? 0 : untrusted_run_ + 1;
     if (trusted) reacquiring_ = false;

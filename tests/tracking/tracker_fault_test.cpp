@@ -166,6 +166,38 @@ TEST(TrackerFaults, ReacquiringTheTumourKeepsTheAnatomysConstrainedSearch) {
     EXPECT_LE(first_recovered, kFaultStart + 5 + 4) << "the tumour was not re-acquired within 4 frames";
 }
 
+// A far look-alike of the window that full first searches keep finding (25 mm away: on the
+// clinical realistic series at window scale 3, five full searches in a row found one, the tumour
+// never): the tumour is not found beside it, so it must not become the anatomy the constrained
+// searches after it look around. Here frames 10-14 are forced to a full first search, every full
+// search finds the look-alike, and the constrained searches from frame 15 on must be back on the
+// anatomy. Before, a full search started the anatomy's history afresh, the next constrained search
+// found nothing near the look-alike, searched fully, found it again, and the track never came back.
+TEST(TrackerFaults, AFarLookAlikeOfTheWindowThatTheTumourDoesNotConfirmIsNotFollowed) {
+    constexpr int kRun = 30;
+    Rig rig(test::small_geometry(kRun), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g, TrackerOptions{});
+    int full_after = 0;
+    for (int i = 0; i < kRun; ++i) {
+        rig.backend.full_first_fault = i >= 10 ? std::optional<glm::dvec2>(glm::dvec2(0.0, 25.0 * kPxPerMm)) : std::nullopt;
+        if (i >= 10 && i < 15) tracker.force_full_search();
+        const Frame f = breathing_frame(i);
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        if (i >= 10 && i < 15) {
+            EXPECT_TRUE(r.full_search) << i;
+            EXPECT_FALSE(trusted(r)) << "frame " << i << " beside the look-alike was trusted";
+            continue;
+        }
+        if (i < 15) continue;
+        full_after += r.full_search;
+        const double ea = glm::length(r.anatomy_shift_px - f.anatomy_shift);
+        if (!(ea < 0.5)) ADD_FAILURE() << "frame " << i << ": anatomy shift off by " << ea << " px";
+        if (i >= 15 + 4 && !(trusted(r) && error_px(r, rig.c0, f) < 1.0))
+            ADD_FAILURE() << "frame " << i << ": status " << int(r.status) << ", error " << error_px(r, rig.c0, f) << " px";
+    }
+    EXPECT_EQ(full_after, 0) << "full first searches after the forced ones";
+}
+
 // A second-search answer that creeps away from the tumour, 0.3 px (0.16 mm) more each frame for
 // 30 frames (to 9 px, 4.7 mm): slow enough for the neighbour check (5 mm) and, for most of the
 // way, the 3D model. The search's map is the image's (only its answer is wrong), so the answer is

@@ -350,8 +350,10 @@ BackendImage Tracker::breathing_window(Frame& f, TrackResult& r, glm::dvec2 s, c
     std::vector<glm::dvec2> starts{start};
     if (r.breathing_shift_px != glm::dvec2(0.0)) starts.push_back(r.breathing_shift_px);  // the last pass's
     // The previous frame's: the lungs move smoothly from frame to frame, while the tumour's own
-    // displacement is a poor start where the tumour was not found.
-    if (last_breathing_px_ != glm::dvec2(0.0)) starts.push_back(last_breathing_px_);
+    // displacement is a poor start where the tumour was not found. Not where it is within a pixel
+    // of zero or another start (the same descent: each start costs a Gauss-Newton run).
+    const auto near = [&](glm::dvec2 a) { return glm::length(a - last_breathing_px_) < 1.0; };
+    if (!near(glm::dvec2(0.0)) && std::none_of(starts.begin(), starts.end(), near)) starts.push_back(last_breathing_px_);
     const BreathingShift b = measure_breathing_shift(proj, f.still_host, f.soft_host, region, exclude, starts, o);
     r.breathing_shift_px = b.ok ? b.shift_px : glm::dvec2(0.0);
     last_breathing_px_ = r.breathing_shift_px;

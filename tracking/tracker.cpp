@@ -475,8 +475,8 @@ void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool f
         anatomy_.add(f.window_shift);
     }
     untrusted_run_ = trusted ? 0 : untrusted_run_ + 1;
-    if (trusted) reacquiring_ = false;
     if (trusted) {
+        reacquiring_ = false;
         predicted_tumor_px = r.tumor_shift_px - s;
         const glm::dvec2 rel = predicted_tumor_px;
         const Ray ray = f.view.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
@@ -493,9 +493,10 @@ void Tracker::miss(bool search_all) {
 
 // The tumour is searched for again from the plan. The anatomy is not: its first search stays
 // constrained unless its own peak fails (first_search), since losing the tumour says nothing
-// about the anatomy, and a full first search finds the window's best match anywhere within
-// full_search_mm, which next to a heart or diaphragm breathing in the window can be a shifted one
-// (clinical realistic seed 1, frame 31: 9.5 px along v; docs/benchmarks.md "Session 9").
+// about the anatomy, and a full first search takes the window's best match anywhere within
+// full_search_mm, which on the clinical realistic series was often a look-alike 25 mm away
+// (seed 2, frames 247-251), beside which the tumour was rejected (docs/benchmarks.md "Losing the
+// tumour is not losing the anatomy").
 void Tracker::reacquire() {
     reacquiring_ = true;
     predicted_tumor_px = glm::dvec2(0.0);

@@ -133,11 +133,10 @@ TEST(TrackerFaults, AWrongAnatomyMatchCarryingTheTumourWithItIsNeverReportedOuts
 
 // Losing the tumour is not losing the anatomy: a decoy of the second search for 5 frames makes
 // the tracker re-acquire the tumour from the plan, while the first search's constrained match
-// stays right. A full first search here would find a look-alike of the window 5 mm lower (as a
-// heart or diaphragm breathing in the window did on the clinical realistic series), which the
-// guard cannot tell from the anatomy; so the re-acquisition keeps the anatomy's constrained
-// search, and its first trusted frame says `recovered`. Before, every re-acquisition was a full
-// first search.
+// stays right. A full first search here would find a look-alike of the window 5 mm lower (on
+// the clinical realistic series full searches found ones 25 mm away), which the guard cannot tell
+// from the anatomy; so the re-acquisition keeps the anatomy's constrained search, and its first
+// trusted frame says `recovered`. Before, every re-acquisition was a full first search.
 TEST(TrackerFaults, ReacquiringTheTumourKeepsTheAnatomysConstrainedSearch) {
     constexpr int kRun = kFaultStart + 5 + 10;
     Rig rig(test::small_geometry(kRun), glm::dvec3(0.0));

@@ -604,6 +604,11 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
 
     const RectI& T = f.T;
     glm::dvec2 s = peak.subpixel - glm::dvec2(f.W.x, f.W.y);
+    // A weak or ambiguous first search says little about where the anatomy is (on the clinical
+    // realistic series, a breathing heart's border in the window was the best of two matches):
+    // the second search then starts from the anatomy's prediction, the median of the recent
+    // trusted shifts. The frame is not trusted either way.
+    if (first_weak && started_) s = anatomy_.predicted_px();
     const TumorPeak found = find_tumor(f, r, s);
     r.anatomy_shift_px = s;
     const NccPeak& peak2 = found.peak;

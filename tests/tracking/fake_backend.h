@@ -51,7 +51,7 @@ public:
             p.y += io.y;
             p.subpixel += off;
             p.cc = 0.95;          // confidently wrong
-            p.second_cc = 0.2;
+            p.second_cc = ambiguous_fault && window ? 0.945 : 0.2;  // ... or wrong with a rival as good
         }
         return p;
     }
@@ -61,6 +61,7 @@ public:
     std::optional<glm::dvec2> first_fault, second_fault;
     std::optional<glm::dvec2> full_first_fault;  // ... of a full first search only (wins over first_fault)
     Field breathing;  // the planning position's breathing part, when set (DrrMode::Breathing)
+    bool ambiguous_fault = false;  // a first-search fault also has a rival as good (the frame is ambiguous)
 
 protected:
     ImageF render(DrrMode mode, const ViewGeometry& view, const RectI& roi) override {

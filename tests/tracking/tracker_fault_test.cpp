@@ -197,6 +197,32 @@ TEST(TrackerFaults, AFarLookAlikeOfTheWindowThatTheTumourDoesNotConfirmIsNotFoll
     EXPECT_EQ(full_after, 0) << "full first searches after the forced ones";
 }
 
+// An ambiguous first search (two matches about as good, the best one wrong: 8 mm lower, as a
+// breathing heart's border drew it on the clinical realistic series) is not where the anatomy is:
+// the tumour is then searched for from the anatomy's prediction, so its position stays right,
+// while the frame is not trusted. Before, the second search ran at the wrong match.
+TEST(TrackerFaults, AnAmbiguousFirstSearchLeavesTheAnatomyAtItsPrediction) {
+    constexpr int kRun = 30;
+    Rig rig(test::small_geometry(kRun), glm::dvec3(0.0));
+    Tracker tracker(rig.backend, rig.scene, rig.g, TrackerOptions{});
+    rig.backend.ambiguous_fault = true;
+    for (int i = 0; i < kRun; ++i) {
+        const bool inject = i >= 10 && i < 15;
+        rig.backend.first_fault = inject ? std::optional<glm::dvec2>(glm::dvec2(0.0, 8.0 * kPxPerMm)) : std::nullopt;
+        const Frame f = breathing_frame(i);
+        const TrackResult r = tracker.track(i, make_projection(rig.g, rig.c0, f, 0.0, 0));
+        if (inject) {
+            EXPECT_FALSE(trusted(r)) << "ambiguous frame " << i << " was trusted";
+            const double ea = glm::length(r.anatomy_shift_px - f.anatomy_shift);
+            if (!(ea < 0.5)) ADD_FAILURE() << "frame " << i << ": anatomy shift off by " << ea << " px";
+            const double e = error_px(r, rig.c0, f);
+            if (!(e < 1.0)) ADD_FAILURE() << "frame " << i << ": tumour " << e << " px off";
+        } else if (i >= 15 + 4 && !(trusted(r) && error_px(r, rig.c0, f) < 1.0)) {
+            ADD_FAILURE() << "frame " << i << ": status " << int(r.status) << ", error " << error_px(r, rig.c0, f) << " px";
+        }
+    }
+}
+
 // A second-search answer that creeps away from the tumour, 0.3 px (0.16 mm) more each frame for
 // 30 frames (to 9 px, 4.7 mm): slow enough for the neighbour check (5 mm) and, for most of the
 // way, the 3D model. The search's map is the image's (only its answer is wrong), so the answer is

@@ -229,7 +229,7 @@ TEST(TrackCli, RealisticSmallSeed1WithTheStaticReferenceHoldsItsLevel) { expect_
 // from the left edge of 128), the gantry turning downwards and wrapping past 0 degrees, at window
 // scale 3, where the matching window is larger than the second search's region and the anatomy
 // shift is the region's own (TrackerOptions::local_anatomy). Measured 64 of 72 within 2 mm (the
-// same scan turning upwards: 62), every ok frame within 2 mm.
+// same scan turning upwards: 62), every ok frame within 2 mm, before session 9's tracker changes.
 TEST(TrackCli, RealisticSmallSeed1TurningDownPastZeroOnAnOffsetDetectorHoldsItsLevel) {
     expect_realistic_level({1, 0.80, 0.95, true, "--start-deg 300 --detector-offset-mm 40,0", "--window-scale 3", true});
 }

@@ -441,7 +441,7 @@ Tracker::Evidence Tracker::check(const Frame& f, TrackResult& r, const TumorPeak
         return qu * qu + qv * qv <= 1.0;
     };
     e.inside = !on_edge && within(rel) && within(r.tumor_shift_px);
-    e.neighbour = untrusted_run_ >= opts_.reacquire_after || guard_.agrees_with_neighbour(rel, f.time_s, mm_per_px);
+    e.neighbour = reacquiring() || guard_.agrees_with_neighbour(rel, f.time_s, mm_per_px);
     const Ray ray = v.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
     e.model_distance = guard_.model_distance(ray.origin_mm, ray.dir);
     e.model = !(e.model_distance > opts_.guard.model_sigmas);
@@ -476,19 +476,19 @@ void Tracker::predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool f
     }
     untrusted_run_ = trusted ? 0 : untrusted_run_ + 1;
     if (trusted) {
-        reacquiring_ = false;
         predicted_tumor_px = r.tumor_shift_px - s;
         const glm::dvec2 rel = predicted_tumor_px;
         const Ray ray = f.view.ray_through(r.centroid_drr_px.x + rel.x, r.centroid_drr_px.y + rel.y);
         guard_.accept(rel, f.time_s, ray.origin_mm, ray.dir);
     }
-    if (untrusted_run_ >= opts_.reacquire_after) reacquire();
+    if (reacquiring()) reacquire();
 }
 
 // A frame with no position to check (nothing to correlate, or no tumour peak).
 void Tracker::miss(bool search_all) {
     lost_ = search_all;
-    if (++untrusted_run_ >= opts_.reacquire_after) reacquire();
+    ++untrusted_run_;
+    if (reacquiring()) reacquire();
 }
 
 // The tumour is searched for again from the plan. The anatomy is not: its first search stays
@@ -498,7 +498,6 @@ void Tracker::miss(bool search_all) {
 // (seed 2, frames 247-251), beside which the tumour was rejected (docs/benchmarks.md "Losing the
 // tumour is not losing the anatomy").
 void Tracker::reacquire() {
-    reacquiring_ = true;
     predicted_tumor_px = glm::dvec2(0.0);
     guard_.forget_neighbour();
 }
@@ -637,7 +636,7 @@ TrackResult Tracker::track(std::size_t index, const ImageF& projection) {
     if (r.rejected) r.u_px = r.v_px = std::numeric_limits<double>::quiet_NaN();  // rejected, not followed
     const bool trusted = !first_weak && tumor_trusted && e.all() && !r.rejected;  // a trusted frame always has a position
     if (trusted)  // the very first search is full by design
-        r.status = (r.full_search || reacquiring_) && started_ ? TrackStatus::Recovered : TrackStatus::Ok;
+        r.status = (r.full_search || reacquiring()) && started_ ? TrackStatus::Recovered : TrackStatus::Ok;
     else
         r.status = untrusted_status();
     started_ = true;

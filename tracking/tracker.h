@@ -155,9 +155,10 @@ private:
     void predict(const Frame& f, const TrackResult& r, glm::dvec2 s, bool first_weak, const Evidence& e, bool trusted);
     void miss(bool search_all);
     void reacquire();
-    TrackStatus untrusted_status() const {
-        return untrusted_run_ >= opts_.reacquire_after ? TrackStatus::Lost : TrackStatus::Weak;
-    }
+    // A run of untrusted frames long enough that the tumour is searched for again from the plan
+    // (reacquire), until a frame is trusted.
+    bool reacquiring() const { return untrusted_run_ >= opts_.reacquire_after; }
+    TrackStatus untrusted_status() const { return reacquiring() ? TrackStatus::Lost : TrackStatus::Weak; }
 
     // A rival peak about as good as the best: the place is not sure.
     bool is_ambiguous(double best_cc, double rival_cc) const { return rival_cc > best_cc - opts_.ambiguity_margin; }
@@ -168,7 +169,6 @@ private:
     const CbctGeometry& geometry_;
     TrackerOptions opts_;
     bool lost_ = true;                     // the anatomy is not known: the first search searches everything
-    bool reacquiring_ = false;             // the tumour is searched for from the plan, no trusted frame since
     bool started_ = false;                 // a first projection has been tracked
     AnatomyPredictor anatomy_;
     glm::dvec2 predicted_tumor_px{0.0};    // tumour shift relative to the anatomy
